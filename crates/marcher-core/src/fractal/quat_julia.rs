@@ -1,0 +1,78 @@
+//! Quaternion Julia set z ← z² + c (Hart, Sandin & Kauffman 1989), sliced to 3D.
+//!
+//! The point p = (x, y, z) starts the orbit at z₀ = (x, y, z, w) with w the slice.
+//! DE: ½·ln|zₙ|·|zₙ|/|z′ₙ| with the running derivative |z′ₙ| = 2·|zₙ₋₁|·|z′ₙ₋₁|, |z′₀| = 1
+//! — a lower bound on the distance (Dang, Kauffman & Sandin 2002).
+
+use super::{DeKind, Formula, Orbit, all_lanes};
+use crate::lane::{Mask, Real, V3};
+use crate::quat::Quat;
+
+crate::formula_params! {
+    /// Parameters of the quadratic quaternion Julia set.
+    pub struct QuatJulia {
+        /// The constant c = [re, i, j, k]. Connected sets have c near the 2D Mandelbrot set.
+        c: [f32; 4] = [-0.2, 0.6, 0.2, 0.2], range(-4.0, 4.0);
+        /// Maximum iterations; 8–16 is typical, more sharpens detail and costs time.
+        iterations: u32 = 12, range(1, 10_000);
+        /// Escape radius: iteration stops once |z| exceeds it (2 or more).
+        escape_radius: f32 = 2.0, range(1.0, 1.0e6);
+        /// The fourth coordinate of the 3D slice through the 4D set (0 = the k = 0 slice).
+        slice_w: f32 = 0.0, range(-4.0, 4.0);
+    }
+}
+
+impl Formula for QuatJulia {
+    const SUMMARY: &'static str = "Quaternion Julia set z ← z² + c, a 3D slice of the 4D set";
+    const DE_KIND: DeKind = DeKind::LowerBound;
+
+    #[inline(always)]
+    fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
+        let c = Quat::splat(self.c);
+        let bail2 = T::splat(self.escape_radius * self.escape_radius);
+        let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
+        let mut r2 = z.norm2();
+        let mut dz = T::splat(1.0);
+        let mut alive: T::Mask = all_lanes();
+        for _ in 0..self.iterations {
+            // |z′| ← 2·|z|·|z′|, with |z| from before the step (chain rule on z²).
+            let dz_next = T::splat(2.0) * r2.sqrt() * dz;
+            let z_next = z.square() + c;
+            z = Quat::select(alive, z_next, z);
+            dz = T::select(alive, dz_next, dz);
+            r2 = z.norm2();
+            orbit.visit(z, alive);
+            alive = alive & r2.le(bail2);
+            if !alive.any() {
+                break;
+            }
+        }
+        // Guards keep the bound finite at critical points (z′ = 0 at the origin).
+        let r = r2.sqrt().max(T::splat(1e-20));
+        T::splat(0.5) * r * r.ln() / dz.max(T::splat(1e-20))
+    }
+
+    #[inline(always)]
+    fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
+        let c = Quat::splat(self.c);
+        let bail2 = T::splat(self.escape_radius * self.escape_radius);
+        let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
+        let mut alive: T::Mask = all_lanes();
+        for _ in 0..self.iterations {
+            z = Quat::select(alive, z.square() + c, z);
+            alive = alive & z.norm2().le(bail2);
+            if !alive.any() {
+                break;
+            }
+        }
+        alive
+    }
+
+    fn bounding_radius(&self) -> f32 {
+        // Every orbit from |z| > R = (1 + √(1 + 4|c|))/2 grows without bound, since then
+        // |z² + c| ≥ |z|² − |c| > |z|; the slice adds its own offset in w.
+        let c = Quat::<f32>::splat(self.c).norm();
+        let r = 0.5 * (1.0 + (1.0 + 4.0 * c).sqrt());
+        (r * r - self.slice_w * self.slice_w).max(0.0).sqrt() + 1e-3
+    }
+}

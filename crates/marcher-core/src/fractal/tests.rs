@@ -1,0 +1,110 @@
+//! Property tests run over every registered formula.
+
+use super::*;
+use crate::sample::Hash;
+use glam::Vec3;
+
+fn every_fractal() -> impl Iterator<Item = Fractal> {
+    FORMULAS
+        .iter()
+        .map(|f| Fractal::from_tag(f.tag).expect("tag resolves"))
+}
+
+/// Deterministic pseudo-random points in the cube [-s, s]³.
+fn points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = Vec3> {
+    (0..n).map(move |i| {
+        let h = Hash::new(seed, i);
+        Vec3::new(h.unit(0), h.unit(1), h.unit(2)) * (2.0 * s) - Vec3::splat(s)
+    })
+}
+
+#[test]
+fn registry_tags_resolve_and_are_unique() {
+    let mut tags: Vec<_> = FORMULAS.iter().map(|f| f.tag).collect();
+    for f in every_fractal() {
+        assert_eq!(Fractal::from_tag(f.tag()).unwrap(), f);
+        assert!(!f.info().summary.is_empty());
+        for p in f.params() {
+            assert!(!p.summary().is_empty(), "{}.{} has no doc", f.tag(), p.name);
+        }
+    }
+    tags.sort();
+    tags.dedup();
+    assert_eq!(tags.len(), FORMULAS.len());
+}
+
+#[test]
+fn every_parameter_round_trips_through_get_and_set() {
+    for mut f in every_fractal() {
+        for p in f.params() {
+            let v = f.get(p.name).expect("listed parameter has a value");
+            let before = f.clone();
+            f.set(p.name, &v)
+                .unwrap_or_else(|e| panic!("{}.{}: {e}", f.tag(), p.name));
+            assert_eq!(f, before);
+        }
+    }
+}
+
+#[test]
+fn de_is_finite_everywhere_including_the_origin() {
+    for f in every_fractal() {
+        let r = f.bounding_radius();
+        assert!(r.is_finite() && r > 0.0);
+        assert!(f.de_at(Vec3::ZERO).is_finite(), "{} at the origin", f.tag());
+        for p in points(1, 4000, 2.0 * r).chain(points(2, 500, 50.0)) {
+            let d = f.de_at(p);
+            assert!(d.is_finite(), "{}: de({p}) = {d}", f.tag());
+        }
+    }
+}
+
+#[test]
+fn de_is_positive_outside_the_bounding_sphere() {
+    for f in every_fractal() {
+        let r = f.bounding_radius();
+        for p in points(3, 4000, 3.0 * r).filter(|p| p.length() > r) {
+            assert!(f.de_at(p) > 0.0, "{}: de({p}) = {}", f.tag(), f.de_at(p));
+        }
+    }
+}
+
+/// Walks from `ro` along `rd` in tiny steps to the first point the inside test accepts.
+fn brute_force_hit(f: &Fractal, ro: Vec3, rd: Vec3, t_max: f32) -> Option<f32> {
+    let dt = 2e-4;
+    let mut t = 0.0;
+    while t < t_max {
+        if f.inside(crate::lane::V3::<f32>::splat(ro + rd * t)) {
+            return Some(t);
+        }
+        t += dt;
+    }
+    None
+}
+
+#[test]
+fn de_never_exceeds_the_distance_along_random_rays() {
+    for f in every_fractal() {
+        let r = f.bounding_radius();
+        let mut checked = 0;
+        for (i, (a, b)) in points(4, 150, 1.0).zip(points(5, 150, 0.5 * r)).enumerate() {
+            let ro = a.normalize_or(Vec3::X) * (1.5 * r);
+            let rd = (b - ro).normalize();
+            let Some(t_hit) = brute_force_hit(&f, ro, rd, 3.0 * r) else {
+                continue;
+            };
+            // Every point before the hit must see a DE no larger than what is left to go.
+            for k in 0..8 {
+                let t = t_hit * k as f32 / 8.0;
+                let d = f.de_at(ro + rd * t);
+                assert!(
+                    d <= (t_hit - t) + 1e-3,
+                    "{} ray {i}: de = {d} at t = {t} but the surface is at {t_hit}",
+                    f.tag()
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 20, "{}: only {checked} rays hit", f.tag());
+    }
+}

@@ -1,0 +1,256 @@
+//! The lane type formulas and the marcher are written over.
+//!
+//! A *lane type* is a number type that may carry several values at once: scalar `f32` (the
+//! reference path), `f64` (deep zooms) and, in the SIMD engine, packets of `f32`. Code over
+//! lanes uses mask-style control flow — [`Real::select`] instead of `if`, uniform loop counts,
+//! and an early exit only when [`Mask::any`] says every lane is done — so one source serves
+//! every path and the scalar reference cannot drift from the vector engine.
+
+use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+
+/// A per-lane boolean: `bool` for scalar lanes, a bit mask for packets.
+pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// A mask with every lane set to `value`.
+    fn splat(value: bool) -> Self;
+    /// True when at least one lane is set.
+    fn any(self) -> bool;
+    /// True when every lane is set.
+    fn all(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        value
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
+    }
+}
+
+/// A real number type, possibly holding several lanes.
+pub trait Real:
+    Copy
+    + Send
+    + Sync
+    + core::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    /// The per-lane comparison result.
+    type Mask: Mask;
+    /// Number of values carried at once.
+    const LANES: usize;
+
+    /// Every lane set to `v`.
+    fn splat(v: f32) -> Self;
+    /// Every lane set to `v`, keeping f64 precision where the type has it.
+    fn splat_f64(v: f64) -> Self;
+    /// Square root per lane.
+    fn sqrt(self) -> Self;
+    /// Natural logarithm per lane.
+    fn ln(self) -> Self;
+    /// Absolute value per lane.
+    fn abs(self) -> Self;
+    /// Lane-wise minimum.
+    fn min(self, other: Self) -> Self;
+    /// Lane-wise maximum.
+    fn max(self, other: Self) -> Self;
+    /// `self * a + b`, fused where the hardware allows it.
+    fn mul_add(self, a: Self, b: Self) -> Self;
+    /// Lane-wise `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// Lane-wise `self <= other`.
+    fn le(self, other: Self) -> Self::Mask;
+    /// Per lane: `a` where `mask` is set, else `b`.
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+
+    /// Lane-wise `self > other`.
+    #[inline(always)]
+    fn gt(self, other: Self) -> Self::Mask {
+        other.lt(self)
+    }
+    /// Lane-wise `self >= other`.
+    #[inline(always)]
+    fn ge(self, other: Self) -> Self::Mask {
+        other.le(self)
+    }
+    /// Clamps every lane into `[lo, hi]`.
+    #[inline(always)]
+    fn clamp(self, lo: Self, hi: Self) -> Self {
+        self.max(lo).min(hi)
+    }
+}
+
+macro_rules! impl_real_for_float {
+    ($t:ty) => {
+        impl Real for $t {
+            type Mask = bool;
+            const LANES: usize = 1;
+            #[inline(always)]
+            fn splat(v: f32) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn splat_f64(v: f64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                <$t>::ln(self)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn min(self, other: Self) -> Self {
+                <$t>::min(self, other)
+            }
+            #[inline(always)]
+            fn max(self, other: Self) -> Self {
+                <$t>::max(self, other)
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                // A plain multiply-add: `f32::mul_add` is a libm call without FMA hardware,
+                // and the scalar reference must round like the packets do.
+                self * a + b
+            }
+            #[inline(always)]
+            fn lt(self, other: Self) -> bool {
+                self < other
+            }
+            #[inline(always)]
+            fn le(self, other: Self) -> bool {
+                self <= other
+            }
+            #[inline(always)]
+            fn select(mask: bool, a: Self, b: Self) -> Self {
+                if mask { a } else { b }
+            }
+        }
+    };
+}
+
+impl_real_for_float!(f32);
+impl_real_for_float!(f64);
+
+/// A 3-vector over a lane type: the points formulas are evaluated at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V3<T> {
+    /// x component.
+    pub x: T,
+    /// y component.
+    pub y: T,
+    /// z component.
+    pub z: T,
+}
+
+impl<T: Real> V3<T> {
+    /// Builds a vector from its components.
+    #[inline(always)]
+    pub fn new(x: T, y: T, z: T) -> Self {
+        Self { x, y, z }
+    }
+    /// Every lane of every component from a scalar vector.
+    #[inline(always)]
+    pub fn splat(v: glam::Vec3) -> Self {
+        Self::new(T::splat(v.x), T::splat(v.y), T::splat(v.z))
+    }
+    /// Dot product.
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> T {
+        self.x.mul_add(o.x, self.y.mul_add(o.y, self.z * o.z))
+    }
+    /// Euclidean length.
+    #[inline(always)]
+    pub fn length(self) -> T {
+        self.dot(self).sqrt()
+    }
+    /// `self + d * t`: the point at parameter `t` along a ray.
+    #[inline(always)]
+    pub fn along(self, d: Self, t: T) -> Self {
+        Self::new(
+            d.x.mul_add(t, self.x),
+            d.y.mul_add(t, self.y),
+            d.z.mul_add(t, self.z),
+        )
+    }
+    /// Per lane: `a` where `mask` is set, else `b`.
+    #[inline(always)]
+    pub fn select(mask: T::Mask, a: Self, b: Self) -> Self {
+        Self::new(
+            T::select(mask, a.x, b.x),
+            T::select(mask, a.y, b.y),
+            T::select(mask, a.z, b.z),
+        )
+    }
+}
+
+impl V3<f32> {
+    /// The scalar vector as a glam vector.
+    #[inline(always)]
+    pub fn to_glam(self) -> glam::Vec3 {
+        glam::Vec3::new(self.x, self.y, self.z)
+    }
+}
+
+impl<T: Real> Add for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl<T: Real> Sub for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl<T: Real> Mul<T> for V3<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, s: T) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn select_picks_per_mask() {
+        assert_eq!(<f32 as Real>::select(true, 1.0, 2.0), 1.0);
+        assert_eq!(<f32 as Real>::select(false, 1.0, 2.0), 2.0);
+        assert!(1.0f32.lt(2.0) && !2.0f32.lt(2.0) && 2.0f32.le(2.0));
+    }
+
+    #[test]
+    fn along_walks_the_ray() {
+        let o = V3::<f32>::new(1.0, 2.0, 3.0);
+        let d = V3::<f32>::new(0.0, 0.0, -1.0);
+        assert_eq!(o.along(d, 2.0), V3::new(1.0, 2.0, 1.0));
+        assert_eq!(V3::<f32>::new(3.0, 4.0, 0.0).length(), 5.0);
+    }
+}

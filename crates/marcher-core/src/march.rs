@@ -1,0 +1,198 @@
+//! Sphere tracing (Hart, Sandin & Kauffman 1989; Hart 1996).
+//!
+//! From the ray's entry into the bounding sphere, step by the distance estimate: the
+//! estimate is the radius of a sphere that holds no surface (an *unbounding* sphere), so a
+//! step of at most that length can never cross the surface. The ray hits once the estimate
+//! falls below the epsilon, then bisection refines the hit to the epsilon level so shading
+//! and shadow rays start from a consistent surface. Written over the lane type with masks.
+
+use crate::lane::{Mask, Real, V3};
+
+/// The hit threshold along a ray: ε(t) = `base` + `per_t`·t.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Epsilon {
+    /// Constant part, in scene units.
+    pub base: f32,
+    /// Growth per unit of distance: the pixel footprint times the detail in pixels.
+    pub per_t: f32,
+}
+
+impl Epsilon {
+    /// ε at distance `t`.
+    #[inline(always)]
+    pub fn at<T: Real>(self, t: T) -> T {
+        t.mul_add(T::splat(self.per_t), T::splat(self.base))
+    }
+}
+
+/// Limits of one march.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchLimits {
+    /// Most distance-estimate steps per ray.
+    pub max_steps: u32,
+    /// Fraction of the estimate taken per step, in (0, 1].
+    pub step_scale: f32,
+    /// Bisection steps that refine a hit.
+    pub refine_steps: u32,
+}
+
+/// The outcome of a march, per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct March<T: Real> {
+    /// Lanes whose ray reached the surface.
+    pub hit: T::Mask,
+    /// Distance along the ray: the refined hit, or where the march stopped.
+    pub t: T,
+    /// Distance-estimate evaluations spent stepping (refinement not counted).
+    pub steps: T,
+}
+
+/// Traces rays `ro + t·rd` for t in [`t_near`, `t_far`] against the distance estimate `de`.
+#[inline(always)]
+pub fn sphere_trace<T: Real>(
+    de: impl Fn(V3<T>) -> T,
+    ro: V3<T>,
+    rd: V3<T>,
+    t_near: T,
+    t_far: T,
+    eps: Epsilon,
+    limits: &MarchLimits,
+) -> March<T> {
+    let one = T::splat(1.0);
+    let scale = T::splat(limits.step_scale);
+    let mut t = t_near;
+    let mut t_prev = t_near;
+    let mut steps = T::splat(0.0);
+    let mut hit = T::Mask::splat(false);
+    let mut active = t_near.lt(t_far);
+    for _ in 0..limits.max_steps {
+        if !active.any() {
+            break;
+        }
+        let d = de(ro.along(rd, t));
+        steps = T::select(active, steps + one, steps);
+        let reached = active & d.lt(eps.at(t));
+        hit = hit | reached;
+        active = active & !reached;
+        t_prev = T::select(active, t, t_prev);
+        t = T::select(active, d.mul_add(scale, t), t);
+        active = active & t.lt(t_far);
+    }
+    if hit.any() {
+        // The level ε lies between the last point outside (t_prev) and the hit (t).
+        let (mut a, mut b) = (t_prev, t);
+        let half = T::splat(0.5);
+        for _ in 0..limits.refine_steps {
+            let m = (a + b) * half;
+            let inside = de(ro.along(rd, m)).lt(eps.at(m));
+            b = T::select(hit & inside, m, b);
+            a = T::select(hit & !inside, m, a);
+        }
+        t = T::select(hit, b, t);
+    }
+    March { hit, t, steps }
+}
+
+/// The parameter interval where the ray `ro + t·rd` (unit `rd`) lies inside the sphere of
+/// radius `r` about the origin, clipped to t ≥ 0; `None` if it misses.
+#[inline]
+pub fn sphere_interval(ro: glam::Vec3, rd: glam::Vec3, r: f32) -> Option<(f32, f32)> {
+    let b = ro.dot(rd);
+    let c = ro.length_squared() - r * r;
+    let disc = b * b - c;
+    if disc < 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    let (t0, t1) = (-b - s, -b + s);
+    (t1 > 0.0).then_some((t0.max(0.0), t1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn unit_sphere(p: V3<f32>) -> f32 {
+        p.length() - 1.0
+    }
+
+    const LIMITS: MarchLimits = MarchLimits {
+        max_steps: 200,
+        step_scale: 1.0,
+        refine_steps: 20,
+    };
+
+    #[test]
+    fn a_ray_at_the_sphere_hits_at_its_surface() {
+        let eps = Epsilon {
+            base: 1e-4,
+            per_t: 0.0,
+        };
+        let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 3.0));
+        let rd = V3::splat(Vec3::NEG_Z);
+        let m = sphere_trace(unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
+        assert!(m.hit);
+        assert!((m.t - 2.0).abs() < 2e-4, "t = {}", m.t);
+        assert!(m.steps >= 1.0);
+    }
+
+    #[test]
+    fn a_ray_beside_the_sphere_misses_and_stops_at_t_far() {
+        let eps = Epsilon {
+            base: 1e-4,
+            per_t: 0.0,
+        };
+        let ro = V3::<f32>::splat(Vec3::new(1.5, 0.0, 3.0));
+        let rd = V3::splat(Vec3::NEG_Z);
+        let m = sphere_trace(unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
+        assert!(!m.hit);
+        assert!(m.t >= 10.0);
+    }
+
+    #[test]
+    fn steps_never_cross_the_surface_of_a_thin_plate() {
+        // A slab |z| < 0.01 seen obliquely: a crossing step would miss it.
+        let slab = |p: V3<f32>| p.z.abs() - 0.01;
+        let eps = Epsilon {
+            base: 1e-5,
+            per_t: 0.0,
+        };
+        let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 1.0));
+        let rd = V3::splat(Vec3::new(1.0, 0.0, -0.05).normalize());
+        let m = sphere_trace(
+            slab,
+            ro,
+            rd,
+            0.0,
+            100.0,
+            eps,
+            &MarchLimits {
+                max_steps: 10_000,
+                ..LIMITS
+            },
+        );
+        assert!(m.hit);
+        let z = 1.0 + rd.z * m.t;
+        assert!((z - 0.01).abs() < 1e-4, "hit at z = {z}");
+    }
+
+    #[test]
+    fn pixel_epsilon_grows_with_distance() {
+        let eps = Epsilon {
+            base: 0.0,
+            per_t: 0.01,
+        };
+        assert_eq!(eps.at(2.0f32), 0.02);
+    }
+
+    #[test]
+    fn sphere_interval_clips_to_the_front() {
+        let (a, b) = sphere_interval(Vec3::new(0.0, 0.0, 3.0), Vec3::NEG_Z, 1.0).unwrap();
+        assert!((a - 2.0).abs() < 1e-6 && (b - 4.0).abs() < 1e-6);
+        let (a, _) = sphere_interval(Vec3::ZERO, Vec3::X, 1.0).unwrap();
+        assert_eq!(a, 0.0);
+        assert!(sphere_interval(Vec3::new(0.0, 2.0, 3.0), Vec3::NEG_Z, 1.0).is_none());
+        assert!(sphere_interval(Vec3::new(0.0, 0.0, 3.0), Vec3::Z, 1.0).is_none());
+    }
+}

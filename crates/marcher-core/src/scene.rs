@@ -1,0 +1,326 @@
+//! The scene: plain data, the same for every front end and file form.
+//!
+//! Every field has a default, so a scene naming only its fractal is complete. Files speak
+//! degrees and linear-light colours; `marcher-scene` reads and writes them.
+
+use crate::camera::PixelOrigin;
+use crate::fractal::Fractal;
+use crate::normal::NormalMethod;
+
+#[cfg(feature = "serde")]
+use serde::{Deserialize, Serialize};
+
+/// The scene-file format version this build reads and writes.
+pub const SCENE_VERSION: u32 = 1;
+
+/// A complete scene.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Scene {
+    /// Format version; must be 1.
+    pub version: u32,
+    /// Image size and supersampling.
+    pub image: Image,
+    /// The viewpoint.
+    pub camera: CameraSpec,
+    /// Sphere-tracing settings.
+    pub march: MarchSpec,
+    /// The fractal and its parameters.
+    pub fractal: Fractal,
+    /// Surface reflectance.
+    pub material: Material,
+    /// Shadows and attenuation.
+    pub lighting: Lighting,
+    /// The lights (`[[light]]` tables).
+    #[cfg_attr(feature = "serde", serde(rename = "light"))]
+    pub lights: Vec<Light>,
+    /// What rays that miss see.
+    pub background: Background,
+    /// Pixel encoding of the output.
+    pub output: Output,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            version: SCENE_VERSION,
+            image: Image::default(),
+            camera: CameraSpec::default(),
+            march: MarchSpec::default(),
+            fractal: Fractal::default(),
+            material: Material::default(),
+            lighting: Lighting::default(),
+            lights: vec![Light::default()],
+            background: Background::default(),
+            output: Output::default(),
+        }
+    }
+}
+
+/// Image size and supersampling.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// N for N×N supersampling per pixel (the seed's AntialiasingSideSamples).
+    pub samples: u32,
+}
+
+impl Default for Image {
+    fn default() -> Self {
+        Image {
+            width: 640,
+            height: 480,
+            samples: 1,
+        }
+    }
+}
+
+/// The pinhole camera.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct CameraSpec {
+    /// Eye position.
+    pub eye: [f64; 3],
+    /// The point looked at (centre of the image).
+    pub target: [f64; 3],
+    /// World direction that appears upward in the image.
+    pub up: [f64; 3],
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f64,
+    /// Rays through pixel centres (`center`) or top-left corners (`corner`).
+    pub pixel_origin: PixelOrigin,
+}
+
+impl Default for CameraSpec {
+    fn default() -> Self {
+        CameraSpec {
+            eye: [0.0, 0.0, 3.0],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_deg: 45.0,
+            pixel_origin: PixelOrigin::Center,
+        }
+    }
+}
+
+/// How the hit epsilon is measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum EpsilonMode {
+    /// `epsilon` is in pixels: ε(t) = epsilon · t · (pixel footprint at distance 1), so
+    /// detail is resolved to about a pixel at any distance.
+    #[default]
+    Pixel,
+    /// `epsilon` is in scene units, the same at every distance.
+    Absolute,
+}
+
+/// Sphere-tracing settings.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct MarchSpec {
+    /// Most steps per ray (the seed's RayMarchingIterations).
+    pub max_steps: u32,
+    /// The hit epsilon (the seed's EpsilonOfDistanceEstimator), in pixels or scene units.
+    pub epsilon: f64,
+    /// What `epsilon` is measured in.
+    pub epsilon_mode: EpsilonMode,
+    /// Rays give up beyond this distance from the eye.
+    pub max_distance: f64,
+    /// Fraction of the distance estimate taken per step, in (0, 1].
+    pub step_scale: f64,
+    /// Bisection steps refining each hit to the epsilon level.
+    pub refine_steps: u32,
+    /// Gradient sampling for normals.
+    pub normal: NormalMethod,
+}
+
+impl Default for MarchSpec {
+    fn default() -> Self {
+        MarchSpec {
+            max_steps: 512,
+            epsilon: 1.0,
+            epsilon_mode: EpsilonMode::Pixel,
+            max_distance: 50.0,
+            step_scale: 1.0,
+            refine_steps: 12,
+            normal: NormalMethod::Central,
+        }
+    }
+}
+
+/// Specular highlight model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum SpecularModel {
+    /// Blinn–Phong: (N·H)ⁿ with H the half vector of light and view.
+    #[default]
+    Blinn,
+    /// Phong: (R·V)ⁿ with R the light reflected about N.
+    Phong,
+}
+
+/// Phong reflectance of the surface (linear-light colours).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Material {
+    /// Ambient colour, added unlit and unshadowed.
+    pub ambient: [f64; 3],
+    /// Diffuse colour.
+    pub diffuse: [f64; 3],
+    /// Specular colour.
+    pub specular: [f64; 3],
+    /// Specular exponent (shininess).
+    pub exponent: f64,
+    /// Highlight model.
+    pub specular_model: SpecularModel,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            ambient: [0.04, 0.04, 0.05],
+            diffuse: [0.7, 0.7, 0.7],
+            specular: [0.4, 0.4, 0.4],
+            exponent: 40.0,
+            specular_model: SpecularModel::Blinn,
+        }
+    }
+}
+
+/// Shadows and attenuation.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Lighting {
+    /// March towards each light to find shadows (the seed's Shadow).
+    pub shadows: bool,
+    /// Per-channel transmittance per unit distance (the seed's ATTENUATION): light is
+    /// scaled by attenuationᵈ over a distance d. `[1, 1, 1]` attenuates nothing.
+    pub attenuation: [f64; 3],
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Lighting {
+            shadows: true,
+            attenuation: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+/// Kind of light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum LightKind {
+    /// Light from a direction, infinitely far (the sun).
+    #[default]
+    Directional,
+    /// Light from a point (or a sphere of `radius`) in the scene.
+    Point,
+}
+
+/// One light.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Light {
+    /// Directional or point.
+    #[cfg_attr(feature = "serde", serde(rename = "type"))]
+    pub kind: LightKind,
+    /// Directional lights: the direction *towards* the light (need not be unit length).
+    pub direction: Option<[f64; 3]>,
+    /// Point lights: the position.
+    pub position: Option<[f64; 3]>,
+    /// Colour (linear light).
+    pub color: [f64; 3],
+    /// Multiplies the colour.
+    pub intensity: f64,
+    /// Soft shadows: a point light's radius in scene units, or a directional light's
+    /// angular radius in degrees; 0 gives hard shadows.
+    pub radius: f64,
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Light {
+            kind: LightKind::Directional,
+            direction: None,
+            position: None,
+            color: [1.0, 1.0, 1.0],
+            intensity: 1.0,
+            radius: 0.0,
+        }
+    }
+}
+
+impl Light {
+    /// Direction towards a directional light when the scene gives none.
+    pub const DEFAULT_DIRECTION: [f64; 3] = [0.5, 0.8, 0.6];
+    /// Position of a point light when the scene gives none.
+    pub const DEFAULT_POSITION: [f64; 3] = [2.0, 3.0, 3.0];
+}
+
+/// What rays that miss see: a colour, or a vertical gradient when `top` is set.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Background {
+    /// The colour (the bottom of the gradient when `top` is set).
+    pub color: [f64; 3],
+    /// If set, the colour looking straight up; blended by the ray's elevation.
+    pub top: Option<[f64; 3]>,
+}
+
+impl Default for Background {
+    fn default() -> Self {
+        Background {
+            color: [0.02, 0.02, 0.03],
+            top: None,
+        }
+    }
+}
+
+/// Transfer function of the 8/16-bit output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Encoding {
+    /// The sRGB curve (what displays expect).
+    #[default]
+    Srgb,
+    /// Linear values written as they are (for comparison with linear renderers).
+    Linear,
+}
+
+/// Pixel encoding of the output.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Output {
+    /// Transfer function.
+    pub encoding: Encoding,
+    /// Bits per channel of the PNG: 8 or 16.
+    pub bit_depth: u32,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            encoding: Encoding::Srgb,
+            bit_depth: 8,
+        }
+    }
+}
