@@ -1,1 +1,230 @@
-fn main() {}
+//! The `marcher` command: render scenes to images, list the formulas.
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use marcher_core::FORMULAS;
+use marcher_core::fractal::DeKind;
+use marcher_render::{RenderError, RenderOptions};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Renders deterministic 3D fractals by sphere tracing with distance estimators.
+#[derive(Parser)]
+#[command(name = "marcher", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (TOML, or a PNG that Marcher rendered) to a PNG.
+    Render(RenderArgs),
+    /// List the formulas, a line each.
+    List,
+    /// Compare two renders: hit/miss agreement and grey difference where both hit.
+    Compare {
+        /// One image (PNG).
+        a: PathBuf,
+        /// The other image (PNG), the same size.
+        b: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file: TOML, or a PNG with an embedded scene.
+    scene: PathBuf,
+    /// The PNG to write.
+    #[arg(short, long, value_name = "OUT.png")]
+    output: PathBuf,
+    /// Image width in pixels (overrides the scene).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (overrides the scene).
+    #[arg(long)]
+    height: Option<u32>,
+    /// N for N×N supersampling (overrides the scene).
+    #[arg(long)]
+    samples: Option<u32>,
+    /// Render threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Also write a float32 EXR with colour, depth, normal and step count.
+    #[arg(long, value_name = "OUT.exr")]
+    aovs: Option<PathBuf>,
+    /// No progress bar and no summary.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// A failure and its exit code: 2 for bad input or usage, 1 for runtime failures.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn bad_input(message: impl ToString) -> Failure {
+    Failure {
+        code: 2,
+        message: message.to_string(),
+    }
+}
+
+fn runtime(message: impl ToString) -> Failure {
+    Failure {
+        code: 1,
+        message: message.to_string(),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::List => {
+            list();
+            Ok(())
+        }
+        Command::Compare { a, b } => compare(&a, &b),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("marcher: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn list() {
+    let width = FORMULAS.iter().map(|f| f.tag.len()).max().unwrap_or(0);
+    for f in FORMULAS {
+        let de = match f.de_kind {
+            DeKind::Exact => "exact DE",
+            DeKind::LowerBound => "DE lower bound",
+        };
+        println!("{:width$}  {} ({de})", f.tag, f.summary);
+    }
+}
+
+fn compare(a: &Path, b: &Path) -> Result<(), Failure> {
+    let ia = marcher_render::Rgb8::read_png(a).map_err(bad_input)?;
+    let ib = marcher_render::Rgb8::read_png(b).map_err(bad_input)?;
+    let c = marcher_render::compare(&ia, &ib).map_err(bad_input)?;
+    println!(
+        "hit/miss agreement {:.3} %, {} pixels hit in both, mean grey difference {:.3} levels",
+        100.0 * c.hit_agreement,
+        c.both_hit,
+        c.mean_grey_difference
+    );
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    let mut scene = marcher_scene::load(&args.scene).map_err(bad_input)?;
+    let overrides = [
+        ("--width", args.width),
+        ("--height", args.height),
+        ("--samples", args.samples),
+    ];
+    scene.image.width = args.width.unwrap_or(scene.image.width);
+    scene.image.height = args.height.unwrap_or(scene.image.height);
+    scene.image.samples = args.samples.unwrap_or(scene.image.samples);
+    if let Err(v) = marcher_scene::validate(&scene) {
+        let flag = overrides
+            .iter()
+            .find(|(f, set)| set.is_some() && v.field.ends_with(&f[2..]))
+            .map(|(f, _)| *f);
+        return Err(bad_input(format!(
+            "{}: {}",
+            flag.unwrap_or(&v.field),
+            v.message
+        )));
+    }
+    if args.threads == Some(0) {
+        return Err(bad_input("--threads: must be at least 1"));
+    }
+    let (w, h, n) = (scene.image.width, scene.image.height, scene.image.samples);
+    marcher_render::check_budget(w, h, args.aovs.is_some()).map_err(bad_input)?;
+    check_writable_dir(&args.output)?;
+    if let Some(exr) = &args.aovs {
+        check_writable_dir(exr)?;
+    }
+
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(h as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} [{bar:40}] {percent:>3}%  ETA {eta}  {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(format!("{w}×{h}"));
+        bar
+    });
+    let progress = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let start = Instant::now();
+    let film = marcher_render::render(
+        &scene,
+        &RenderOptions {
+            threads: args.threads,
+            aovs: args.aovs.is_some(),
+            progress: Some(&progress),
+            cancel: None,
+        },
+    )
+    .map_err(|e| match e {
+        RenderError::TooLarge { .. } => bad_input(e),
+        _ => runtime(e),
+    })?;
+    let elapsed = start.elapsed();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+
+    let toml = marcher_scene::to_toml_string(&scene);
+    marcher_render::write_png(
+        &args.output,
+        &film,
+        scene.output.encoding,
+        scene.output.bit_depth,
+        Some(&toml),
+    )
+    .map_err(|e| runtime(format!("{}: cannot write: {e}", args.output.display())))?;
+    if let Some(exr) = &args.aovs {
+        marcher_render::write_exr(exr, &film)
+            .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
+    }
+    if !args.quiet {
+        let rays = w as f64 * h as f64 * (n * n) as f64;
+        let secs = elapsed.as_secs_f64();
+        println!(
+            "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
+            args.output.display(),
+            rays / secs.max(1e-9) / 1e6
+        );
+    }
+    Ok(())
+}
+
+/// Fails early (before rendering) when the output's folder does not exist.
+fn check_writable_dir(out: &Path) -> Result<(), Failure> {
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(runtime(format!(
+            "{}: cannot write: folder {} does not exist",
+            out.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}

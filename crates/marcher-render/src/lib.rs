@@ -1,1 +1,136 @@
-pub fn x() {}
+//! Marcher's CPU engine: renders a [`Scene`] on a rayon pool into a [`Film`] (linear colour
+//! plus optional AOVs), and encodes films as PNG (8/16-bit, sRGB or linear, the scene
+//! embedded) and EXR (float32 colour, depth, normal, steps). Files are written under a
+//! temporary name and renamed into place only once complete.
+#![warn(missing_docs)]
+
+mod compare;
+mod encode;
+mod film;
+
+pub use compare::{Comparison, Rgb8, compare};
+pub use encode::{linear_to_srgb, png_bytes, write_exr, write_png};
+pub use film::{Aovs, Film};
+
+use marcher_core::{Kernel, Scene};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Most pixels in one image: a budget checked before anything is allocated.
+pub const MAX_PIXELS: u64 = 1 << 28;
+
+/// Why a render did not produce a film.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The image would exceed the pixel budget.
+    #[error(
+        "a {width}×{height} image needs {need} of memory for its buffers; the limit is {MAX_PIXELS} pixels (about {limit})",
+        need = human_bytes(*.bytes), limit = human_bytes(MAX_PIXELS * film::bytes_per_pixel(*.aovs))
+    )]
+    TooLarge {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+        /// Bytes the buffers would take.
+        bytes: u64,
+        /// Whether AOV buffers were asked for.
+        aovs: bool,
+    },
+    /// The render was cancelled.
+    #[error("the render was cancelled")]
+    Cancelled,
+    /// The thread pool could not be built.
+    #[error("could not start {threads} render threads: {message}")]
+    Threads {
+        /// Threads asked for.
+        threads: usize,
+        /// The system's message.
+        message: String,
+    },
+}
+
+/// Formats a byte count for people (`1.5 GiB`).
+pub fn human_bytes(b: u64) -> String {
+    let units = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB"];
+    let mut v = b as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < units.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{b} bytes")
+    } else {
+        format!("{v:.1} {}", units[u])
+    }
+}
+
+/// How to run a render.
+#[derive(Default)]
+pub struct RenderOptions<'a> {
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    /// Also keep depth, normal and step-count buffers.
+    pub aovs: bool,
+    /// Called from the workers with (rows done, rows in all) as rows complete.
+    pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Set to stop the render early; it then returns [`RenderError::Cancelled`].
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+/// Refuses images beyond [`MAX_PIXELS`] before anything is allocated.
+pub fn check_budget(width: u32, height: u32, aovs: bool) -> Result<(), RenderError> {
+    let pixels = width as u64 * height as u64;
+    if pixels > MAX_PIXELS {
+        return Err(RenderError::TooLarge {
+            width,
+            height,
+            bytes: pixels * film::bytes_per_pixel(aovs),
+            aovs,
+        });
+    }
+    Ok(())
+}
+
+/// Renders `scene` (validated by `marcher-scene`). Each pixel is a pure function of the
+/// scene and its coordinates, so the film is the same for any thread count.
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> {
+    let (w, h) = (scene.image.width, scene.image.height);
+    check_budget(w, h, opts.aovs)?;
+    let kernel = Kernel::new(scene);
+    let mut film = Film::new(w, h, opts.aovs);
+    let rows_done = AtomicUsize::new(0);
+    let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let rows = film.rows();
+    let total = rows.len();
+    let work = || {
+        use rayon::prelude::*;
+        rows.into_par_iter().for_each(|mut row| {
+            if cancelled() {
+                return;
+            }
+            for x in 0..w {
+                row.set(x as usize, kernel.pixel(x, row.y));
+            }
+            let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = opts.progress {
+                p(done, total);
+            }
+        });
+    };
+    match opts.threads {
+        None => work(),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| RenderError::Threads {
+                threads: n,
+                message: e.to_string(),
+            })?
+            .install(work),
+    }
+    if cancelled() {
+        return Err(RenderError::Cancelled);
+    }
+    Ok(film)
+}

@@ -1,0 +1,99 @@
+//! The film: a linear-light colour buffer and optional AOV buffers, row-major from the top.
+
+use marcher_core::PixelValue;
+
+/// Depth, normal and step-count buffers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Aovs {
+    /// Distance from the eye along the ray; +∞ where the ray missed.
+    pub depth: Vec<f32>,
+    /// Unit surface normal in world space; zero where the ray missed.
+    pub normal: Vec<[f32; 3]>,
+    /// Marching steps of the ray.
+    pub steps: Vec<u32>,
+}
+
+/// A rendered image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Linear-light RGB per pixel.
+    pub color: Vec<[f32; 3]>,
+    /// The AOVs, when asked for.
+    pub aovs: Option<Aovs>,
+}
+
+/// Memory per pixel of a film and its 16-bit encoding buffer.
+pub(crate) fn bytes_per_pixel(aovs: bool) -> u64 {
+    12 + 6 + if aovs { 4 + 12 + 4 } else { 0 }
+}
+
+/// Mutable access to one row of every buffer.
+pub(crate) struct Row<'a> {
+    pub(crate) y: u32,
+    color: &'a mut [[f32; 3]],
+    aovs: Option<(&'a mut [f32], &'a mut [[f32; 3]], &'a mut [u32])>,
+}
+
+impl Row<'_> {
+    #[inline]
+    pub(crate) fn set(&mut self, x: usize, v: PixelValue) {
+        self.color[x] = v.color.to_array();
+        if let Some((d, n, s)) = &mut self.aovs {
+            d[x] = v.depth;
+            n[x] = v.normal.to_array();
+            s[x] = v.steps;
+        }
+    }
+}
+
+impl Film {
+    pub(crate) fn new(width: u32, height: u32, aovs: bool) -> Self {
+        let n = width as usize * height as usize;
+        Film {
+            width,
+            height,
+            color: vec![[0.0; 3]; n],
+            aovs: aovs.then(|| Aovs {
+                depth: vec![0.0; n],
+                normal: vec![[0.0; 3]; n],
+                steps: vec![0; n],
+            }),
+        }
+    }
+
+    pub(crate) fn rows(&mut self) -> Vec<Row<'_>> {
+        let w = self.width as usize;
+        let colors = self.color.chunks_mut(w);
+        match &mut self.aovs {
+            None => colors
+                .enumerate()
+                .map(|(y, color)| Row {
+                    y: y as u32,
+                    color,
+                    aovs: None,
+                })
+                .collect(),
+            Some(a) => colors
+                .zip(a.depth.chunks_mut(w))
+                .zip(a.normal.chunks_mut(w))
+                .zip(a.steps.chunks_mut(w))
+                .enumerate()
+                .map(|(y, (((color, d), n), s))| Row {
+                    y: y as u32,
+                    color,
+                    aovs: Some((d, n, s)),
+                })
+                .collect(),
+        }
+    }
+
+    /// Share of pixels whose ray hit the surface (needs AOVs).
+    pub fn coverage(&self) -> Option<f64> {
+        let a = self.aovs.as_ref()?;
+        Some(a.depth.iter().filter(|d| d.is_finite()).count() as f64 / a.depth.len().max(1) as f64)
+    }
+}

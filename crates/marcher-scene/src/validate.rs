@@ -1,0 +1,233 @@
+//! Range and consistency checks with the field's path, for readable messages.
+
+use marcher_core::Scene;
+use marcher_core::scene::LightKind;
+
+/// Most samples per side of a pixel (N of N×N).
+pub const MAX_SAMPLES: u32 = 32;
+/// Most lights in a scene.
+pub const MAX_LIGHTS: usize = 64;
+/// Most pixels per side of an image.
+pub const MAX_SIDE: u32 = 65_535;
+
+/// A field that fails its check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// Dotted path: `camera.fov_y_deg`, `light[1].radius`.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+fn fail<T>(field: impl Into<String>, message: impl Into<String>) -> Result<T, Violation> {
+    Err(Violation {
+        field: field.into(),
+        message: message.into(),
+    })
+}
+
+fn in_range<T: PartialOrd + std::fmt::Display + Copy>(
+    field: &str,
+    v: T,
+    lo: T,
+    hi: T,
+) -> Result<(), Violation> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        fail(field, format!("must be between {lo} and {hi}, got {v}"))
+    }
+}
+
+fn finite3(field: &str, v: [f64; 3]) -> Result<(), Violation> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        fail(field, "must be finite numbers")
+    }
+}
+
+fn colour(field: &str, v: [f64; 3]) -> Result<(), Violation> {
+    finite3(field, v)?;
+    if v.iter().all(|&x| (0.0..=1.0e6).contains(&x)) {
+        Ok(())
+    } else {
+        fail(
+            field,
+            format!("colour components must be between 0 and 1e6, got {v:?}"),
+        )
+    }
+}
+
+fn len(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Checks every field of `scene`; the first violation is returned.
+pub fn validate(scene: &Scene) -> Result<(), Violation> {
+    if scene.version != marcher_core::scene::SCENE_VERSION {
+        return fail(
+            "version",
+            format!(
+                "this Marcher reads scene format version {}, the file has {}",
+                marcher_core::scene::SCENE_VERSION,
+                scene.version
+            ),
+        );
+    }
+    let img = &scene.image;
+    in_range("image.width", img.width, 1, MAX_SIDE)?;
+    in_range("image.height", img.height, 1, MAX_SIDE)?;
+    in_range("image.samples", img.samples, 1, MAX_SAMPLES)?;
+
+    let cam = &scene.camera;
+    finite3("camera.eye", cam.eye)?;
+    finite3("camera.target", cam.target)?;
+    finite3("camera.up", cam.up)?;
+    if !(cam.fov_y_deg > 0.0 && cam.fov_y_deg < 179.0) {
+        return fail(
+            "camera.fov_y_deg",
+            format!(
+                "must be between 0 and 179 degrees (exclusive), got {}",
+                cam.fov_y_deg
+            ),
+        );
+    }
+    let view = [
+        cam.target[0] - cam.eye[0],
+        cam.target[1] - cam.eye[1],
+        cam.target[2] - cam.eye[2],
+    ];
+    if len(view) < 1e-9 {
+        return fail("camera.target", "must differ from camera.eye");
+    }
+    let cross = [
+        view[1] * cam.up[2] - view[2] * cam.up[1],
+        view[2] * cam.up[0] - view[0] * cam.up[2],
+        view[0] * cam.up[1] - view[1] * cam.up[0],
+    ];
+    if len(cross) <= 1e-6 * len(view) * len(cam.up).max(1e-300) {
+        return fail(
+            "camera.up",
+            "must not be zero or parallel to the view direction (target − eye)",
+        );
+    }
+
+    let m = &scene.march;
+    in_range("march.max_steps", m.max_steps, 1, 1_000_000)?;
+    if !(m.epsilon > 0.0 && m.epsilon <= 1.0e3) {
+        return fail(
+            "march.epsilon",
+            format!("must be above 0 and at most 1000, got {}", m.epsilon),
+        );
+    }
+    if !(m.max_distance > 0.0 && m.max_distance <= 1.0e9) {
+        return fail(
+            "march.max_distance",
+            format!("must be above 0 and at most 1e9, got {}", m.max_distance),
+        );
+    }
+    if !(m.step_scale > 0.0 && m.step_scale <= 1.0) {
+        return fail(
+            "march.step_scale",
+            format!(
+                "must be above 0 and at most 1 (a longer step could cross the surface), got {}",
+                m.step_scale
+            ),
+        );
+    }
+    in_range("march.refine_steps", m.refine_steps, 0, 64)?;
+
+    let mat = &scene.material;
+    colour("material.ambient", mat.ambient)?;
+    colour("material.diffuse", mat.diffuse)?;
+    colour("material.specular", mat.specular)?;
+    if !(0.0..=1.0e4).contains(&mat.exponent) {
+        return fail(
+            "material.exponent",
+            format!("must be between 0 and 10000, got {}", mat.exponent),
+        );
+    }
+
+    let att = scene.lighting.attenuation;
+    finite3("lighting.attenuation", att)?;
+    if !att.iter().all(|&a| (0.0..=1.0).contains(&a)) {
+        return fail(
+            "lighting.attenuation",
+            format!(
+                "each channel is the fraction of light kept per unit distance, between 0 and 1, got {att:?}"
+            ),
+        );
+    }
+
+    if scene.lights.len() > MAX_LIGHTS {
+        return fail(
+            "light",
+            format!("at most {MAX_LIGHTS} lights, got {}", scene.lights.len()),
+        );
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        let f = |name: &str| format!("light[{i}].{name}");
+        colour(&f("color"), l.color)?;
+        if !(0.0..=1.0e6).contains(&l.intensity) {
+            return fail(
+                f("intensity"),
+                format!("must be between 0 and 1e6, got {}", l.intensity),
+            );
+        }
+        match l.kind {
+            LightKind::Directional => {
+                if l.position.is_some() {
+                    return fail(
+                        f("position"),
+                        "a directional light has no position (use `direction`, or `type = \"point\"`)",
+                    );
+                }
+                if let Some(d) = l.direction {
+                    finite3(&f("direction"), d)?;
+                    if len(d) < 1e-9 {
+                        return fail(f("direction"), "must not be zero");
+                    }
+                }
+                if !(0.0..45.0).contains(&l.radius) {
+                    return fail(
+                        f("radius"),
+                        format!(
+                            "a directional light's radius is an angle in degrees, from 0 up to 45, got {}",
+                            l.radius
+                        ),
+                    );
+                }
+            }
+            LightKind::Point => {
+                if l.direction.is_some() {
+                    return fail(
+                        f("direction"),
+                        "a point light has no direction (use `position`, or `type = \"directional\"`)",
+                    );
+                }
+                if let Some(p) = l.position {
+                    finite3(&f("position"), p)?;
+                }
+                if !(0.0..=1.0e6).contains(&l.radius) {
+                    return fail(
+                        f("radius"),
+                        format!("must be between 0 and 1e6 scene units, got {}", l.radius),
+                    );
+                }
+            }
+        }
+    }
+
+    colour("background.color", scene.background.color)?;
+    if let Some(top) = scene.background.top {
+        colour("background.top", top)?;
+    }
+    if !matches!(scene.output.bit_depth, 8 | 16) {
+        return fail(
+            "output.bit_depth",
+            format!("must be 8 or 16, got {}", scene.output.bit_depth),
+        );
+    }
+    Ok(())
+}
