@@ -126,6 +126,7 @@ macro_rules! registry {
 
 registry! {
     quat_julia::QuatJulia,
+    sphere::Sphere,
 }
 
 impl Default for Fractal {
