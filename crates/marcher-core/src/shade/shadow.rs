@@ -78,6 +78,35 @@ mod tests {
         );
     }
 
+    /// A ball of radius ½ floating at height 1 over the ground plane y = 0, lit from a
+    /// direction: a ground point is in shadow exactly when the ray from it towards the light
+    /// passes through the ball — except within a hair of the shadow's edge.
+    #[test]
+    fn a_balls_hard_shadow_on_a_plane_falls_where_geometry_says() {
+        let scene = |p: Vec3| ball(p).min(p.y);
+        let l = Vec3::new(0.6, 1.0, -0.3).normalize();
+        let centre = Vec3::new(0.0, 1.0, 0.0);
+        let eps = 1e-4;
+        let (mut checked, mut shadowed) = (0, 0);
+        for i in 0..80 {
+            for k in 0..80 {
+                let ground = Vec3::new(-2.0 + 0.05 * i as f32, 0.0, -2.0 + 0.05 * k as f32);
+                // Distance from the ball's centre to the ray ground + t·l, t ≥ 0.
+                let t_closest = (centre - ground).dot(l).max(0.0);
+                let miss_by = (ground + l * t_closest - centre).length() - 0.5;
+                if miss_by.abs() < 0.01 {
+                    continue;
+                }
+                // Start where a refined hit would be: at the epsilon level above the ground.
+                let lit = hard_shadow(scene, ground + Vec3::Y * eps, l, 10.0, eps, 500);
+                assert_eq!(lit == 0.0, miss_by < 0.0, "ground point {ground}");
+                checked += 1;
+                shadowed += (lit == 0.0) as u32;
+            }
+        }
+        assert!(checked > 6000 && shadowed > 100, "{checked} checked, {shadowed} in shadow");
+    }
+
     #[test]
     fn soft_shadow_has_a_penumbra() {
         let angle = 0.1;

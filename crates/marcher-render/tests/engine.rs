@@ -1,0 +1,74 @@
+//! The engine's guarantees: determinism, the budget, cancellation, AOVs.
+
+mod common;
+
+use marcher_render::{RenderError, RenderOptions};
+use std::sync::atomic::AtomicBool;
+
+fn small_julia() -> marcher_core::Scene {
+    let mut s = common::load("scenes/julia.toml");
+    s.image.width = 64;
+    s.image.height = 48;
+    s
+}
+
+#[test]
+fn one_and_two_threads_give_identical_films() {
+    let s = small_julia();
+    let a = common::render(&s, Some(1), true);
+    let b = common::render(&s, Some(2), true);
+    assert!(a == b, "films differ between thread counts");
+    let pa = marcher_render::png_bytes(&a, s.output.encoding, 8, Some("x")).unwrap();
+    let pb = marcher_render::png_bytes(&b, s.output.encoding, 8, Some("x")).unwrap();
+    assert_eq!(pa, pb);
+}
+
+#[test]
+fn images_beyond_the_pixel_budget_are_refused_before_allocating() {
+    let mut s = small_julia();
+    s.image.width = 65_535;
+    s.image.height = 65_535;
+    let e = marcher_render::render(&s, &RenderOptions::default()).unwrap_err();
+    assert!(matches!(e, RenderError::TooLarge { .. }));
+    assert!(e.to_string().contains("GiB"), "{e}");
+}
+
+#[test]
+fn a_cancelled_render_returns_cancelled() {
+    let s = small_julia();
+    let cancel = AtomicBool::new(true);
+    let e = marcher_render::render(&s, &RenderOptions { cancel: Some(&cancel), ..Default::default() });
+    assert!(matches!(e, Err(RenderError::Cancelled)));
+}
+
+#[test]
+fn progress_reports_every_row() {
+    let s = small_julia();
+    let seen = std::sync::atomic::AtomicUsize::new(0);
+    let progress = |_done: usize, total: usize| {
+        assert_eq!(total, 48);
+        seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    };
+    marcher_render::render(&s, &RenderOptions { progress: Some(&progress), ..Default::default() }).unwrap();
+    assert_eq!(seen.into_inner(), 48);
+}
+
+#[test]
+fn the_exr_holds_colour_depth_normal_and_steps() {
+    let s = small_julia();
+    let film = common::render(&s, None, true);
+    let dir = std::env::temp_dir().join(format!("marcher-exr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("aovs.exr");
+    marcher_render::write_exr(&path, &film).unwrap();
+    let image = exr::prelude::read_all_flat_layers_from_file(&path).unwrap();
+    let names: Vec<String> =
+        image.layer_data[0].channel_data.list.iter().map(|c| c.name.to_string()).collect();
+    for want in ["R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "steps"] {
+        assert!(names.iter().any(|n| n == want), "{want} missing from {names:?}");
+    }
+    let z = image.layer_data[0].channel_data.list.iter().find(|c| c.name.to_string() == "Z").unwrap();
+    let depths: Vec<f32> = (0..64 * 48).map(|i| z.sample_data.value_by_flat_index(i).to_f32()).collect();
+    assert!(depths.iter().any(|d| d.is_infinite()) && depths.iter().any(|d| d.is_finite()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,92 @@
+//! Every shipped scene renders; the peer scene matches Mandelbulber2's picture; golden
+//! images guard the look of the presets.
+//!
+//! Goldens live in `tests/golden/`; a failing comparison writes the new image to
+//! `tests/golden-failures/` (ignored by git). `MARCHER_BLESS=1 cargo test` re-blesses.
+
+mod common;
+
+use marcher_render::{Rgb8, compare};
+use std::path::{Path, PathBuf};
+
+fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            scene_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
+    let mut files = Vec::new();
+    scene_files(&common::repo().join("scenes"), &mut files);
+    assert!(files.len() >= 2, "scenes found: {files:?}");
+    for f in files {
+        let mut s = marcher_scene::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        s.image.width = 40;
+        s.image.height = 30;
+        s.image.samples = 1;
+        let film = common::render(&s, None, true);
+        assert!(film.color.iter().flatten().all(|v| v.is_finite()), "{}: non-finite colour", f.display());
+        let cover = film.coverage().unwrap();
+        assert!(cover > 0.02 && cover < 0.98, "{}: {:.1} % of rays hit", f.display(), 100.0 * cover);
+    }
+}
+
+#[test]
+fn the_peer_julia_scene_matches_mandelbulber2() {
+    let s = common::load("scenes/peers/julia_quat.toml");
+    let ours = common::to_rgb8(&s, &common::render(&s, None, false));
+    let peer = Rgb8::read_png(&common::repo().join("tests/peers/julia_quat.mandelbulber2.png")).unwrap();
+    let c = compare(&ours, &peer).unwrap();
+    assert!(c.hit_agreement >= 0.995, "hit/miss agreement {:.4}", c.hit_agreement);
+    assert!(c.mean_grey_difference <= 2.0, "mean grey difference {:.3}", c.mean_grey_difference);
+}
+
+/// Compares a render with its golden image: at most 1 % of pixels may differ by more than
+/// 8 levels and the mean difference must stay under 1 level.
+fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
+    let mut s = common::load(scene_rel);
+    s.image.width = width;
+    s.image.height = height;
+    let film = common::render(&s, None, false);
+    let golden = common::repo().join("tests/golden").join(format!("{name}.png"));
+    let bless = std::env::var_os("MARCHER_BLESS").is_some();
+    if bless || !golden.exists() {
+        assert!(bless, "{} is missing: run with MARCHER_BLESS=1 to create it", golden.display());
+        marcher_render::write_png(&golden, &film, s.output.encoding, 8, None).unwrap();
+        return;
+    }
+    let ours = common::to_rgb8(&s, &film);
+    let want = Rgb8::read_png(&golden).unwrap();
+    let (w, h) = (want.width, want.height);
+    assert_eq!((ours.width, ours.height), (w, h));
+    let diffs: Vec<i32> = ours.data.iter().zip(&want.data).map(|(&a, &b)| (a as i32 - b as i32).abs()).collect();
+    let big = diffs.chunks(3).filter(|px| px.iter().any(|&d| d > 8)).count() as f64 / (w * h) as f64;
+    let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
+    if big > 0.01 || mean > 1.0 {
+        let dir = common::repo().join("tests/golden-failures");
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join(format!("{name}.png"));
+        marcher_render::write_png(&out, &film, s.output.encoding, 8, None).unwrap();
+        panic!(
+            "{name}: {:.2} % of pixels differ by more than 8 levels, mean {mean:.3}; see {}",
+            100.0 * big,
+            out.display()
+        );
+    }
+}
+
+#[test]
+fn golden_default_julia() {
+    check_golden("julia", "scenes/julia.toml", 96, 72);
+}
+
+#[test]
+fn golden_peer_julia() {
+    check_golden("peer_julia_quat", "scenes/peers/julia_quat.toml", 96, 72);
+}
