@@ -31,11 +31,14 @@ pub(crate) fn bytes_per_pixel(aovs: bool) -> u64 {
     12 + 6 + if aovs { 4 + 12 + 4 } else { 0 }
 }
 
+/// One row of the depth, normal and step buffers.
+type AovRow<'a> = (&'a mut [f32], &'a mut [[f32; 3]], &'a mut [u32]);
+
 /// Mutable access to one row of every buffer.
 pub(crate) struct Row<'a> {
     pub(crate) y: u32,
     color: &'a mut [[f32; 3]],
-    aovs: Option<(&'a mut [f32], &'a mut [[f32; 3]], &'a mut [u32])>,
+    aovs: Option<AovRow<'a>>,
 }
 
 impl Row<'_> {

@@ -33,8 +33,8 @@ fn a_spheres_silhouette_covers_its_analytic_area() {
 
 #[test]
 fn a_spheres_depth_is_the_distance_to_its_front() {
-    let mut scene = marcher_core::Scene::default();
-    scene.fractal = Fractal::from_tag("sphere").unwrap();
+    let mut scene =
+        marcher_core::Scene { fractal: Fractal::from_tag("sphere").unwrap(), ..Default::default() };
     scene.image.width = 21;
     scene.image.height = 21;
     scene.march.epsilon_mode = EpsilonMode::Absolute;

@@ -1,0 +1,375 @@
+//! End-to-end tests of the `marcher` binary: each runs the real executable in its own
+//! temporary folder and checks exit codes, messages and the files written (or not).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+const JULIA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/julia.toml");
+
+/// Tiny image flags so every render stays fast.
+const TINY: [&str; 4] = ["--width", "24", "--height", "18"];
+
+/// A temporary folder unique to this process and test, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(test: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("marcher-cli-test-{}-{test}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).expect("create temp dir");
+        TempDir(dir)
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    /// The names in the folder, sorted.
+    fn entries(&self) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(&self.0)
+            .expect("read temp dir")
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+fn marcher(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(args)
+        .output()
+        .expect("run marcher")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Asserts the exit code, showing both streams on failure.
+#[track_caller]
+fn assert_code(o: &Output, code: i32) {
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "expected exit {code}\nstdout: {}\nstderr: {}",
+        stdout(o),
+        stderr(o)
+    );
+}
+
+/// Renders `scene` to `out` with the tiny size plus `extra` flags; must succeed.
+#[track_caller]
+fn render_ok(scene: &str, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["render", scene, "-o", s(out)];
+    args.extend_from_slice(&TINY);
+    args.extend_from_slice(extra);
+    let o = marcher(&args);
+    assert_code(&o, 0);
+    o
+}
+
+/// Width and height from a PNG's IHDR chunk (checked to be a PNG first).
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "not a PNG: {:?}",
+        &bytes[..bytes.len().min(8)]
+    );
+    assert_eq!(&bytes[12..16], b"IHDR", "first chunk is IHDR");
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+/// Writes a scene file and returns its path.
+fn scene_file(dir: &TempDir, name: &str, text: &str) -> PathBuf {
+    let p = dir.path(name);
+    fs::write(&p, text).expect("write scene");
+    p
+}
+
+#[test]
+fn rendering_writes_a_png_of_the_requested_size_and_prints_a_summary() {
+    let dir = TempDir::new("summary");
+    let out = dir.path("a.png");
+    let o = render_ok(JULIA, &out, &[]);
+    assert_eq!(png_size(&fs::read(&out).unwrap()), (24, 18));
+    let text = stdout(&o);
+    assert_eq!(text.lines().count(), 1, "one line: {text:?}");
+    assert!(text.contains("24×18"), "names the size: {text:?}");
+    assert!(text.contains("rays/s"), "gives rays per second: {text:?}");
+    assert!(text.contains("a.png"), "names the output: {text:?}");
+
+    let quiet = dir.path("q.png");
+    let o = render_ok(JULIA, &quiet, &["--quiet"]);
+    assert!(
+        o.stdout.is_empty(),
+        "--quiet prints nothing: {:?}",
+        stdout(&o)
+    );
+    assert!(
+        o.stderr.is_empty(),
+        "--quiet prints nothing: {:?}",
+        stderr(&o)
+    );
+    assert_eq!(png_size(&fs::read(&quiet).unwrap()), (24, 18));
+}
+
+#[test]
+fn the_png_carries_the_scene_and_rerenders_to_identical_bytes() {
+    let dir = TempDir::new("embedded");
+    let old = dir.path("old.png");
+    render_ok(JULIA, &old, &["--quiet"]);
+    let new = dir.path("new.png");
+    // No size flags: the overrides were stored in the embedded scene.
+    let o = marcher(&["render", s(&old), "-o", s(&new), "--quiet"]);
+    assert_code(&o, 0);
+    let (a, b) = (fs::read(&old).unwrap(), fs::read(&new).unwrap());
+    assert_eq!(png_size(&b), (24, 18));
+    assert!(
+        a == b,
+        "re-rendering the embedded scene gives the same bytes"
+    );
+}
+
+#[test]
+fn a_toml_unknown_key_exits_2_with_file_line_column_and_field() {
+    let dir = TempDir::new("unknown_key");
+    let scene = scene_file(&dir, "bad.toml", "[image]\nwidht = 3\n");
+    let out = dir.path("out.png");
+    let o = marcher(&["render", s(&scene), "-o", s(&out)]);
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains("bad.toml:2:1:"), "file:line:column: {err}");
+    assert!(err.contains("image.widht"), "names the field: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn a_toml_syntax_error_exits_2_with_file_line_column() {
+    let dir = TempDir::new("syntax");
+    let scene = scene_file(&dir, "bad.toml", "[image]\nwidth = = 3\n");
+    let out = dir.path("out.png");
+    let o = marcher(&["render", s(&scene), "-o", s(&out)]);
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains("bad.toml:2:"), "file:line:column: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn an_out_of_range_value_exits_2_naming_the_field_and_line() {
+    let dir = TempDir::new("range");
+    let scene = scene_file(&dir, "bad.toml", "[fractal]\niterations = 0\n");
+    let out = dir.path("out.png");
+    let o = marcher(&["render", s(&scene), "-o", s(&out)]);
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains("bad.toml:2:"), "names the line: {err}");
+    assert!(err.contains("fractal.iterations"), "names the field: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn a_missing_scene_file_exits_2_and_names_the_path() {
+    let dir = TempDir::new("missing_scene");
+    let scene = dir.path("no-such-scene.toml");
+    let out = dir.path("out.png");
+    let o = marcher(&["render", s(&scene), "-o", s(&out)]);
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains(s(&scene)), "names the path: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn an_output_in_a_missing_folder_exits_1_and_creates_nothing() {
+    let dir = TempDir::new("missing_folder");
+    let out = dir.path("no-such-folder").join("out.png");
+    let mut args = vec!["render", JULIA, "-o", s(&out)];
+    args.extend_from_slice(&TINY);
+    let o = marcher(&args);
+    assert_code(&o, 1);
+    let err = stderr(&o);
+    assert!(err.contains("no-such-folder"), "names the folder: {err}");
+    assert!(!out.exists(), "no file created");
+    assert!(
+        dir.entries().is_empty(),
+        "nothing created: {:?}",
+        dir.entries()
+    );
+}
+
+#[test]
+fn an_output_that_is_a_directory_exits_1_and_leaves_no_temporary_file() {
+    let dir = TempDir::new("output_is_dir");
+    let out = dir.path("taken");
+    fs::create_dir(&out).unwrap();
+    let mut args = vec!["render", JULIA, "-o", s(&out)];
+    args.extend_from_slice(&TINY);
+    let o = marcher(&args);
+    assert_code(&o, 1);
+    let err = stderr(&o);
+    assert!(err.contains("cannot write"), "says why: {err}");
+    assert!(out.is_dir(), "the directory is untouched");
+    assert_eq!(
+        fs::read_dir(&out).unwrap().count(),
+        0,
+        "nothing written inside the directory"
+    );
+    let entries = dir.entries();
+    assert_eq!(entries, ["taken"], "no temporary file left: {entries:?}");
+    assert!(
+        !entries.iter().any(|n| n.ends_with(".tmp")),
+        "no .NAME.PID.tmp left: {entries:?}"
+    );
+}
+
+#[test]
+fn bad_flag_values_exit_2_and_name_the_flag() {
+    let dir = TempDir::new("bad_flags");
+    let out = dir.path("out.png");
+
+    let mut args = vec!["render", JULIA, "-o", s(&out), "--samples", "0"];
+    args.extend_from_slice(&TINY);
+    let o = marcher(&args);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("--samples"), "{}", stderr(&o));
+
+    let mut args = vec!["render", JULIA, "-o", s(&out), "--threads", "0"];
+    args.extend_from_slice(&TINY);
+    let o = marcher(&args);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("--threads"), "{}", stderr(&o));
+
+    let o = marcher(&["render", JULIA, "-o", s(&out), "--width", "0"]);
+    assert_code(&o, 2);
+    assert!(stderr(&o).contains("--width"), "{}", stderr(&o));
+
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn an_image_beyond_the_pixel_budget_exits_2_quickly_and_writes_nothing() {
+    let dir = TempDir::new("budget");
+    let out = dir.path("huge.png");
+    let start = Instant::now();
+    let o = marcher(&[
+        "render",
+        JULIA,
+        "-o",
+        s(&out),
+        "--width",
+        "65535",
+        "--height",
+        "65535",
+    ]);
+    let took = start.elapsed();
+    assert_code(&o, 2);
+    let err = stderr(&o);
+    assert!(err.contains("GiB"), "mentions memory: {err}");
+    assert!(err.contains("65535×65535"), "names the size: {err}");
+    assert!(took < Duration::from_secs(10), "refused quickly: {took:?}");
+    assert!(!out.exists(), "nothing written");
+    assert!(
+        dir.entries().is_empty(),
+        "nothing written: {:?}",
+        dir.entries()
+    );
+}
+
+#[test]
+fn aovs_writes_an_exr() {
+    let dir = TempDir::new("aovs");
+    let out = dir.path("out.png");
+    let exr = dir.path("out.exr");
+    render_ok(JULIA, &out, &["--quiet", "--aovs", s(&exr)]);
+    let bytes = fs::read(&exr).unwrap();
+    assert!(
+        bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]),
+        "EXR magic: {:?}",
+        &bytes[..bytes.len().min(4)]
+    );
+    assert_eq!(png_size(&fs::read(&out).unwrap()), (24, 18));
+}
+
+#[test]
+fn one_and_two_threads_give_identical_pngs() {
+    let dir = TempDir::new("threads");
+    let one = dir.path("one.png");
+    let two = dir.path("two.png");
+    render_ok(JULIA, &one, &["--quiet", "--threads", "1"]);
+    render_ok(JULIA, &two, &["--quiet", "--threads", "2"]);
+    assert!(
+        fs::read(&one).unwrap() == fs::read(&two).unwrap(),
+        "byte-identical across thread counts"
+    );
+}
+
+#[test]
+fn list_prints_a_line_per_formula() {
+    let o = marcher(&["list"]);
+    assert_code(&o, 0);
+    let text = stdout(&o);
+    let tags: Vec<&str> = text
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap_or(""))
+        .collect();
+    assert!(tags.contains(&"quat_julia"), "{text}");
+    assert!(tags.contains(&"sphere"), "{text}");
+    let expected: Vec<&str> = marcher_core::FORMULAS.iter().map(|f| f.tag).collect();
+    assert_eq!(tags, expected, "one line per formula, in order: {text}");
+    for line in text.lines() {
+        assert!(
+            line.ends_with("DE)") || line.ends_with("DE lower bound)"),
+            "{line}"
+        );
+    }
+}
+
+#[test]
+fn a_failed_render_leaves_an_existing_output_unchanged() {
+    let dir = TempDir::new("keep_old");
+    let out = dir.path("out.png");
+    let old = b"an earlier render, to be kept".to_vec();
+    fs::write(&out, &old).unwrap();
+    let scene = scene_file(&dir, "bad.toml", "[image]\nwidht = 3\n");
+    let o = marcher(&["render", s(&scene), "-o", s(&out)]);
+    assert_code(&o, 2);
+    assert_eq!(fs::read(&out).unwrap(), old, "the old output is unchanged");
+    assert_eq!(
+        dir.entries(),
+        ["bad.toml", "out.png"],
+        "nothing else written"
+    );
+}
+
+#[test]
+fn compare_of_an_image_with_itself_reports_full_agreement() {
+    let dir = TempDir::new("compare");
+    let a = dir.path("a.png");
+    render_ok(JULIA, &a, &["--quiet"]);
+    let o = marcher(&["compare", s(&a), s(&a)]);
+    assert_code(&o, 0);
+    let text = stdout(&o);
+    assert!(text.contains("100.000 %"), "{text}");
+    assert!(text.contains("0.000 levels"), "no grey difference: {text}");
+}
