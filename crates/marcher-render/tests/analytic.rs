@@ -22,19 +22,32 @@ fn a_spheres_silhouette_covers_its_analytic_area() {
     scene.march.epsilon = 1e-5;
     scene.march.max_steps = 2000;
     let film = common::render(&scene, None, true);
-    let hits = film.aovs.as_ref().unwrap().depth.iter().filter(|d| d.is_finite()).count() as f64;
+    let hits = film
+        .aovs
+        .as_ref()
+        .unwrap()
+        .depth
+        .iter()
+        .filter(|d| d.is_finite())
+        .count() as f64;
     // The silhouette is a circle of angular radius asin(r/D); on the image plane at
     // distance 1 its radius is tan of that, and the plane is 2·tan(fov/2) = height pixels.
     let alpha = (radius / distance).asin();
-    let rho = alpha.tan() / (2.0 * (0.5 * scene.camera.fov_y_deg.to_radians()).tan()) * scene.image.height as f64;
+    let rho = alpha.tan() / (2.0 * (0.5 * scene.camera.fov_y_deg.to_radians()).tan())
+        * scene.image.height as f64;
     let area = std::f64::consts::PI * rho * rho;
-    assert!((hits / area - 1.0).abs() < 0.01, "{hits} pixels hit, analytic area {area:.1}");
+    assert!(
+        (hits / area - 1.0).abs() < 0.01,
+        "{hits} pixels hit, analytic area {area:.1}"
+    );
 }
 
 #[test]
 fn a_spheres_depth_is_the_distance_to_its_front() {
-    let mut scene =
-        marcher_core::Scene { fractal: Fractal::from_tag("sphere").unwrap(), ..Default::default() };
+    let mut scene = marcher_core::Scene {
+        fractal: Fractal::from_tag("sphere").unwrap(),
+        ..Default::default()
+    };
     scene.image.width = 21;
     scene.image.height = 21;
     scene.march.epsilon_mode = EpsilonMode::Absolute;
@@ -42,7 +55,11 @@ fn a_spheres_depth_is_the_distance_to_its_front() {
     let film = common::render(&scene, None, true);
     let a = film.aovs.unwrap();
     let centre = 10 * 21 + 10;
-    assert!((a.depth[centre] - 2.0).abs() < 1e-3, "depth {}", a.depth[centre]);
+    assert!(
+        (a.depth[centre] - 2.0).abs() < 1e-3,
+        "depth {}",
+        a.depth[centre]
+    );
     let n = a.normal[centre];
     assert!((n[2] - 1.0).abs() < 1e-3, "normal {n:?}");
     assert!(a.steps[centre] >= 1);

@@ -37,7 +37,13 @@ fn images_beyond_the_pixel_budget_are_refused_before_allocating() {
 fn a_cancelled_render_returns_cancelled() {
     let s = small_julia();
     let cancel = AtomicBool::new(true);
-    let e = marcher_render::render(&s, &RenderOptions { cancel: Some(&cancel), ..Default::default() });
+    let e = marcher_render::render(
+        &s,
+        &RenderOptions {
+            cancel: Some(&cancel),
+            ..Default::default()
+        },
+    );
     assert!(matches!(e, Err(RenderError::Cancelled)));
 }
 
@@ -49,7 +55,14 @@ fn progress_reports_every_row() {
         assert_eq!(total, 48);
         seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
-    marcher_render::render(&s, &RenderOptions { progress: Some(&progress), ..Default::default() }).unwrap();
+    marcher_render::render(
+        &s,
+        &RenderOptions {
+            progress: Some(&progress),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert_eq!(seen.into_inner(), 48);
 }
 
@@ -62,13 +75,27 @@ fn the_exr_holds_colour_depth_normal_and_steps() {
     let path = dir.join("aovs.exr");
     marcher_render::write_exr(&path, &film).unwrap();
     let image = exr::prelude::read_all_flat_layers_from_file(&path).unwrap();
-    let names: Vec<String> =
-        image.layer_data[0].channel_data.list.iter().map(|c| c.name.to_string()).collect();
+    let names: Vec<String> = image.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
     for want in ["R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "steps"] {
-        assert!(names.iter().any(|n| n == want), "{want} missing from {names:?}");
+        assert!(
+            names.iter().any(|n| n == want),
+            "{want} missing from {names:?}"
+        );
     }
-    let z = image.layer_data[0].channel_data.list.iter().find(|c| c.name.to_string() == "Z").unwrap();
-    let depths: Vec<f32> = (0..64 * 48).map(|i| z.sample_data.value_by_flat_index(i).to_f32()).collect();
+    let z = image.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name.to_string() == "Z")
+        .unwrap();
+    let depths: Vec<f32> = (0..64 * 48)
+        .map(|i| z.sample_data.value_by_flat_index(i).to_f32())
+        .collect();
     assert!(depths.iter().any(|d| d.is_infinite()) && depths.iter().any(|d| d.is_finite()));
     std::fs::remove_dir_all(&dir).unwrap();
 }

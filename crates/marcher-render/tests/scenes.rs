@@ -31,9 +31,18 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
         s.image.height = 30;
         s.image.samples = 1;
         let film = common::render(&s, None, true);
-        assert!(film.color.iter().flatten().all(|v| v.is_finite()), "{}: non-finite colour", f.display());
+        assert!(
+            film.color.iter().flatten().all(|v| v.is_finite()),
+            "{}: non-finite colour",
+            f.display()
+        );
         let cover = film.coverage().unwrap();
-        assert!(cover > 0.02 && cover < 0.98, "{}: {:.1} % of rays hit", f.display(), 100.0 * cover);
+        assert!(
+            cover > 0.02 && cover < 0.98,
+            "{}: {:.1} % of rays hit",
+            f.display(),
+            100.0 * cover
+        );
     }
 }
 
@@ -41,10 +50,19 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
 fn the_peer_julia_scene_matches_mandelbulber2() {
     let s = common::load("scenes/peers/julia_quat.toml");
     let ours = common::to_rgb8(&s, &common::render(&s, None, false));
-    let peer = Rgb8::read_png(&common::repo().join("tests/peers/julia_quat.mandelbulber2.png")).unwrap();
+    let peer =
+        Rgb8::read_png(&common::repo().join("tests/peers/julia_quat.mandelbulber2.png")).unwrap();
     let c = compare(&ours, &peer).unwrap();
-    assert!(c.hit_agreement >= 0.995, "hit/miss agreement {:.4}", c.hit_agreement);
-    assert!(c.mean_grey_difference <= 2.0, "mean grey difference {:.3}", c.mean_grey_difference);
+    assert!(
+        c.hit_agreement >= 0.995,
+        "hit/miss agreement {:.4}",
+        c.hit_agreement
+    );
+    assert!(
+        c.mean_grey_difference <= 2.0,
+        "mean grey difference {:.3}",
+        c.mean_grey_difference
+    );
 }
 
 /// Compares a render with its golden image: at most 1 % of pixels may differ by more than
@@ -54,10 +72,16 @@ fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
     s.image.width = width;
     s.image.height = height;
     let film = common::render(&s, None, false);
-    let golden = common::repo().join("tests/golden").join(format!("{name}.png"));
+    let golden = common::repo()
+        .join("tests/golden")
+        .join(format!("{name}.png"));
     let bless = std::env::var_os("MARCHER_BLESS").is_some();
     if bless || !golden.exists() {
-        assert!(bless, "{} is missing: run with MARCHER_BLESS=1 to create it", golden.display());
+        assert!(
+            bless,
+            "{} is missing: run with MARCHER_BLESS=1 to create it",
+            golden.display()
+        );
         marcher_render::write_png(&golden, &film, s.output.encoding, 8, None).unwrap();
         return;
     }
@@ -65,8 +89,17 @@ fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
     let want = Rgb8::read_png(&golden).unwrap();
     let (w, h) = (want.width, want.height);
     assert_eq!((ours.width, ours.height), (w, h));
-    let diffs: Vec<i32> = ours.data.iter().zip(&want.data).map(|(&a, &b)| (a as i32 - b as i32).abs()).collect();
-    let big = diffs.chunks(3).filter(|px| px.iter().any(|&d| d > 8)).count() as f64 / (w * h) as f64;
+    let diffs: Vec<i32> = ours
+        .data
+        .iter()
+        .zip(&want.data)
+        .map(|(&a, &b)| (a as i32 - b as i32).abs())
+        .collect();
+    let big = diffs
+        .chunks(3)
+        .filter(|px| px.iter().any(|&d| d > 8))
+        .count() as f64
+        / (w * h) as f64;
     let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
     if big > 0.01 || mean > 1.0 {
         let dir = common::repo().join("tests/golden-failures");

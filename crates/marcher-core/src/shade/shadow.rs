@@ -104,7 +104,10 @@ mod tests {
                 shadowed += (lit == 0.0) as u32;
             }
         }
-        assert!(checked > 6000 && shadowed > 100, "{checked} checked, {shadowed} in shadow");
+        assert!(
+            checked > 6000 && shadowed > 100,
+            "{checked} checked, {shadowed} in shadow"
+        );
     }
 
     #[test]
