@@ -373,3 +373,36 @@ fn compare_of_an_image_with_itself_reports_full_agreement() {
     assert!(text.contains("100.000 %"), "{text}");
     assert!(text.contains("0.000 levels"), "no grey difference: {text}");
 }
+
+#[test]
+fn a_missing_texture_exits_2_naming_the_path() {
+    let dir = std::env::temp_dir().join(format!(
+        "marcher-cli-test-{}-missing-texture",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("t.toml");
+    std::fs::write(
+        &scene,
+        "[orbit_trap]\nenabled = true\nmode = \"texture\"\ntexture = \"nope.png\"\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            dir.join("o.png").to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("t.toml:4:1: orbit_trap.texture") && err.contains("nope.png"),
+        "{err}"
+    );
+    assert!(!dir.join("o.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

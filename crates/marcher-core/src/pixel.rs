@@ -9,7 +9,7 @@ use crate::march::{Epsilon, MarchLimits, sphere_interval, sphere_trace};
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, Scene, SpecularModel};
-use crate::shade::{hard_shadow, phong, soft_shadow};
+use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
 use glam::Vec3;
 
 /// One pixel's result.
@@ -62,6 +62,7 @@ pub struct Kernel {
     background: Vec3,
     background_top: Option<Vec3>,
     samples: u32,
+    trap: Option<TrapColoring>,
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -140,6 +141,7 @@ impl Kernel {
             background: v3(scene.background.color),
             background_top: scene.background.top.map(v3),
             samples: img.samples.max(1),
+            trap: TrapColoring::new(&scene.orbit_trap),
         }
     }
 
@@ -200,7 +202,15 @@ impl Kernel {
             NormalMethod::Central => 0.0,
         };
         let n = estimate_normal(de_at, p, de_p, eps, self.normal);
-        let mut color = self.shade(p, n, rd, eps);
+        let diffuse = match &self.trap {
+            None => self.diffuse,
+            Some(coloring) => {
+                let mut trap = coloring.recorder();
+                self.fractal.de(V3::<f32>::splat(p), &mut trap);
+                coloring.diffuse(&trap, self.diffuse)
+            }
+        };
+        let mut color = self.shade(p, n, rd, eps, diffuse);
         if let Some(ln_a) = self.ln_attenuation {
             color *= (ln_a * m.t).exp();
         }
@@ -221,8 +231,9 @@ impl Kernel {
         }
     }
 
-    /// Phong shading of surface point `p` with normal `n` seen along `rd`.
-    fn shade(&self, p: Vec3, n: Vec3, rd: Vec3, eps: f32) -> Vec3 {
+    /// Phong shading of surface point `p` with normal `n` and diffuse colour `diffuse`, seen
+    /// along `rd`.
+    fn shade(&self, p: Vec3, n: Vec3, rd: Vec3, eps: f32, diffuse: Vec3) -> Vec3 {
         let de = |q: Vec3| self.fractal.de_at(q);
         let v = -rd;
         let mut color = self.ambient;
@@ -258,15 +269,7 @@ impl Kernel {
                 1.0
             };
             if visible > 0.0 {
-                let reflected = phong(
-                    n,
-                    l,
-                    v,
-                    self.diffuse,
-                    self.specular,
-                    self.exponent,
-                    self.model,
-                );
+                let reflected = phong(n, l, v, diffuse, self.specular, self.exponent, self.model);
                 color += radiance * visible * reflected;
             }
         }

@@ -35,6 +35,8 @@ pub struct Scene {
     /// The lights (`[[light]]` tables).
     #[cfg_attr(feature = "serde", serde(rename = "light"))]
     pub lights: Vec<Light>,
+    /// Orbit-trap colouring.
+    pub orbit_trap: OrbitTrap,
     /// What rays that miss see.
     pub background: Background,
     /// Pixel encoding of the output.
@@ -52,6 +54,7 @@ impl Default for Scene {
             material: Material::default(),
             lighting: Lighting::default(),
             lights: vec![Light::default()],
+            orbit_trap: OrbitTrap::default(),
             background: Background::default(),
             output: Output::default(),
         }
@@ -271,6 +274,108 @@ impl Light {
     pub const DEFAULT_DIRECTION: [f64; 3] = [0.5, 0.8, 0.6];
     /// Position of a point light when the scene gives none.
     pub const DEFAULT_POSITION: [f64; 3] = [2.0, 3.0, 3.0];
+}
+
+/// Which trap colours the surface; the numbers are the seed's OTType.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum TrapMode {
+    /// 0: red, green, blue = the orbit's closest approach to the planes x = 0 and y = 0,
+    /// and half its closest approach to the origin (the seed's example).
+    #[default]
+    Axes,
+    /// 1: the cosine palette of the closest approach to the origin.
+    Origin,
+    /// 2: the cosine palette of the closest approach to any coordinate plane.
+    Planes,
+    /// 3: the cosine palette of the closest approach to `point`.
+    Point,
+    /// 4: the texture, at u, v = the closest approaches to the planes x = 0 and y = 0.
+    Texture,
+}
+
+impl TrapMode {
+    /// The mode with the seed's OTType number.
+    pub fn from_number(n: u32) -> Option<Self> {
+        [
+            TrapMode::Axes,
+            TrapMode::Origin,
+            TrapMode::Planes,
+            TrapMode::Point,
+            TrapMode::Texture,
+        ]
+        .get(n as usize)
+        .copied()
+    }
+}
+
+/// The cosine palette colour(t) = a + b·cos(2π(c·t + d)).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Palette {
+    /// Offset.
+    pub a: [f64; 3],
+    /// Amplitude.
+    pub b: [f64; 3],
+    /// Frequency per unit of t.
+    pub c: [f64; 3],
+    /// Phase, in turns.
+    pub d: [f64; 3],
+}
+
+impl Default for Palette {
+    fn default() -> Self {
+        Palette {
+            a: [0.5, 0.5, 0.5],
+            b: [0.5, 0.5, 0.5],
+            c: [1.0, 1.0, 1.0],
+            d: [0.0, 0.1, 0.2],
+        }
+    }
+}
+
+/// Orbit-trap colouring: the colour from the trap replaces the material's diffuse colour
+/// (blended by `blend`) under the same Phong shading.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct OrbitTrap {
+    /// Colour by orbit traps (the seed's ActivateOT).
+    pub enabled: bool,
+    /// Which trap (the seed's OTType 0–4).
+    pub mode: TrapMode,
+    /// The trap point of mode `point`.
+    pub point: [f64; 3],
+    /// Trap distances are multiplied by this before they become colours or texture
+    /// coordinates.
+    pub scale: f64,
+    /// 1 replaces the diffuse colour with the trap colour, 0 leaves the material as it is.
+    pub blend: f64,
+    /// The palette of modes `origin`, `planes` and `point`.
+    pub palette: Palette,
+    /// Mode `texture`: a PNG or JPEG, relative to the scene file; without one, a built-in
+    /// checker pattern.
+    pub texture: Option<String>,
+    /// The decoded texture (loaded by `marcher-scene`; not part of the file).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub texture_image: Option<std::sync::Arc<crate::shade::Texture>>,
+}
+
+impl Default for OrbitTrap {
+    fn default() -> Self {
+        OrbitTrap {
+            enabled: false,
+            mode: TrapMode::Axes,
+            point: [1.0, 1.0, 1.0],
+            scale: 1.0,
+            blend: 1.0,
+            palette: Palette::default(),
+            texture: None,
+            texture_image: None,
+        }
+    }
 }
 
 /// What rays that miss see: a colour, or a vertical gradient when `top` is set.

@@ -123,3 +123,47 @@ fn golden_default_julia() {
 fn golden_peer_julia() {
     check_golden("peer_julia_quat", "scenes/peers/julia_quat.toml", 96, 72);
 }
+
+#[test]
+fn each_orbit_trap_mode_gives_a_different_image() {
+    let modes = ["axes", "origin", "planes", "point", "texture"];
+    let films: Vec<_> = modes
+        .iter()
+        .map(|m| {
+            let mut s = common::load(&format!("scenes/traps/{m}.toml"));
+            s.image.width = 48;
+            s.image.height = 36;
+            s.image.samples = 1;
+            assert!(s.orbit_trap.enabled);
+            (m, common::render(&s, None, false))
+        })
+        .collect();
+    let mut plain = common::load("scenes/traps/axes.toml");
+    plain.orbit_trap.enabled = false;
+    plain.image.width = 48;
+    plain.image.height = 36;
+    plain.image.samples = 1;
+    let plain = common::render(&plain, None, false);
+    for (i, (a, fa)) in films.iter().enumerate() {
+        assert!(fa.color != plain.color, "{a} looks like no trap at all");
+        for (b, fb) in &films[i + 1..] {
+            let differing = fa
+                .color
+                .iter()
+                .zip(&fb.color)
+                .filter(|(x, y)| x != y)
+                .count();
+            assert!(
+                differing > 100,
+                "{a} and {b} differ in only {differing} pixels"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_textured_trap_uses_the_texture_file() {
+    let s = common::load("scenes/traps/texture.toml");
+    let t = s.orbit_trap.texture_image.as_ref().expect("texture loaded");
+    assert_eq!(t.size(), (128, 128));
+}

@@ -6,12 +6,13 @@
 #![warn(missing_docs)]
 
 mod locate;
+mod texture;
 mod validate;
 
 use marcher_core::Scene;
 use std::path::{Path, PathBuf};
 
-pub use validate::{MAX_SAMPLES, validate};
+pub use validate::{MAX_SAMPLES, Violation, validate};
 
 /// The keyword of the PNG text chunk that carries the scene's TOML.
 pub const PNG_SCENE_KEY: &str = "marcher:scene";
@@ -74,7 +75,7 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
             message,
         })?;
         let text = text.ok_or_else(|| SceneError::NoEmbeddedScene { path: path.into() })?;
-        return from_toml_str(&text, &format!("{name} (embedded scene)"));
+        return parse(&text, &format!("{name} (embedded scene)"), path.parent());
     }
     let text = String::from_utf8(bytes).map_err(|e| {
         let (line, column) = locate::line_col_of_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
@@ -86,7 +87,7 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
             message: "not UTF-8 text".into(),
         }
     })?;
-    from_toml_str(&text, &name)
+    parse(&text, &name, path.parent())
 }
 
 /// The scene TOML stored in a PNG's `marcher:scene` chunk, if any.
@@ -102,11 +103,35 @@ pub fn embedded_scene(png_bytes: &[u8]) -> Result<Option<String>, String> {
     Ok(None)
 }
 
-/// Parses and validates a TOML scene; `file` names it in messages.
+/// Parses and validates a TOML scene; `file` names it in messages. Relative texture paths
+/// are resolved against the current folder.
 pub fn from_toml_str(src: &str, file: &str) -> Result<Scene, SceneError> {
-    let scene: Scene = toml::from_str(src).map_err(|e| locate::toml_error(src, file, &e))?;
+    parse(src, file, None)
+}
+
+/// Parses, validates and loads the resources of a TOML scene whose relative paths start in
+/// `base` (the scene file's folder).
+pub fn parse(src: &str, file: &str, base: Option<&Path>) -> Result<Scene, SceneError> {
+    let mut scene: Scene = toml::from_str(src).map_err(|e| locate::toml_error(src, file, &e))?;
     validate(&scene).map_err(|v| locate::invalid(src, file, &v.field, v.message))?;
+    load_resources(&mut scene, base)
+        .map_err(|v| locate::invalid(src, file, &v.field, v.message))?;
     Ok(scene)
+}
+
+/// Loads the files a scene refers to (the orbit-trap texture) into it.
+pub fn load_resources(scene: &mut Scene, base: Option<&Path>) -> Result<(), validate::Violation> {
+    let trap = &mut scene.orbit_trap;
+    trap.texture_image = None;
+    if let Some(rel) = &trap.texture {
+        let path = base.unwrap_or(Path::new("")).join(rel);
+        let texture = texture::load(&path).map_err(|message| validate::Violation {
+            field: "orbit_trap.texture".into(),
+            message: format!("cannot read texture {}: {message}", path.display()),
+        })?;
+        trap.texture_image = Some(std::sync::Arc::new(texture));
+    }
+    Ok(())
 }
 
 /// The scene as TOML, complete (every field written), which [`from_toml_str`] reads back

@@ -219,6 +219,20 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
         }
     }
 
+    let trap = &scene.orbit_trap;
+    finite3("orbit_trap.point", trap.point)?;
+    if !(trap.scale.is_finite() && trap.scale > 0.0 && trap.scale <= 1.0e6) {
+        return fail(
+            "orbit_trap.scale",
+            format!("must be above 0 and at most 1e6, got {}", trap.scale),
+        );
+    }
+    in_range("orbit_trap.blend", trap.blend, 0.0, 1.0)?;
+    let p = &trap.palette;
+    for (name, v) in [("a", p.a), ("b", p.b), ("c", p.c), ("d", p.d)] {
+        finite3(&format!("orbit_trap.palette.{name}"), v)?;
+    }
+
     colour("background.color", scene.background.color)?;
     if let Some(top) = scene.background.top {
         colour("background.top", top)?;

@@ -2,6 +2,10 @@
 
 pub mod phong;
 pub mod shadow;
+pub mod texture;
+pub mod trap;
 
 pub use phong::phong;
 pub use shadow::{hard_shadow, soft_shadow};
+pub use texture::Texture;
+pub use trap::{Trap, TrapColoring, cosine_palette};

@@ -1,0 +1,266 @@
+#!/usr/bin/env bash
+# Peer benchmark: time Marcher against Mandelbulber2 and POV-Ray on the shared peer
+# scenes, on this machine, in one run, and compare the pictures.
+#
+# For each scene in scenes/peers/ among julia_quat, sierpinski, mandelbulb:
+#   - Marcher: 1 untimed warm-up, then REPS renders on every core and REPS with
+#     --threads 1 (per-core speed); whole-process wall time.
+#   - Mandelbulber2 and POV-Ray: REPS+1 renders through the shared run.sh scripts
+#     (the first is dropped as a warm-up); POV-Ray only has julia_quat.
+#   - marcher compare of Marcher's PNG against each peer's PNG.
+# Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write).
+# Prints medians (sort/awk) as a plain-text table.
+#
+# Usage:  bench/compare.sh
+# Env:    REPS        timed runs per measurement (default 7)
+#         OUT         output folder (default ${TMPDIR:-/tmp}/marcher-compare)
+#         PEER_BENCH  shared peer scene folder (default <repo>/../shared/bench)
+#         MANDELBULBER, POVRAY, POV_THREADS   passed through to the peer run.sh scripts
+# Exit:   0 Marcher built and rendered every scene (missing or failing peers are
+#         reported and skipped); 1 Marcher failed to build or render, or no scene found;
+#         2 bad settings.
+set -u
+export LC_ALL=C   # '.' decimal point in $EPOCHREALTIME, awk and the peers' output
+
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+reps="${REPS:-7}"
+out="${OUT:-${TMPDIR:-/tmp}/marcher-compare}"
+peer_bench="${PEER_BENCH:-$repo/../shared/bench}"
+mb_bin="${MANDELBULBER:-mandelbulber2}"
+pov_bin="${POVRAY:-povray}"
+all_scenes=(julia_quat sierpinski mandelbulb)
+
+case "$reps" in
+  '' | *[!0-9]* | 0) echo "compare.sh: REPS must be a positive integer (got '$reps')" >&2; exit 2 ;;
+esac
+mkdir -p "$out" || { echo "compare.sh: cannot create $out" >&2; exit 2; }
+out="$(cd "$out" && pwd)"
+cd "$repo" || exit 2
+
+note() { echo "compare.sh: $*" >&2; }
+
+now() {
+  if [ -n "${EPOCHREALTIME:-}" ]; then printf '%s\n' "$EPOCHREALTIME"; else date +%s.%N; fi
+}
+
+# Median of the numbers given as arguments, 3 decimals.
+median() {
+  printf '%s\n' "$@" | sort -g |
+    awk '{ a[NR] = $1 }
+         END { if (NR == 0) exit 1
+               m = (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2
+               printf "%.3f\n", m }'
+}
+
+# Peer median / Marcher median as "12.3x", or "-" when either is not a number.
+ratio() {
+  awk -v p="$1" -v m="$2" 'BEGIN {
+    if (p ~ /^[0-9.]+$/ && m ~ /^[0-9.]+$/ && m + 0 > 0) printf "%.1fx\n", p / m
+    else print "-" }'
+}
+
+# ---------------------------------------------------------------- build
+marcher="$repo/target/release/marcher"
+if ! cargo build --release -p marcher-cli --quiet >"$out/build.log" 2>&1; then
+  note "cargo build --release -p marcher-cli failed:"
+  cat "$out/build.log" >&2
+  exit 1
+fi
+[ -x "$marcher" ] || { note "no binary at $marcher after the build"; exit 1; }
+
+# One timed Marcher render: prints the wall seconds; fails when marcher fails or
+# writes no image. Args: log file, output PNG, then extra marcher arguments.
+marcher_run() {
+  local log="$1" png="$2" t0 t1 rc
+  shift 2
+  rm -f "$png"
+  t0="$(now)"
+  "$marcher" render "$@" -o "$png" --quiet >>"$log" 2>&1
+  rc=$?
+  t1="$(now)"
+  if [ "$rc" -ne 0 ] || [ ! -s "$png" ]; then
+    note "marcher render $* -o $png failed (exit $rc, log: $log):"
+    tail -n 5 "$log" | sed 's/^/    /' >&2
+    return 1
+  fi
+  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
+}
+
+# REPS timed Marcher renders; the times go into the global array runs.
+# Args: log, PNG, extra marcher arguments.
+runs=()
+marcher_reps() {
+  local log="$1" png="$2" i t
+  shift 2
+  runs=()
+  for ((i = 0; i < reps; i++)); do
+    t="$(marcher_run "$log" "$png" "$@")" || return 1
+    runs+=("$t")
+  done
+}
+
+# ---------------------------------------------------------------- peers available?
+install_hint=0
+mb_ok=0 pov_ok=0
+mb_script="$peer_bench/peer/run.sh"
+pov_script="$peer_bench/povray/run.sh"
+if ! command -v "$mb_bin" >/dev/null 2>&1; then
+  note "mandelbulber2 not found ('$mb_bin'): skipping it"; install_hint=1
+elif [ ! -r "$mb_script" ]; then
+  note "no $mb_script (set PEER_BENCH to the shared bench folder): skipping mandelbulber2"
+else
+  mb_ok=1
+fi
+if ! command -v "$pov_bin" >/dev/null 2>&1; then
+  note "povray not found ('$pov_bin'): skipping it"; install_hint=1
+elif [ ! -r "$pov_script" ]; then
+  note "no $pov_script (set PEER_BENCH to the shared bench folder): skipping povray"
+else
+  pov_ok=1
+fi
+
+# REPS+1 renders of one scene through a peer's run.sh (one call, the first line is
+# the dropped warm-up); the REPS times go into the global array runs.
+# Args: script, log, scene.
+peer_reps() {
+  local script="$1" log="$2" scene="$3" i rc lines
+  local args=()
+  for ((i = 0; i <= reps; i++)); do args+=("$scene"); done
+  runs=()
+  lines="$(bash "$script" "${args[@]}" 2>"$log")"
+  rc=$?
+  mapfile -t runs < <(printf '%s\n' "$lines" | awk -v s="$scene" '$1 == s { print $2 }' | tail -n +2)
+  if [ "$rc" -ne 0 ] || [ "${#runs[@]}" -ne "$reps" ]; then
+    note "$(basename "$(dirname "$script")")/run.sh $scene failed (exit $rc, ${#runs[@]} of $reps timed runs; see $log):"
+    sed 's/^/    /' "$log" >&2
+    return 1
+  fi
+}
+
+# "agreement grey" from marcher compare A B, or "? ?" on failure.
+compare_png() {
+  local res agree grey
+  if ! res="$("$marcher" compare "$1" "$2" 2>&1)"; then
+    note "marcher compare $1 $2 failed: $res"; echo "? ?"; return
+  fi
+  agree="$(printf '%s\n' "$res" | sed -n 's/.*agreement \([0-9.]*\) %.*/\1/p')"
+  grey="$(printf '%s\n' "$res" | sed -n 's/.*difference \([0-9.]*\) levels.*/\1/p')"
+  if [ -z "$agree" ] || [ -z "$grey" ]; then
+    note "cannot read marcher compare output: $res"; echo "? ?"; return
+  fi
+  echo "$agree $grey"
+}
+
+# ---------------------------------------------------------------- scenes
+scenes=()
+for s in "${all_scenes[@]}"; do
+  if [ -r "scenes/peers/$s.toml" ]; then scenes+=("$s"); else note "no scenes/peers/$s.toml: skipping $s"; fi
+done
+[ "${#scenes[@]}" -gt 0 ] || { note "no peer scene in $repo/scenes/peers"; exit 1; }
+
+status=0
+rows=()
+t_all=() t_one=()
+samples=()
+for s in "${scenes[@]}"; do
+  scene="scenes/peers/$s.toml"
+  log="$out/$s.marcher.log"
+  : >"$log"
+  note "$s: marcher"
+  if ! marcher_run "$log" "$out/$s.marcher.png" "$scene" >/dev/null ||
+     ! { marcher_reps "$log" "$out/$s.marcher.png" "$scene" && t_all=("${runs[@]}"); } ||
+     ! { marcher_reps "$log" "$out/$s.marcher-1t.png" "$scene" --threads 1 && t_one=("${runs[@]}"); }; then
+    status=1
+    rows+=("$s FAIL FAIL - - - - - - - -")
+    continue
+  fi
+  m_all="$(median "${t_all[@]}")"
+  m_one="$(median "${t_one[@]}")"
+  samples+=("$s marcher:${t_all[*]}" "$s marcher-1t:${t_one[*]}")
+
+  m_mb="-" m_pov="-" c_mb="- -" c_pov="- -"
+  if [ "$mb_ok" = 1 ] && [ -r "$peer_bench/peer/$s.fract" ]; then
+    note "$s: mandelbulber2"
+    if PEER_OUT="$out/mandelbulber2" peer_reps "$mb_script" "$out/$s.mandelbulber2.log" "$s"; then
+      m_mb="$(median "${runs[@]}")"
+      samples+=("$s mandelbulber2:${runs[*]}")
+      c_mb="$(compare_png "$out/$s.marcher.png" "$out/mandelbulber2/$s.png")"
+    else
+      m_mb="failed"
+    fi
+  elif [ "$mb_ok" = 0 ]; then
+    m_mb="n/a"
+  fi
+  if [ "$pov_ok" = 1 ] && [ -r "$peer_bench/povray/$s.pov" ]; then
+    note "$s: povray"
+    if POV_OUT="$out/povray" peer_reps "$pov_script" "$out/$s.povray.log" "$s"; then
+      m_pov="$(median "${runs[@]}")"
+      samples+=("$s povray:${runs[*]}")
+      c_pov="$(compare_png "$out/$s.marcher.png" "$out/povray/$s.png")"
+    else
+      m_pov="failed"
+    fi
+  elif [ "$pov_ok" = 0 ]; then
+    m_pov="n/a"
+  fi
+  rows+=("$s $m_all $m_one $m_mb $m_pov $(ratio "$m_mb" "$m_all") $(ratio "$m_pov" "$m_all") $c_mb $c_pov")
+done
+
+# Fixed costs: a 16x12 render of the first scene that rendered.
+tiny="-"
+tiny_scene="${scenes[0]}"
+if [ "$status" = 0 ]; then
+  note "16x12 fixed cost"
+  if marcher_reps "$out/tiny.marcher.log" "$out/tiny.marcher.png" \
+       "scenes/peers/$tiny_scene.toml" --width 16 --height 12; then
+    tiny="$(median "${runs[@]}")"
+    samples+=("16x12 marcher:${runs[*]}")
+  else
+    status=1
+  fi
+fi
+
+# ---------------------------------------------------------------- report
+ncpu="$(nproc 2>/dev/null || echo '?')"
+cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)"
+[ -n "$cpu" ] || cpu="$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -n 1)"
+[ -n "$cpu" ] || cpu="unknown"
+
+echo "Marcher peer benchmark: median whole-process wall time of $reps runs after 1 warm-up, 640x480"
+echo "CPU: $cpu, nproc $ncpu ($(uname -m))"
+echo "marcher: $("$marcher" --version 2>/dev/null)"
+echo
+fmt='%-12s %9s %9s %9s %9s %8s %8s  %9s %9s  %9s %9s\n'
+# shellcheck disable=SC2059  # the format is a constant
+{
+  printf "$fmt" "" "marcher" "marcher" "mandel-" "povray" "ratio" "ratio" "mb2" "mb2" "povray" "povray"
+  printf "$fmt" "scene" "${ncpu}thr s" "1thr s" "bulber2 s" "s" "mb2/m" "pov/m" "agree %" "grey lvl" "agree %" "grey lvl"
+  printf "$fmt" "------------" "---------" "---------" "---------" "---------" "--------" "--------" \
+    "---------" "---------" "---------" "---------"
+  for r in "${rows[@]}"; do
+    read -r -a f <<<"$r"
+    printf "$fmt" "${f[@]}"
+  done
+}
+echo
+if [ "$tiny" = "-" ]; then
+  echo "marcher fixed cost (16x12): not measured (a render failed)"
+else
+  printf 'marcher fixed cost (16x12 %s, %s threads): %s s median\n' "$tiny_scene" "$ncpu" "$tiny"
+fi
+echo
+echo "ratio = peer median / marcher ${ncpu}-thread median (the peers use every core too)."
+echo "agree = per-pixel hit/miss agreement, grey = mean grey difference (0-255) where both"
+echo "hit, from 'marcher compare' of Marcher's PNG against the peer's."
+echo "n/a = peer not available, - = no such peer scene, failed = peer run failed (see stderr)."
+echo
+echo "runs (s):"
+for x in "${samples[@]}"; do
+  printf '  %-26s %s\n' "${x%%:*}" "${x#*:}"
+done
+echo "images and logs: $out"
+if [ "$install_hint" = 1 ]; then
+  echo
+  echo "Some peers are not installed. On Debian/Ubuntu: apt-get install mandelbulber2 povray"
+fi
+exit "$status"
