@@ -63,6 +63,8 @@ pub trait Real:
     fn ln(self) -> Self;
     /// Absolute value per lane.
     fn abs(self) -> Self;
+    /// Largest integer not above the value, per lane (floor(-0.5) = -1).
+    fn floor(self) -> Self;
     /// Lane-wise minimum.
     fn min(self, other: Self) -> Self;
     /// Lane-wise maximum.
@@ -117,6 +119,10 @@ macro_rules! impl_real_for_float {
             #[inline(always)]
             fn abs(self) -> Self {
                 <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn floor(self) -> Self {
+                <$t>::floor(self)
             }
             #[inline(always)]
             fn min(self, other: Self) -> Self {

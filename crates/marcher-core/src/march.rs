@@ -196,3 +196,149 @@ mod tests {
         assert!(sphere_interval(Vec3::new(0.0, 0.0, 3.0), Vec3::Z, 1.0).is_none());
     }
 }
+
+/// Marching without a distance estimate, from an inside/outside test alone: `steps` equal
+/// steps across [`t_near`, `t_far`], the first inside sample is the hit, then `refine`
+/// bisection steps between it and the last sample outside; the result is the outside end
+/// of that bracket, so shading and shadow rays start outside the surface. Detail thinner
+/// than a step can be missed: the price of needing no estimate.
+#[inline(always)]
+pub fn brute_march<T: Real>(
+    inside: impl Fn(V3<T>) -> T::Mask,
+    ro: V3<T>,
+    rd: V3<T>,
+    t_near: T,
+    t_far: T,
+    steps: u32,
+    refine: u32,
+) -> March<T> {
+    let dt = (t_far - t_near) * T::splat(1.0 / steps.max(1) as f32);
+    let one = T::splat(1.0);
+    let mut t = t_near;
+    let mut count = T::splat(0.0);
+    let mut hit = T::Mask::splat(false);
+    let mut active = t_near.lt(t_far);
+    for _ in 0..=steps {
+        if !active.any() {
+            break;
+        }
+        let reached = active & inside(ro.along(rd, t));
+        count = T::select(active, count + one, count);
+        hit = hit | reached;
+        active = active & !reached;
+        t = T::select(active, t + dt, t);
+        active = active & t.le(t_far);
+    }
+    if hit.any() {
+        let (mut a, mut b) = ((t - dt).max(t_near), t);
+        let half = T::splat(0.5);
+        for _ in 0..refine {
+            let m = (a + b) * half;
+            let is_in = inside(ro.along(rd, m));
+            b = T::select(hit & is_in, m, b);
+            a = T::select(hit & !is_in, m, a);
+        }
+        t = T::select(hit, a, t);
+    }
+    March {
+        hit,
+        t,
+        steps: count,
+    }
+}
+
+/// Christensen's random sampling ("Rendering 3D fractals without a distance estimator",
+/// 2011): sample the ray at `samples` pseudo-random distances in `span` = [t_near, t_far]; each
+/// inside sample becomes the new far end, so later samples only look nearer. The closest
+/// inside sample is refined by `refine` bisection steps against the farthest outside
+/// sample before it, and the outside end of the bracket is returned. The samples are a
+/// pure function of `seed` (one per pixel and sample).
+pub fn brute_random(
+    inside: impl Fn(glam::Vec3) -> bool,
+    ro: glam::Vec3,
+    rd: glam::Vec3,
+    span: (f32, f32),
+    samples: u32,
+    refine: u32,
+    seed: u32,
+) -> March<f32> {
+    let (t_near, t_far) = span;
+    let mut far = t_far;
+    let mut best: Option<f32> = None;
+    let mut outside_before = t_near;
+    for i in 0..samples {
+        let t = t_near + (far - t_near) * crate::sample::Hash::new(seed, i).unit(0);
+        if inside(ro + rd * t) {
+            far = t;
+            best = Some(t);
+        } else if t > outside_before {
+            outside_before = t;
+        }
+        // Outside samples beyond the current hit say nothing about the front.
+        if best.is_some_and(|b| outside_before > b) {
+            outside_before = t_near;
+        }
+    }
+    let Some(mut b) = best else {
+        return March {
+            hit: false,
+            t: t_far,
+            steps: samples as f32,
+        };
+    };
+    let mut a = outside_before;
+    for _ in 0..refine {
+        let m = 0.5 * (a + b);
+        if inside(ro + rd * m) { b = m } else { a = m }
+    }
+    March {
+        hit: true,
+        t: a,
+        steps: samples as f32,
+    }
+}
+
+#[cfg(test)]
+mod brute_tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn in_unit_sphere(p: V3<f32>) -> bool {
+        p.dot(p) <= 1.0
+    }
+
+    #[test]
+    fn fixed_steps_find_the_sphere_and_refine_to_its_surface() {
+        let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 3.0));
+        let rd = V3::splat(Vec3::NEG_Z);
+        let m = brute_march(in_unit_sphere, ro, rd, 1.0, 5.0, 100, 20);
+        assert!(m.hit && (m.t - 2.0).abs() < 1e-4, "t = {}", m.t);
+        let beside = V3::<f32>::splat(Vec3::new(1.2, 0.0, 3.0));
+        assert!(!brute_march(in_unit_sphere, beside, rd, 1.0, 5.0, 100, 20).hit);
+    }
+
+    #[test]
+    fn random_sampling_finds_the_front_surface_deterministically() {
+        let inside = |p: Vec3| p.length_squared() <= 1.0;
+        let m = brute_random(
+            inside,
+            Vec3::new(0.0, 0.0, 3.0),
+            Vec3::NEG_Z,
+            (1.0, 5.0),
+            200,
+            30,
+            7,
+        );
+        assert!(m.hit && (m.t - 2.0).abs() < 1e-3, "t = {}", m.t);
+        let again = brute_random(
+            inside,
+            Vec3::new(0.0, 0.0, 3.0),
+            Vec3::NEG_Z,
+            (1.0, 5.0),
+            200,
+            30,
+            7,
+        );
+        assert_eq!(m.t, again.t);
+    }
+}

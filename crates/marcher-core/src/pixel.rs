@@ -3,12 +3,14 @@
 //! [`Kernel::pixel`] allocates nothing.
 
 use crate::camera::Camera;
-use crate::fractal::Fractal;
+use crate::fractal::{Fractal, PlaneView};
 use crate::lane::V3;
-use crate::march::{Epsilon, MarchLimits, sphere_interval, sphere_trace};
+use crate::march::{
+    Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_trace,
+};
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
-use crate::scene::{EpsilonMode, LightKind, Scene, SpecularModel};
+use crate::scene::{EpsilonMode, LightKind, MarchMethod, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
 use glam::Vec3;
 
@@ -48,6 +50,8 @@ pub struct Kernel {
     bound: f32,
     eps: Epsilon,
     limits: MarchLimits,
+    method: MarchMethod,
+    brute_steps: u32,
     max_distance: f32,
     normal: NormalMethod,
     ambient: Vec3,
@@ -63,6 +67,10 @@ pub struct Kernel {
     background_top: Option<Vec3>,
     samples: u32,
     trap: Option<TrapColoring>,
+    /// The view of a formula of the complex plane, drawn instead of marching.
+    plane: Option<PlaneView>,
+    width: u32,
+    height: u32,
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -127,6 +135,8 @@ impl Kernel {
                 step_scale: m.step_scale as f32,
                 refine_steps: m.refine_steps,
             },
+            method: m.method,
+            brute_steps: m.brute_steps.max(1),
             max_distance: m.max_distance as f32,
             normal: m.normal,
             ambient: v3(mat.ambient),
@@ -142,19 +152,27 @@ impl Kernel {
             background_top: scene.background.top.map(v3),
             samples: img.samples.max(1),
             trap: TrapColoring::new(&scene.orbit_trap),
+            plane: scene.fractal.plane(),
+            width: img.width,
+            height: img.height,
         }
     }
 
     /// Pixel (`px`, `py`), counted from the top-left: the mean of its N×N samples; the AOVs
     /// come from the sample nearest the pixel centre.
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
+        if let Some(view) = self.plane {
+            return self.plane_pixel(view, px, py);
+        }
         let n = self.samples;
         let middle = (n / 2) * n + n / 2;
         let mut sum = Vec3::ZERO;
         let mut aov = None;
         for i in 0..n * n {
             let (dx, dy) = grid_offset(i, n);
-            let s = self.trace(self.camera.direction(px as f32 + dx, py as f32 + dy));
+            let seed = (py * self.width + px).wrapping_mul(n * n).wrapping_add(i);
+            let (x, y) = (px as f32 + dx, py as f32 + dy);
+            let s = self.trace(x, y, seed);
             sum += s.color;
             if i == middle {
                 aov = Some(s);
@@ -167,8 +185,113 @@ impl Kernel {
         }
     }
 
-    /// Traces one camera ray along unit direction `rd`.
-    pub fn trace(&self, rd: Vec3) -> PixelValue {
+    /// Pixel (`px`, `py`) of a formula of the complex plane: the mean colour of its N×N
+    /// samples; depth 0 where the centre sample lies in the set, +∞ where it escaped.
+    fn plane_pixel(&self, view: PlaneView, px: u32, py: u32) -> PixelValue {
+        let n = self.samples;
+        let middle = (n / 2) * n + n / 2;
+        let scale = view.width as f64 / self.width as f64;
+        let (half_w, half_h) = (0.5 * self.width as f64, 0.5 * self.height as f64);
+        let mut sum = Vec3::ZERO;
+        let mut inside_at_centre = false;
+        for i in 0..n * n {
+            let (dx, dy) = grid_offset(i, n);
+            let x = view.center[0] as f64 + (px as f64 + dx as f64 - half_w) * scale;
+            let y = view.center[1] as f64 - (py as f64 + dy as f64 - half_h) * scale;
+            let (color, inside) = self.fractal.plane_color(x, y, scale);
+            sum += color;
+            if i == middle {
+                inside_at_centre = inside;
+            }
+        }
+        PixelValue {
+            color: sum / (n * n) as f32,
+            depth: if inside_at_centre { 0.0 } else { f32::INFINITY },
+            normal: Vec3::ZERO,
+            steps: 0,
+        }
+    }
+
+    /// Finds where the camera ray `ro + t·rd` meets the surface, by the scene's method;
+    /// `seed` drives random sampling.
+    fn find_surface(&self, ro: Vec3, rd: Vec3, seed: u32) -> Option<March<f32>> {
+        let (t_near, t_exit) = sphere_interval(ro, rd, self.bound)?;
+        let t_far = t_exit.min(self.max_distance);
+        let inside = |p: V3<f32>| self.fractal.inside(p);
+        let refine = self.limits.refine_steps.max(16);
+        Some(match self.method {
+            MarchMethod::Sphere => {
+                let de = |p: V3<f32>| self.fractal.de(p, &mut ());
+                sphere_trace(
+                    de,
+                    V3::splat(ro),
+                    V3::splat(rd),
+                    t_near,
+                    t_far,
+                    self.eps,
+                    &self.limits,
+                )
+            }
+            MarchMethod::Brute => brute_march(
+                inside,
+                V3::splat(ro),
+                V3::splat(rd),
+                t_near,
+                t_far,
+                self.brute_steps,
+                refine,
+            ),
+            MarchMethod::BruteRandom => {
+                let inside = |p: Vec3| inside(V3::splat(p));
+                brute_random(
+                    inside,
+                    ro,
+                    rd,
+                    (t_near, t_far),
+                    self.brute_steps,
+                    refine,
+                    seed,
+                )
+            }
+        })
+    }
+
+    /// The normal at `p` without a distance estimate, from neighbouring depths (the paper's
+    /// first method): the cross product of the surface points seen through rays one pixel
+    /// to either side and above and below — central differences where both neighbours hit,
+    /// one-sided ones at silhouettes, facing the eye.
+    fn normal_from_depths(&self, x: f32, y: f32, p: Vec3, rd: Vec3, seed: u32) -> Vec3 {
+        let ro = self.camera.eye;
+        let near = |dx: f32, dy: f32| {
+            let d = self.camera.direction(x + dx, y + dy);
+            let m = self.find_surface(ro, d, seed)?;
+            m.hit.then(|| ro + d * m.t)
+        };
+        let span = |a: Option<Vec3>, b: Option<Vec3>| match (a, b) {
+            (Some(a), Some(b)) => Some(b - a),
+            (Some(a), None) => Some(p - a),
+            (None, Some(b)) => Some(b - p),
+            (None, None) => None,
+        };
+        let across = span(near(-1.0, 0.0), near(1.0, 0.0));
+        let down = span(near(0.0, -1.0), near(0.0, 1.0));
+        match (across, down) {
+            (Some(a), Some(b)) => {
+                let n = a.cross(b).normalize_or(-rd);
+                if n.dot(rd) > 0.0 { -n } else { n }
+            }
+            _ => -rd,
+        }
+    }
+
+    /// The unit direction of the camera ray through image point (`x`, `y`).
+    pub fn direction(&self, x: f32, y: f32) -> Vec3 {
+        self.camera.direction(x, y)
+    }
+
+    /// Traces the camera ray through image point (`x`, `y`) (pixels from the top-left).
+    pub fn trace(&self, x: f32, y: f32, seed: u32) -> PixelValue {
+        let rd = self.camera.direction(x, y);
         let ro = self.camera.eye;
         let miss = |steps| PixelValue {
             color: self.background(rd),
@@ -201,7 +324,12 @@ impl Kernel {
             NormalMethod::Forward => de_at(p),
             NormalMethod::Central => 0.0,
         };
-        let n = estimate_normal(de_at, p, de_p, eps, self.normal);
+        let n = match self.method {
+            MarchMethod::Sphere => estimate_normal(de_at, p, de_p, eps, self.normal),
+            MarchMethod::Brute | MarchMethod::BruteRandom => {
+                self.normal_from_depths(x, y, p, rd, seed)
+            }
+        };
         let diffuse = match &self.trap {
             None => self.diffuse,
             Some(coloring) => {
@@ -255,8 +383,15 @@ impl Kernel {
             }
             let visible = if self.shadows {
                 let exit = sphere_interval(p, l, self.bound).map_or(0.0, |(_, t1)| t1);
-                let t_max = exit.min(dist);
-                if light.radius > 0.0 {
+                let t_max = exit.min(dist).min(self.max_distance);
+                if self.method != MarchMethod::Sphere {
+                    // Without a DE: the same fixed stepping with the inside test, hard-edged.
+                    let inside = |q: V3<f32>| self.fractal.inside(q);
+                    let dt = t_max / self.brute_steps as f32;
+                    let (ro, rl) = (V3::splat(p), V3::splat(l));
+                    let m = brute_march(inside, ro, rl, dt, t_max, self.brute_steps, 0);
+                    if m.hit { 0.0 } else { 1.0 }
+                } else if light.radius > 0.0 {
                     let angle = match light.emitter {
                         Emitter::Directional(_) => light.radius,
                         Emitter::Point(_) => (light.radius / dist.max(1e-6)).atan(),

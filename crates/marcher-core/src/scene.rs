@@ -126,11 +126,31 @@ pub enum EpsilonMode {
     Absolute,
 }
 
+/// How rays find the surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum MarchMethod {
+    /// Sphere tracing with the distance estimate.
+    #[default]
+    Sphere,
+    /// Without a distance estimate: `brute_steps` equal steps and the inside test, then
+    /// bisection; normals from neighbouring depths, shadows by the same stepping.
+    Brute,
+    /// Without a distance estimate: Christensen's random sampling, `brute_steps` samples
+    /// per ray, deterministic per pixel.
+    BruteRandom,
+}
+
 /// Sphere-tracing settings.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct MarchSpec {
+    /// Sphere tracing, or one of the methods that need no distance estimate.
+    pub method: MarchMethod,
+    /// Steps (`brute`) or samples (`brute_random`) per ray of the methods without a DE.
+    pub brute_steps: u32,
     /// Most steps per ray (the seed's RayMarchingIterations).
     pub max_steps: u32,
     /// The hit epsilon (the seed's EpsilonOfDistanceEstimator), in pixels or scene units.
@@ -150,6 +170,8 @@ pub struct MarchSpec {
 impl Default for MarchSpec {
     fn default() -> Self {
         MarchSpec {
+            method: MarchMethod::Sphere,
+            brute_steps: 1000,
             max_steps: 512,
             epsilon: 1.0,
             epsilon_mode: EpsilonMode::Pixel,

@@ -36,13 +36,26 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
             "{}: non-finite colour",
             f.display()
         );
-        let cover = film.coverage().unwrap();
-        assert!(
-            cover > 0.02 && cover < 0.98,
-            "{}: {:.1} % of rays hit",
-            f.display(),
-            100.0 * cover
-        );
+        if s.fractal.plane().is_some() {
+            // The plane is all "surface": check the picture is not one flat colour.
+            let corner = film.color[0];
+            let differ = film.color.iter().filter(|&&c| c != corner).count() as f64;
+            let share = differ / film.color.len() as f64;
+            assert!(
+                share > 0.02,
+                "{}: {:.1} % of pixels show anything",
+                f.display(),
+                100.0 * share
+            );
+        } else {
+            let cover = film.coverage().unwrap();
+            assert!(
+                cover > 0.02 && cover < 0.98,
+                "{}: {:.1} % of rays hit",
+                f.display(),
+                100.0 * cover
+            );
+        }
     }
 }
 
@@ -52,6 +65,25 @@ fn the_peer_julia_scene_matches_mandelbulber2() {
     let ours = common::to_rgb8(&s, &common::render(&s, None, false));
     let peer =
         Rgb8::read_png(&common::repo().join("tests/peers/julia_quat.mandelbulber2.png")).unwrap();
+    let c = compare(&ours, &peer).unwrap();
+    assert!(
+        c.hit_agreement >= 0.995,
+        "hit/miss agreement {:.4}",
+        c.hit_agreement
+    );
+    assert!(
+        c.mean_grey_difference <= 2.0,
+        "mean grey difference {:.3}",
+        c.mean_grey_difference
+    );
+}
+
+#[test]
+fn the_peer_sierpinski_scene_matches_mandelbulber2() {
+    let s = common::load("scenes/peers/sierpinski.toml");
+    let ours = common::to_rgb8(&s, &common::render(&s, None, false));
+    let peer =
+        Rgb8::read_png(&common::repo().join("tests/peers/sierpinski.mandelbulber2.png")).unwrap();
     let c = compare(&ours, &peer).unwrap();
     assert!(
         c.hit_agreement >= 0.995,

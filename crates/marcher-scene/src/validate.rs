@@ -115,6 +115,7 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
 
     let m = &scene.march;
     in_range("march.max_steps", m.max_steps, 1, 1_000_000)?;
+    in_range("march.brute_steps", m.brute_steps, 1, 1_000_000)?;
     if !(m.epsilon > 0.0 && m.epsilon <= 1.0e3) {
         return fail(
             "march.epsilon",

@@ -44,6 +44,26 @@ pub trait Formula: Params + Default + Clone {
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask;
     /// Radius of a sphere about the origin that contains the whole surface.
     fn bounding_radius(&self) -> f32;
+    /// For formulas of the complex plane: the part of the plane the image shows. Such
+    /// formulas are drawn on the plane instead of being marched.
+    fn plane(&self) -> Option<PlaneView> {
+        None
+    }
+    /// For formulas of the complex plane: the linear colour at plane point (`x`, `y`) for
+    /// pixels `pixel_size` wide, and whether the point lies in the set. Called only when
+    /// [`Formula::plane`] is `Some`.
+    fn plane_color(&self, _x: f64, _y: f64, _pixel_size: f64) -> (glam::Vec3, bool) {
+        (glam::Vec3::ZERO, false)
+    }
+}
+
+/// The part of the complex plane an image shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneView {
+    /// The point at the image centre, [re, im].
+    pub center: [f32; 2],
+    /// The view's width on the plane.
+    pub width: f32,
 }
 
 /// Registry entry of one formula, for listings and generic tests.
@@ -120,13 +140,28 @@ macro_rules! registry {
             pub fn bounding_radius(&self) -> f32 {
                 match self { $( Fractal::$ty(f) => f.bounding_radius(), )* }
             }
+            /// The view of a formula of the complex plane; `None` for 3D formulas.
+            pub fn plane(&self) -> Option<PlaneView> {
+                match self { $( Fractal::$ty(f) => f.plane(), )* }
+            }
+            /// The colour of a plane formula at (`x`, `y`), and whether it is in the set.
+            #[inline]
+            pub fn plane_color(&self, x: f64, y: f64, pixel_size: f64) -> (glam::Vec3, bool) {
+                match self { $( Fractal::$ty(f) => f.plane_color(x, y, pixel_size), )* }
+            }
         }
     };
 }
 
+mod plane;
+
 registry! {
     quat_julia::QuatJulia,
     sphere::Sphere,
+    mandelbrot2d::Mandelbrot2d,
+    julia2d::Julia2d,
+    kifs::Kifs,
+    spheres::Spheres,
 }
 
 impl Default for Fractal {

@@ -18,6 +18,12 @@ fn points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = Vec3> {
     })
 }
 
+/// Half the side of the cube sampled around a formula with bounding radius `r`: `scale`·r,
+/// or a fixed 5 (a box of side 10) for formulas that fill space (r = +∞).
+fn sample_half_side(r: f32, scale: f32) -> f32 {
+    if r.is_finite() { scale * r } else { 5.0 }
+}
+
 #[test]
 fn registry_tags_resolve_and_are_unique() {
     let mut tags: Vec<_> = FORMULAS.iter().map(|f| f.tag).collect();
@@ -50,9 +56,9 @@ fn every_parameter_round_trips_through_get_and_set() {
 fn de_is_finite_everywhere_including_the_origin() {
     for f in every_fractal() {
         let r = f.bounding_radius();
-        assert!(r.is_finite() && r > 0.0);
+        assert!(r > 0.0, "{}: bounding radius {r}", f.tag()); // +∞ for space-filling ones
         assert!(f.de_at(Vec3::ZERO).is_finite(), "{} at the origin", f.tag());
-        for p in points(1, 4000, 2.0 * r).chain(points(2, 500, 50.0)) {
+        for p in points(1, 4000, sample_half_side(r, 2.0)).chain(points(2, 500, 50.0)) {
             let d = f.de_at(p);
             assert!(d.is_finite(), "{}: de({p}) = {d}", f.tag());
         }
@@ -63,7 +69,8 @@ fn de_is_finite_everywhere_including_the_origin() {
 fn de_is_positive_outside_the_bounding_sphere() {
     for f in every_fractal() {
         let r = f.bounding_radius();
-        for p in points(3, 4000, 3.0 * r).filter(|p| p.length() > r) {
+        // Vacuous for formulas without a bound (r = +∞): nothing lies outside.
+        for p in points(3, 4000, sample_half_side(r, 3.0)).filter(|p| p.length() > r) {
             assert!(f.de_at(p) > 0.0, "{}: de({p}) = {}", f.tag(), f.de_at(p));
         }
     }
@@ -88,9 +95,20 @@ fn de_never_exceeds_the_distance_along_random_rays() {
         let r = f.bounding_radius();
         let mut checked = 0;
         for (i, (a, b)) in points(4, 150, 1.0).zip(points(5, 150, 0.5 * r)).enumerate() {
-            let ro = a.normalize_or(Vec3::X) * (1.5 * r);
-            let rd = (b - ro).normalize();
-            let Some(t_hit) = brute_force_hit(&f, ro, rd, 3.0 * r) else {
+            let (ro, rd, t_max) = if r.is_finite() {
+                let ro = a.normalize_or(Vec3::X) * (1.5 * r);
+                (ro, (b - ro).normalize(), 3.0 * r)
+            } else {
+                // No bound to start outside of: start from points of the box of side 10
+                // in empty space, in random directions, and look 10 units ahead.
+                let ro = a * 5.0;
+                let rd = points(6, 150, 1.0).nth(i).unwrap().normalize_or(Vec3::Z);
+                if f.inside(crate::lane::V3::<f32>::splat(ro)) {
+                    continue;
+                }
+                (ro, rd, 10.0)
+            };
+            let Some(t_hit) = brute_force_hit(&f, ro, rd, t_max) else {
                 continue;
             };
             // Every point before the hit must see a DE no larger than what is left to go.

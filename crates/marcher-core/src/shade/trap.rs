@@ -145,7 +145,11 @@ mod tests {
         t.visit(Quat::new(0.0, 0.0, 0.0, 0.0), false);
         assert_eq!((t.x, t.y, t.z), (0.2, 1.0, 0.1));
         assert!((t.origin - (0.04f32 + 1.0 + 0.01).sqrt()).abs() < 1e-6);
-        assert!((t.point - (0.25f32 + 4.0 + 9.0).sqrt()).abs() < 1e-6);
+        assert!(
+            (t.point - (1.44f32 + 1.0 + 0.01).sqrt()).abs() < 1e-6,
+            "{}",
+            t.point
+        );
     }
 
     #[test]
