@@ -10,6 +10,7 @@ pub mod normal;
 pub mod params;
 pub mod pixel;
 pub mod quat;
+pub mod rotation;
 pub mod sample;
 pub mod scene;
 pub mod shade;

@@ -101,6 +101,9 @@ pub enum ParamError {
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            ParamError::Unknown { expected } if expected.is_empty() => {
+                write!(f, "unknown field: this type has no parameters of its own")
+            }
             ParamError::Unknown { expected } => {
                 write!(f, "unknown field, expected one of: {}", expected.join(", "))
             }

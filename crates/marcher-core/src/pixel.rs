@@ -4,7 +4,7 @@
 
 use crate::camera::Camera;
 use crate::fractal::{Fractal, PlaneView};
-use crate::lane::V3;
+use crate::lane::{Real, V3};
 use crate::march::{
     Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_trace,
 };
@@ -69,6 +69,8 @@ pub struct Kernel {
     trap: Option<TrapColoring>,
     /// The view of a formula of the complex plane, drawn instead of marching.
     plane: Option<PlaneView>,
+    /// The clipping half-space n·p ≤ d as (unit n, d).
+    clip: Option<(Vec3, f32)>,
     width: u32,
     height: u32,
 }
@@ -153,8 +155,39 @@ impl Kernel {
             samples: img.samples.max(1),
             trap: TrapColoring::new(&scene.orbit_trap),
             plane: scene.fractal.plane(),
+            clip: scene.clip.enabled.then(|| {
+                let n = v3(scene.clip.normal);
+                let len = n.length().max(1e-12);
+                (n / len, scene.clip.offset as f32)
+            }),
             width: img.width,
             height: img.height,
+        }
+    }
+
+    /// The distance estimate of the fractal cut by the clipping half-space.
+    #[inline]
+    fn de<T: Real>(&self, p: V3<T>) -> T {
+        let d = self.fractal.de(p, &mut ());
+        match self.clip {
+            None => d,
+            Some((n, offset)) => d.max(V3::splat(n).dot(p) - T::splat(offset)),
+        }
+    }
+
+    /// The scalar distance estimate of the (clipped) fractal.
+    #[inline]
+    fn de_at(&self, q: Vec3) -> f32 {
+        self.de(V3::<f32>::splat(q))
+    }
+
+    /// The inside test of the fractal cut by the clipping half-space.
+    #[inline]
+    fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
+        let inside = self.fractal.inside(p);
+        match self.clip {
+            None => inside,
+            Some((n, offset)) => inside & V3::splat(n).dot(p).le(T::splat(offset)),
         }
     }
 
@@ -217,11 +250,11 @@ impl Kernel {
     fn find_surface(&self, ro: Vec3, rd: Vec3, seed: u32) -> Option<March<f32>> {
         let (t_near, t_exit) = sphere_interval(ro, rd, self.bound)?;
         let t_far = t_exit.min(self.max_distance);
-        let inside = |p: V3<f32>| self.fractal.inside(p);
+        let inside = |p: V3<f32>| self.inside(p);
         let refine = self.limits.refine_steps.max(16);
         Some(match self.method {
             MarchMethod::Sphere => {
-                let de = |p: V3<f32>| self.fractal.de(p, &mut ());
+                let de = |p: V3<f32>| self.de(p);
                 sphere_trace(
                     de,
                     V3::splat(ro),
@@ -302,7 +335,7 @@ impl Kernel {
         let Some((t_near, t_exit)) = sphere_interval(ro, rd, self.bound) else {
             return miss(0);
         };
-        let de = |p: V3<f32>| self.fractal.de(p, &mut ());
+        let de = |p: V3<f32>| self.de(p);
         let t_far = t_exit.min(self.max_distance);
         let m = sphere_trace(
             de,
@@ -319,7 +352,7 @@ impl Kernel {
         }
         let p = ro + rd * m.t;
         let eps = self.eps.at(m.t);
-        let de_at = |q: Vec3| self.fractal.de_at(q);
+        let de_at = |q: Vec3| self.de_at(q);
         let de_p = match self.normal {
             NormalMethod::Forward => de_at(p),
             NormalMethod::Central => 0.0,
@@ -362,7 +395,7 @@ impl Kernel {
     /// Phong shading of surface point `p` with normal `n` and diffuse colour `diffuse`, seen
     /// along `rd`.
     fn shade(&self, p: Vec3, n: Vec3, rd: Vec3, eps: f32, diffuse: Vec3) -> Vec3 {
-        let de = |q: Vec3| self.fractal.de_at(q);
+        let de = |q: Vec3| self.de_at(q);
         let v = -rd;
         let mut color = self.ambient;
         for light in &self.lights {
@@ -386,7 +419,7 @@ impl Kernel {
                 let t_max = exit.min(dist).min(self.max_distance);
                 if self.method != MarchMethod::Sphere {
                     // Without a DE: the same fixed stepping with the inside test, hard-edged.
-                    let inside = |q: V3<f32>| self.fractal.inside(q);
+                    let inside = |q: V3<f32>| self.inside(q);
                     let dt = t_max / self.brute_steps as f32;
                     let (ro, rl) = (V3::splat(p), V3::splat(l));
                     let m = brute_march(inside, ro, rl, dt, t_max, self.brute_steps, 0);

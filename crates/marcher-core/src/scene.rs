@@ -35,6 +35,8 @@ pub struct Scene {
     /// The lights (`[[light]]` tables).
     #[cfg_attr(feature = "serde", serde(rename = "light"))]
     pub lights: Vec<Light>,
+    /// A half-space that cuts the fractal open.
+    pub clip: Clip,
     /// Orbit-trap colouring.
     pub orbit_trap: OrbitTrap,
     /// What rays that miss see.
@@ -54,6 +56,7 @@ impl Default for Scene {
             material: Material::default(),
             lighting: Lighting::default(),
             lights: vec![Light::default()],
+            clip: Clip::default(),
             orbit_trap: OrbitTrap::default(),
             background: Background::default(),
             output: Output::default(),
@@ -296,6 +299,30 @@ impl Light {
     pub const DEFAULT_DIRECTION: [f64; 3] = [0.5, 0.8, 0.6];
     /// Position of a point light when the scene gives none.
     pub const DEFAULT_POSITION: [f64; 3] = [2.0, 3.0, 3.0];
+}
+
+/// A clipping half-space: only the part of the fractal with normal·p ≤ offset is kept, so
+/// the cut shows the inside of the set as a flat face.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Clip {
+    /// Cut the fractal.
+    pub enabled: bool,
+    /// Normal of the cutting plane, pointing away from the part that is kept.
+    pub normal: [f64; 3],
+    /// The plane is normal·p = offset (with the normal made unit length).
+    pub offset: f64,
+}
+
+impl Default for Clip {
+    fn default() -> Self {
+        Clip {
+            enabled: false,
+            normal: [0.0, 0.0, 1.0],
+            offset: 0.0,
+        }
+    }
 }
 
 /// Which trap colours the surface; the numbers are the seed's OTType.

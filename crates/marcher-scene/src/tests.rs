@@ -127,3 +127,34 @@ fn a_png_without_a_scene_is_named() {
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_union_of_placed_members_round_trips_and_locates_member_errors() {
+    let src = "[fractal]\ntype = \"union\"\n\n[[fractal.member]]\ntype = \"quat_julia\"\nc = [-0.2, 0.6, 0.2, 0.2]\noffset = [-0.8, 0, 0]\n\n[[fractal.member]]\ntype = \"sphere\"\nradius = 0.5\noffset = [0.8, 0, 0]\nrotation_deg = [0, 45, 0]\nscale = 2\n";
+    let s = from_toml_str(src, "u.toml").unwrap();
+    let marcher_core::Fractal::Combine(c) = &s.fractal else {
+        panic!("not a combination")
+    };
+    assert_eq!(c.members().len(), 2);
+    assert_eq!(c.members()[1].transform().scale, 2.0);
+    let text = to_toml_string(&s);
+    assert_eq!(from_toml_str(&text, "rt.toml").unwrap(), s, "{text}");
+
+    let bad = src.replace("radius = 0.5", "radius = -1");
+    let e = err(&bad);
+    assert!(
+        e.starts_with("s.toml:11:1: fractal.member[1].radius: must be between"),
+        "{e}"
+    );
+    let bad = src.replace("scale = 2", "scael = 2");
+    let e = err(&bad);
+    assert!(
+        e.starts_with("s.toml:14:1: fractal.member[1].scael: unknown field"),
+        "{e}"
+    );
+    let e = err("[fractal]\ntype = \"difference\"\n[[fractal.member]]\n[[fractal.member]]\n");
+    assert!(
+        e.contains("fractal: difference") || e.contains("exact DE"),
+        "{e}"
+    );
+}

@@ -220,6 +220,16 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
         }
     }
 
+    if scene.clip.enabled {
+        finite3("clip.normal", scene.clip.normal)?;
+        if len(scene.clip.normal) < 1e-9 {
+            return fail("clip.normal", "must not be zero");
+        }
+        if !scene.clip.offset.is_finite() {
+            return fail("clip.offset", "must be a finite number");
+        }
+    }
+
     let trap = &scene.orbit_trap;
     finite3("orbit_trap.point", trap.point)?;
     if !(trap.scale.is_finite() && trap.scale > 0.0 && trap.scale <= 1.0e6) {

@@ -43,6 +43,7 @@
 //! is positive there, whatever the rotations and the scale point.
 
 use super::{DeKind, Formula, Orbit, all_lanes};
+use crate::rotation::Rotation;
 use crate::lane::{Mask, Real, V3};
 use crate::quat::Quat;
 
@@ -79,34 +80,6 @@ crate::formula_params! {
         /// Escape radius: iteration stops once |p| exceeds it (10 as in Mandelbulber). A
         /// value below the attractor's radius max(2, |c|) or |c| acts as that radius.
         escape_radius: f32 = 10.0, range(1.0, 1.0e6);
-    }
-}
-
-/// A 3×3 rotation matrix, rows first.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Rotation([[f32; 3]; 3]);
-
-impl Rotation {
-    /// R = R_z·R_y·R_x from Euler angles in degrees; `None` for no rotation.
-    fn from_euler_deg(angles: [f32; 3]) -> Option<Self> {
-        if angles == [0.0; 3] {
-            return None;
-        }
-        let [(sx, cx), (sy, cy), (sz, cz)] = angles.map(|a| (a as f64).to_radians().sin_cos());
-        let m = [
-            [cy * cz, sx * sy * cz - cx * sz, cx * sy * cz + sx * sz],
-            [cy * sz, sx * sy * sz + cx * cz, cx * sy * sz - sx * cz],
-            [-sy, sx * cy, cx * cy],
-        ];
-        Some(Rotation(m.map(|row| row.map(|x| x as f32))))
-    }
-
-    #[inline(always)]
-    fn apply<T: Real>(&self, p: V3<T>) -> V3<T> {
-        let row = |r: [f32; 3]| {
-            T::splat(r[0]).mul_add(p.x, T::splat(r[1]).mul_add(p.y, T::splat(r[2]) * p.z))
-        };
-        V3::new(row(self.0[0]), row(self.0[1]), row(self.0[2]))
     }
 }
 

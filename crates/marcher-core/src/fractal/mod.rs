@@ -83,16 +83,19 @@ macro_rules! registry {
     ($($module:ident :: $ty:ident),* $(,)?) => {
         $(pub mod $module;)*
 
-        /// One fractal with its parameters: closed-set dispatch over every formula.
+        /// One fractal with its parameters: closed-set dispatch over every formula, plus
+        /// combinations of fractals.
         #[derive(Clone, Debug, PartialEq)]
         pub enum Fractal {
             $(
                 #[doc = concat!("`", stringify!($module), "`")]
                 $ty($module::$ty),
             )*
+            /// `union`, `intersection` or `difference` of placed members.
+            Combine(combine::Combination),
         }
 
-        /// Every registered formula, in registry order.
+        /// Every registered formula in registry order, then the combinations.
         pub const FORMULAS: &[FormulaInfo] = &[
             $( FormulaInfo {
                 tag: stringify!($module),
@@ -100,6 +103,9 @@ macro_rules! registry {
                 de_kind: <$module::$ty as Formula>::DE_KIND,
                 params: <$module::$ty as Params>::PARAMS,
             }, )*
+            FormulaInfo { tag: combine::Operation::ALL[0].1, summary: combine::Operation::ALL[0].2, de_kind: DeKind::LowerBound, params: &[] },
+            FormulaInfo { tag: combine::Operation::ALL[1].1, summary: combine::Operation::ALL[1].2, de_kind: DeKind::LowerBound, params: &[] },
+            FormulaInfo { tag: combine::Operation::ALL[2].1, summary: combine::Operation::ALL[2].2, de_kind: DeKind::LowerBound, params: &[] },
         ];
 
         impl Fractal {
@@ -107,52 +113,91 @@ macro_rules! registry {
             pub fn from_tag(tag: &str) -> Option<Self> {
                 match tag {
                     $( stringify!($module) => Some(Fractal::$ty(Default::default())), )*
-                    _ => None,
+                    _ => combine::Operation::from_tag(tag)
+                        .map(|op| Fractal::Combine(combine::Combination::preset(op))),
                 }
             }
             /// The scene-file tag.
             pub fn tag(&self) -> &'static str {
-                match self { $( Fractal::$ty(_) => stringify!($module), )* }
+                match self {
+                    $( Fractal::$ty(_) => stringify!($module), )*
+                    Fractal::Combine(c) => c.operation().tag(),
+                }
             }
             /// The parameter descriptions.
             pub fn params(&self) -> &'static [ParamInfo] {
-                match self { $( Fractal::$ty(_) => <$module::$ty as Params>::PARAMS, )* }
+                match self {
+                    $( Fractal::$ty(_) => <$module::$ty as Params>::PARAMS, )*
+                    Fractal::Combine(_) => &[],
+                }
             }
             /// The value of a parameter.
             pub fn get(&self, name: &str) -> Option<ParamValue> {
-                match self { $( Fractal::$ty(f) => f.get(name), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.get(name), )*
+                    Fractal::Combine(_) => None,
+                }
             }
             /// Sets a parameter, checking its shape and range.
             pub fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
-                match self { $( Fractal::$ty(f) => f.set(name, value), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.set(name, value), )*
+                    Fractal::Combine(_) => {
+                        let _ = value;
+                        Err(ParamError::Unknown { expected: vec![] })
+                    }
+                }
             }
             /// The distance estimate at `p`, reporting the orbit to `orbit`.
-            #[inline(always)]
+            #[inline]
             pub fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-                match self { $( Fractal::$ty(f) => f.de(p, orbit), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.de(p, orbit), )*
+                    Fractal::Combine(c) => c.de(p, orbit),
+                }
             }
             /// The inside/outside test.
-            #[inline(always)]
+            #[inline]
             pub fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-                match self { $( Fractal::$ty(f) => f.inside(p), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.inside(p), )*
+                    Fractal::Combine(c) => c.inside(p),
+                }
             }
             /// Radius of a sphere about the origin containing the surface.
             pub fn bounding_radius(&self) -> f32 {
-                match self { $( Fractal::$ty(f) => f.bounding_radius(), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.bounding_radius(), )*
+                    Fractal::Combine(c) => c.bounding_radius(),
+                }
             }
             /// The view of a formula of the complex plane; `None` for 3D formulas.
             pub fn plane(&self) -> Option<PlaneView> {
-                match self { $( Fractal::$ty(f) => f.plane(), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.plane(), )*
+                    Fractal::Combine(_) => None,
+                }
             }
             /// The colour of a plane formula at (`x`, `y`), and whether it is in the set.
             #[inline]
             pub fn plane_color(&self, x: f64, y: f64, pixel_size: f64) -> (glam::Vec3, bool) {
-                match self { $( Fractal::$ty(f) => f.plane_color(x, y, pixel_size), )* }
+                match self {
+                    $( Fractal::$ty(f) => f.plane_color(x, y, pixel_size), )*
+                    Fractal::Combine(_) => (glam::Vec3::ZERO, false),
+                }
+            }
+            /// Exact distance or lower bound.
+            pub fn de_kind(&self) -> DeKind {
+                match self {
+                    $( Fractal::$ty(_) => <$module::$ty as Formula>::DE_KIND, )*
+                    Fractal::Combine(c) => c.de_kind(),
+                }
             }
         }
     };
 }
 
+pub mod combine;
 mod plane;
 
 registry! {
@@ -197,7 +242,8 @@ pub(crate) fn all_lanes<M: Mask>() -> M {
 mod serde_impl {
     //! A fractal in a file is a table: `type = "<tag>"` plus its parameters by name.
     use super::Fractal;
-    use crate::params::ParamValue;
+    use super::combine::{Combination, Member, Operation, Transform};
+    use crate::params::{ParamError, ParamType, ParamValue};
     use serde::de::{self, MapAccess, SeqAccess, Visitor};
     use serde::ser::SerializeMap;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -250,51 +296,160 @@ mod serde_impl {
 
     impl Serialize for Fractal {
         fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-            let params = self.params();
-            let mut m = s.serialize_map(Some(params.len() + 1))?;
-            m.serialize_entry("type", self.tag())?;
-            for p in params {
-                m.serialize_entry(p.name, &self.get(p.name).expect("listed parameter"))?;
+            match self {
+                Fractal::Combine(c) => {
+                    let mut m = s.serialize_map(Some(2))?;
+                    m.serialize_entry("type", self.tag())?;
+                    m.serialize_entry(
+                        "member",
+                        &c.members().iter().map(MemberOut).collect::<Vec<_>>(),
+                    )?;
+                    m.end()
+                }
+                _ => {
+                    let mut m = s.serialize_map(None)?;
+                    write_params(self, &mut m)?;
+                    m.end()
+                }
+            }
+        }
+    }
+
+    fn write_params<M: SerializeMap>(f: &Fractal, m: &mut M) -> Result<(), M::Error> {
+        m.serialize_entry("type", f.tag())?;
+        for p in f.params() {
+            m.serialize_entry(p.name, &f.get(p.name).expect("listed parameter"))?;
+        }
+        Ok(())
+    }
+
+    /// A member as written: its fractal's table plus its transform.
+    struct MemberOut<'a>(&'a Member);
+
+    impl Serialize for MemberOut<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let (f, t) = (self.0.fractal(), self.0.transform());
+            let mut m = s.serialize_map(None)?;
+            write_params(f, &mut m)?;
+            m.serialize_entry("offset", &t.offset.to_value())?;
+            m.serialize_entry("rotation_deg", &t.rotation_deg.to_value())?;
+            m.serialize_entry("scale", &t.scale.to_value())?;
+            if let Fractal::Combine(c) = f {
+                m.serialize_entry(
+                    "member",
+                    &c.members().iter().map(MemberOut).collect::<Vec<_>>(),
+                )?;
             }
             m.end()
         }
     }
 
-    impl<'de> Deserialize<'de> for Fractal {
+    /// A fractal table as read, before it is checked: `type`, the values, the members.
+    struct Table {
+        tag: Option<String>,
+        entries: Vec<(String, ParamValue)>,
+        members: Option<Vec<Table>>,
+    }
+
+    impl<'de> Deserialize<'de> for Table {
         fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
             struct V;
             impl<'de> Visitor<'de> for V {
-                type Value = Fractal;
+                type Value = Table;
                 fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                     write!(f, "a fractal table with `type = \"<formula>\"`")
                 }
-                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Fractal, A::Error> {
-                    let mut tag: Option<String> = None;
-                    let mut entries: Vec<(String, ParamValue)> = Vec::new();
+                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Table, A::Error> {
+                    let mut t = Table {
+                        tag: None,
+                        entries: Vec::new(),
+                        members: None,
+                    };
                     while let Some(key) = map.next_key::<String>()? {
-                        if key == "type" {
-                            tag = Some(map.next_value()?);
-                        } else {
-                            entries.push((key, map.next_value()?));
+                        match key.as_str() {
+                            "type" => t.tag = Some(map.next_value()?),
+                            "member" => t.members = Some(map.next_value()?),
+                            _ => t.entries.push((key, map.next_value()?)),
                         }
                     }
-                    let tag = tag.unwrap_or_else(|| Fractal::default().tag().to_owned());
-                    let mut fractal = Fractal::from_tag(&tag).ok_or_else(|| {
-                        let known: Vec<_> = super::FORMULAS.iter().map(|f| f.tag).collect();
-                        de::Error::custom(format!(
-                            "fractal.type: unknown formula `{tag}`, expected one of: {}",
-                            known.join(", ")
-                        ))
-                    })?;
-                    for (key, value) in &entries {
-                        fractal.set(key, value).map_err(|e| {
-                            de::Error::custom(format!("fractal.{key}: {e} (type {tag})"))
-                        })?;
-                    }
-                    Ok(fractal)
+                    Ok(t)
                 }
             }
             d.deserialize_map(V)
+        }
+    }
+
+    /// Most levels of combinations inside combinations.
+    const MAX_DEPTH: usize = 4;
+
+    /// Builds the fractal of `table`, found at `path` (for messages: `fractal.member[1]`).
+    fn build(table: Table, path: &str, depth: usize) -> Result<Fractal, String> {
+        let tag = table
+            .tag
+            .unwrap_or_else(|| Fractal::default().tag().to_owned());
+        if let Some(op) = Operation::from_tag(&tag) {
+            if depth >= MAX_DEPTH {
+                return Err(format!(
+                    "{path}.type: combinations nest at most {MAX_DEPTH} deep"
+                ));
+            }
+            if let Some((key, _)) = table.entries.first() {
+                return Err(format!(
+                    "{path}.{key}: unknown field: `{tag}` has only `member` tables"
+                ));
+            }
+            let mut members = Vec::new();
+            for (i, mut m) in table.members.unwrap_or_default().into_iter().enumerate() {
+                let at = format!("{path}.member[{i}]");
+                let mut transform = Transform::default();
+                let mut rest = Vec::new();
+                for (key, value) in m.entries.drain(..) {
+                    let err = |e: ParamError| format!("{at}.{key}: {e}");
+                    match key.as_str() {
+                        "offset" => {
+                            transform.offset =
+                                <[f32; 3]>::from_value(&value, -1e6, 1e6).map_err(err)?
+                        }
+                        "rotation_deg" => {
+                            transform.rotation_deg =
+                                <[f32; 3]>::from_value(&value, -1e4, 1e4).map_err(err)?
+                        }
+                        "scale" => {
+                            transform.scale = f32::from_value(&value, 1e-4, 1e4).map_err(err)?
+                        }
+                        _ => rest.push((key, value)),
+                    }
+                }
+                m.entries = rest;
+                members.push(Member::new(build(m, &at, depth + 1)?, transform));
+            }
+            return Combination::new(op, members)
+                .map(Fractal::Combine)
+                .map_err(|e| format!("{path}: {e}"));
+        }
+        let mut fractal = Fractal::from_tag(&tag).ok_or_else(|| {
+            let known: Vec<_> = super::FORMULAS.iter().map(|f| f.tag).collect();
+            format!(
+                "{path}.type: unknown formula `{tag}`, expected one of: {}",
+                known.join(", ")
+            )
+        })?;
+        if table.members.is_some() {
+            return Err(format!(
+                "{path}.member: only union, intersection and difference have members"
+            ));
+        }
+        for (key, value) in &table.entries {
+            fractal
+                .set(key, value)
+                .map_err(|e| format!("{path}.{key}: {e} (type {tag})"))?;
+        }
+        Ok(fractal)
+    }
+
+    impl<'de> Deserialize<'de> for Fractal {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            build(Table::deserialize(d)?, "fractal", 0).map_err(de::Error::custom)
         }
     }
 }
