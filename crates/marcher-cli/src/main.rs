@@ -24,6 +24,14 @@ enum Command {
     Render(RenderArgs),
     /// List the formulas, a line each.
     List,
+    /// Convert a scene (the seed's configuration file, a PNG, or TOML) to commented TOML.
+    Convert {
+        /// The scene to read.
+        input: PathBuf,
+        /// The TOML file to write.
+        #[arg(short, long, value_name = "OUT.toml")]
+        output: PathBuf,
+    },
     /// Compare two renders: hit/miss agreement and grey difference where both hit.
     Compare {
         /// One image (PNG).
@@ -89,6 +97,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Compare { a, b } => compare(&a, &b),
+        Command::Convert { input, output } => convert(&input, &output),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -123,8 +132,36 @@ fn compare(a: &Path, b: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Loads a scene, printing the warnings of the seed's files.
+fn load(path: &Path, quiet: bool) -> Result<marcher_scene::legacy::Legacy, Failure> {
+    let loaded = marcher_scene::load_with_notes(path).map_err(bad_input)?;
+    if !quiet {
+        for w in &loaded.warnings {
+            eprintln!("marcher: {w}");
+        }
+    }
+    Ok(loaded)
+}
+
+fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
+    let loaded = load(input, false)?;
+    let text =
+        marcher_scene::legacy::to_commented_toml(&loaded.scene, &input.display().to_string());
+    check_writable_dir(output)?;
+    marcher_render::write_bytes_atomically(output, text.as_bytes())
+        .map_err(|e| runtime(format!("{}: cannot write: {e}", output.display())))
+}
+
 fn render(args: RenderArgs) -> Result<(), Failure> {
-    let mut scene = marcher_scene::load(&args.scene).map_err(bad_input)?;
+    let loaded = load(&args.scene, args.quiet)?;
+    if loaded.window && !args.quiet {
+        eprintln!(
+            "marcher: {}: `Window: 1` asks for the interactive window, which this build does not have yet; rendering to {}",
+            args.scene.display(),
+            args.output.display()
+        );
+    }
+    let mut scene = loaded.scene;
     let overrides = [
         ("--width", args.width),
         ("--height", args.height),

@@ -406,3 +406,125 @@ fn a_missing_texture_exits_2_naming_the_path() {
     assert!(!dir.join("o.png").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+
+#[test]
+fn converting_a_seed_configuration_then_rendering_gives_the_same_bytes() {
+    let dir = std::env::temp_dir().join(format!("marcher-cli-test-{}-convert", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/legacy/Configuration_ot4.txt"
+    );
+    let (direct, toml, via) = (
+        dir.join("direct.png"),
+        dir.join("scene.toml"),
+        dir.join("via.png"),
+    );
+    let small = [
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--samples",
+        "1",
+        "--quiet",
+    ];
+    let out = marcher(
+        &[
+            &["render", config, "-o", direct.to_str().unwrap()][..],
+            &small,
+        ]
+        .concat(),
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = marcher(&["convert", config, "-o", toml.to_str().unwrap()]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&toml).unwrap();
+    assert!(
+        text.starts_with("# Converted by `marcher convert`") && text.contains("# from"),
+        "{text}"
+    );
+    let out = marcher(
+        &[
+            &[
+                "render",
+                toml.to_str().unwrap(),
+                "-o",
+                via.to_str().unwrap(),
+            ][..],
+            &small,
+        ]
+        .concat(),
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&direct).unwrap(),
+        std::fs::read(&via).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_malformed_seed_configuration_exits_2_with_its_line() {
+    let dir = std::env::temp_dir().join(format!(
+        "marcher-cli-test-{}-bad-config",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("Configuration.txt");
+    std::fs::write(&config, "Window: 0\nDistanceEstimator: 7\n").unwrap();
+    let out = marcher(&[
+        "render",
+        config.to_str().unwrap(),
+        "-o",
+        dir.join("o.png").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("Configuration.txt:2:1: DistanceEstimator"),
+        "{err}"
+    );
+    assert!(!dir.join("o.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn window_1_renders_to_the_file_and_says_so() {
+    let dir = std::env::temp_dir().join(format!("marcher-cli-test-{}-window", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("Configuration.txt");
+    std::fs::write(&config, "Window: 1\nWindowSize: 24 18\nFancy: 2\n").unwrap();
+    let png = dir.join("o.png");
+    let out = marcher(&[
+        "render",
+        config.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("Window: 1")
+            && err.contains("Configuration.txt:3: warning: unknown key `Fancy`"),
+        "{err}"
+    );
+    assert!(png.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

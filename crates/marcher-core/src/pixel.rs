@@ -332,20 +332,9 @@ impl Kernel {
             normal: Vec3::ZERO,
             steps,
         };
-        let Some((t_near, t_exit)) = sphere_interval(ro, rd, self.bound) else {
+        let Some(m) = self.find_surface(ro, rd, seed) else {
             return miss(0);
         };
-        let de = |p: V3<f32>| self.de(p);
-        let t_far = t_exit.min(self.max_distance);
-        let m = sphere_trace(
-            de,
-            V3::splat(ro),
-            V3::splat(rd),
-            t_near,
-            t_far,
-            self.eps,
-            &self.limits,
-        );
         let steps = m.steps as u32;
         if !m.hit {
             return miss(steps);

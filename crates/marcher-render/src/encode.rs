@@ -24,6 +24,12 @@ fn encode_value(v: f32, encoding: Encoding) -> f32 {
     }
 }
 
+/// Writes `bytes` to `path` through a temporary sibling renamed into place, so `path` is
+/// either the complete new file or untouched.
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomically(path, |w| w.write_all(bytes))
+}
+
 /// Writes `path` by calling `fill` on a temporary sibling file, then renaming it over
 /// `path`; on any error the temporary file is removed and `path` is left untouched.
 fn write_atomically(

@@ -9,7 +9,7 @@ mod encode;
 mod film;
 
 pub use compare::{Comparison, Rgb8, compare};
-pub use encode::{linear_to_srgb, png_bytes, write_exr, write_png};
+pub use encode::{linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png};
 pub use film::{Aovs, Film};
 
 use marcher_core::{Kernel, Scene};

@@ -6,8 +6,11 @@ use marcher_core::scene::MarchMethod;
 
 fn hit_mask(method: MarchMethod) -> (Vec<bool>, std::time::Duration) {
     let mut s = common::load("scenes/julia.toml");
-    s.image.width = 80;
-    s.image.height = 60;
+    // Sphere tracing hits within ε (half a pixel) of a lower-bound DE, a slightly fatter
+    // shape than the inside test's: they differ on a fringe about a pixel wide along the
+    // silhouettes, so the share of disagreeing pixels falls as the image grows.
+    s.image.width = 320;
+    s.image.height = 240;
     s.image.samples = 1;
     s.march.method = method;
     let start = std::time::Instant::now();
@@ -40,6 +43,9 @@ fn brute_force_marching_agrees_with_sphere_tracing_on_the_default_julia() {
         "the scene shows the fractal ({coverage:.2})"
     );
     let a = agreement(&de, &brute);
+    let only_brute = de.iter().zip(&brute).filter(|(d, b)| !**d && **b).count();
+    let only_de = de.iter().zip(&brute).filter(|(d, b)| **d && !**b).count();
+    eprintln!("pixels hit only by brute: {only_brute}, only by sphere tracing: {only_de}");
     let r = agreement(&de, &random);
     eprintln!(
         "hit/miss agreement with sphere tracing: brute {:.2} %, brute_random {:.2} %; time ×{:.1} and ×{:.1}",

@@ -14,7 +14,10 @@ fn scene_files(dir: &Path, out: &mut Vec<PathBuf>) {
         let p = e.unwrap().path();
         if p.is_dir() {
             scene_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "toml") {
+        } else if p.extension().is_some_and(|x| x == "toml")
+            || p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("Configuration"))
+        {
             out.push(p);
         }
     }

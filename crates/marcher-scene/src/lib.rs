@@ -5,6 +5,7 @@
 //! names the file, the line and column, and the field.
 #![warn(missing_docs)]
 
+pub mod legacy;
 mod locate;
 mod texture;
 mod validate;
@@ -62,8 +63,20 @@ fn field_prefix(field: &Option<String>) -> String {
     field.as_ref().map(|f| format!("{f}: ")).unwrap_or_default()
 }
 
-/// Reads a scene from a file: TOML, or a PNG with an embedded scene (recognised by content).
+/// Reads a scene from a file: TOML, a PNG with an embedded scene, or the seed's
+/// configuration or scene file — recognised by content, not by name.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    load_with_notes(path).map(|l| l.scene)
+}
+
+/// Like [`load`], also returning the warnings of the seed's files and whether they asked
+/// for the window.
+pub fn load_with_notes(path: &Path) -> Result<legacy::Legacy, SceneError> {
+    let plain = |scene| legacy::Legacy {
+        scene,
+        warnings: Vec::new(),
+        window: false,
+    };
     let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
         path: path.into(),
         source,
@@ -75,7 +88,7 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
             message,
         })?;
         let text = text.ok_or_else(|| SceneError::NoEmbeddedScene { path: path.into() })?;
-        return parse(&text, &format!("{name} (embedded scene)"), path.parent());
+        return parse(&text, &format!("{name} (embedded scene)"), path.parent()).map(plain);
     }
     let text = String::from_utf8(bytes).map_err(|e| {
         let (line, column) = locate::line_col_of_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
@@ -87,7 +100,10 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
             message: "not UTF-8 text".into(),
         }
     })?;
-    parse(&text, &name, path.parent())
+    if legacy::is_legacy(&text) {
+        return legacy::read(path, &text);
+    }
+    parse(&text, &name, path.parent()).map(plain)
 }
 
 /// The scene TOML stored in a PNG's `marcher:scene` chunk, if any.

@@ -158,3 +158,139 @@ fn a_union_of_placed_members_round_trips_and_locates_member_errors() {
         "{e}"
     );
 }
+
+mod legacy_files {
+    use super::*;
+    use std::path::PathBuf;
+
+    struct Dir(PathBuf);
+
+    impl Dir {
+        fn new(name: &str) -> Self {
+            let d =
+                std::env::temp_dir().join(format!("marcher-legacy-{}-{name}", std::process::id()));
+            std::fs::create_dir_all(&d).unwrap();
+            Dir(d)
+        }
+        fn file(&self, name: &str, text: &str) -> PathBuf {
+            let p = self.0.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        }
+    }
+
+    impl Drop for Dir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    const SCENE: &str = "CAMERA: (0, 0, 2), (0.8, 0, 0), (0, 0.6, 0), 1.5\nLIGHT: (2, 3, 4), (1, 1, 1), 0\nSP: (0.1, 0.1, 0.1), (0.8, 0.5, 0.3), 0.5, 40\nATTENUATION: (1, 1, 1)\n";
+
+    fn read(d: &Dir, config: &str) -> Result<Scene, SceneError> {
+        d.file("scene.txt", SCENE);
+        load(&d.file("Configuration.txt", config))
+    }
+
+    #[test]
+    fn every_syntax_variant_reads_to_the_same_scene() {
+        let d = Dir::new("variants");
+        let canonical = "Scene: scene.txt\nWindowSize: 320 240\nShadow: 1\nDistanceEstimator: 3\nFractalC: -0.2, 0.6, 0.2, 0.2\nRotationBF: (0, 0, 0)\n";
+        let want = read(&d, canonical).unwrap();
+        let variants = [
+            "Scene scene.txt\nWindowSize 320 240\nShadow 1\nDistanceEstimator 3\nFractalC -0.2 0.6 0.2 0.2\nRotationBF 0 0 0\n",
+            "scene: scene.txt\r\nwindowsize: (320, 240)\r\nSHADOW: 1\r\ndistanceestimator: 3\r\nfractalc: (-0.2, 0.6, 0.2, 0.2)\r\nrotationbf: 0, 0, 0\r\n",
+            "# a comment\n\nFractalC: -0.2, 0.6, 0.2, 0.2 // trailing comment\nDistanceEstimator: 3\nShadow: 1\n  WindowSize: 320x240\nScene: scene.txt\n",
+        ];
+        for v in variants {
+            assert_eq!(read(&d, v).unwrap(), want, "variant:\n{v}");
+        }
+        // FractalC with two numbers is the complex c = re + im·i.
+        let two = read(
+            &d,
+            "Scene: scene.txt\nDistanceEstimator: 3\nFractalC: -0.8, 0.156\n",
+        )
+        .unwrap();
+        assert_eq!(
+            two.fractal.get("c"),
+            Some(marcher_core::params::ParamValue::Vector(vec![
+                -0.8, 0.156, 0.0, 0.0
+            ]))
+        );
+    }
+
+    #[test]
+    fn the_camera_model_puts_the_eye_behind_the_image_plane() {
+        let d = Dir::new("camera");
+        let s = read(&d, "Scene: scene.txt\nWindowSize: 640 480\n").unwrap();
+        assert_eq!(s.camera.target, [0.0, 0.0, 2.0]);
+        assert!((s.camera.eye[2] - 3.5).abs() < 1e-9, "{:?}", s.camera.eye);
+        let fov = 2.0 * (0.6f64 / 1.5).atan().to_degrees();
+        assert!((s.camera.fov_y_deg - fov).abs() < 1e-9);
+        assert_eq!(s.lights.len(), 1);
+        assert_eq!(s.lights[0].position, Some([2.0, 3.0, 4.0]));
+        assert_eq!(s.material.diffuse, [0.8, 0.5, 0.3]);
+    }
+
+    #[test]
+    fn unknown_keys_are_warnings_with_their_line() {
+        let d = Dir::new("unknown");
+        d.file("scene.txt", SCENE);
+        let p = d.file("Configuration.txt", "Scene: scene.txt\nFancyKey: 3\n");
+        let l = load_with_notes(&p).unwrap();
+        assert_eq!(l.warnings.len(), 1);
+        assert_eq!(l.warnings[0].line, 2);
+        assert!(l.warnings[0].message.contains("FancyKey"));
+    }
+
+    #[test]
+    fn malformed_files_name_the_line_and_the_key() {
+        let d = Dir::new("bad");
+        let cases = [
+            (
+                "Scene: scene.txt\nShadow:\n",
+                ":2:1: Shadow: expected 0 or 1, got no value",
+            ),
+            (
+                "Scene: scene.txt\nEpsilonOfDistanceEstimator: 1.2.3\n",
+                ":2:1: EpsilonOfDistanceEstimator: `1.2.3` is not a number",
+            ),
+            (
+                "Scene: scene.txt\n\nDistanceEstimator: 7\n",
+                ":3:1: DistanceEstimator: expected 0 (tetrahedron)",
+            ),
+            (
+                "Scene: missing.txt\n",
+                ":1:1: Scene: cannot read the scene file",
+            ),
+            (
+                "Scene: scene.txt\nActivateOT: 1\nOTType: 4\n",
+                ":3:1: OTType: cannot read texture",
+            ),
+            (
+                "Scene: scene.txt\nFractalC: 1, 2, 3\n",
+                ":2:1: FractalC: expected 2 numbers (re, im) or 4",
+            ),
+        ];
+        for (text, want) in cases {
+            let e = read(&d, text).unwrap_err().to_string();
+            assert!(e.contains(want), "{text:?} gave {e}");
+        }
+        d.file("bad_scene.txt", "CAMERA: (0, 0, 2), (1, 0, 0)\n");
+        let e = load(&d.file("c2.txt", "Scene: bad_scene.txt\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("bad_scene.txt:1:1: CAMERA: expected a position"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn files_are_told_apart_by_content() {
+        assert!(legacy::is_legacy("// x\nScene: a.txt\n"));
+        assert!(legacy::is_legacy("CAMERA: (0,0,2), (1,0,0), (0,1,0), 1\n"));
+        assert!(!legacy::is_legacy("[fractal]\ntype = \"quat_julia\"\n"));
+        assert!(!legacy::is_legacy("version = 1\n"));
+    }
+}

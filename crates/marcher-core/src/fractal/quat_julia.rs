@@ -22,6 +22,15 @@ crate::formula_params! {
     }
 }
 
+impl QuatJulia {
+    /// R = (1 + √(1 + 4|c|))/2: every orbit from |z| > R grows without bound, since then
+    /// |z² + c| ≥ |z|² − |c| > |z|. The 4D set lies within this radius.
+    fn set_radius(&self) -> f32 {
+        let c = Quat::<f32>::splat(self.c).norm();
+        0.5 * (1.0 + (1.0 + 4.0 * c).sqrt())
+    }
+}
+
 impl Formula for QuatJulia {
     const SUMMARY: &'static str = "Quaternion Julia set z ← z² + c, a 3D slice of the 4D set";
     const DE_KIND: DeKind = DeKind::LowerBound;
@@ -52,10 +61,14 @@ impl Formula for QuatJulia {
         T::splat(0.5) * r * r.ln() / dz.max(T::splat(1e-20))
     }
 
+    /// Inside when the orbit stays within R = (1 + √(1 + 4|c|))/2 for every iteration: an
+    /// orbit that leaves that radius provably escapes (see `bounding_radius`), so the test
+    /// is as tight as the iteration count allows whatever the DE's escape radius.
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         let c = Quat::splat(self.c);
-        let bail2 = T::splat(self.escape_radius * self.escape_radius);
+        let r = self.escape_radius.min(self.set_radius());
+        let bail2 = T::splat(r * r);
         let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
@@ -69,10 +82,8 @@ impl Formula for QuatJulia {
     }
 
     fn bounding_radius(&self) -> f32 {
-        // Every orbit from |z| > R = (1 + √(1 + 4|c|))/2 grows without bound, since then
-        // |z² + c| ≥ |z|² − |c| > |z|; the slice adds its own offset in w.
-        let c = Quat::<f32>::splat(self.c).norm();
-        let r = 0.5 * (1.0 + (1.0 + 4.0 * c).sqrt());
+        // The slice adds its own offset in w to the 4D radius of the set.
+        let r = self.set_radius();
         (r * r - self.slice_w * self.slice_w).max(0.0).sqrt() + 1e-3
     }
 }
