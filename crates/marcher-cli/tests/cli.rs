@@ -407,7 +407,6 @@ fn a_missing_texture_exits_2_naming_the_path() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-
 #[test]
 fn converting_a_seed_configuration_then_rendering_gives_the_same_bytes() {
     let dir = std::env::temp_dir().join(format!("marcher-cli-test-{}-convert", std::process::id()));

@@ -10,7 +10,9 @@
 use crate::SceneError;
 use marcher_core::Scene;
 use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
-use marcher_core::fractal::{Fractal, kifs::Kifs, quat_julia::QuatJulia, spheres::Spheres};
+use marcher_core::fractal::{
+    Fractal, quat_julia::QuatJulia, sierpinski::Sierpinski, spheres::Spheres,
+};
 use marcher_core::scene::{EpsilonMode, Light, LightKind, TrapMode};
 use std::path::{Path, PathBuf};
 
@@ -441,9 +443,8 @@ fn apply(cfg: &Config, scene: &mut Scene, dir: &Path, name: &str) -> Result<(), 
         })
     };
     let tetra = |rotate: bool| {
-        let d = Kifs::default();
-        Fractal::Kifs(Kifs {
-            fold: 0,
+        let d = Sierpinski::default();
+        Fractal::Sierpinski(Sierpinski {
             scale_point: cfg.scale_point.unwrap_or(d.scale_point),
             rotation_before_deg: if rotate {
                 cfg.rotation_before

@@ -205,6 +205,7 @@ registry! {
     sphere::Sphere,
     mandelbrot2d::Mandelbrot2d,
     julia2d::Julia2d,
+    sierpinski::Sierpinski,
     kifs::Kifs,
     spheres::Spheres,
 }
