@@ -99,3 +99,42 @@ fn the_exr_holds_colour_depth_normal_and_steps() {
     assert!(depths.iter().any(|d| d.is_infinite()) && depths.iter().any(|d| d.is_finite()));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sixteen_bit_and_linear_encodings_write_what_they_say() {
+    let s = small_julia();
+    let film = common::render(&s, None, false);
+    let decode = |bytes: Vec<u8>| {
+        let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        (info.bit_depth, buf)
+    };
+    use marcher_core::scene::Encoding;
+    let (depth16, px16) =
+        decode(marcher_render::png_bytes(&film, Encoding::Srgb, 16, None).unwrap());
+    let (depth8, px8) = decode(marcher_render::png_bytes(&film, Encoding::Srgb, 8, None).unwrap());
+    assert_eq!(
+        (depth16, depth8),
+        (png::BitDepth::Sixteen, png::BitDepth::Eight)
+    );
+    // The high byte of each 16-bit sample is within one level of the 8-bit sample.
+    for (i, &v8) in px8.iter().enumerate() {
+        let v16 = u16::from_be_bytes([px16[2 * i], px16[2 * i + 1]]);
+        assert!(
+            ((v16 as f32 / 257.0) - v8 as f32).abs() <= 1.0,
+            "sample {i}"
+        );
+    }
+    // Linear output writes the linear value; sRGB lifts dark values.
+    let (_, lin) = decode(marcher_render::png_bytes(&film, Encoding::Linear, 8, None).unwrap());
+    let v = film.color[0][0];
+    assert_eq!(lin[0], (v * 255.0).round() as u8);
+    assert_eq!(
+        px8[0],
+        (marcher_render::linear_to_srgb(v) * 255.0).round() as u8
+    );
+    assert!(px8[0] > lin[0]);
+}

@@ -304,7 +304,7 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
         warnings.push(Warning {
             file: name.clone(),
             line: 1,
-            message: "no `Scene:` file named: default camera and no lights".into(),
+            message: "no `Scene:` file named: the default camera and one default light".into(),
         });
         scene.lights.push(Light::default());
     }
@@ -479,6 +479,10 @@ fn apply(cfg: &Config, scene: &mut Scene, dir: &Path, name: &str) -> Result<(), 
         trap.enabled = true;
         let (n, line) = cfg.trap_type.unwrap_or((0, 1));
         trap.mode = TrapMode::from_number(n).expect("checked range");
+        if trap.mode == TrapMode::Planes {
+            // Distances to the coordinate planes are small: spread them over the palette.
+            trap.scale = 6.0;
+        }
         if trap.mode == TrapMode::Texture {
             // The seed reads `Texture.png` beside the program; here, beside the configuration.
             let path = dir.join("Texture.png");
