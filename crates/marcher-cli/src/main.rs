@@ -66,6 +66,34 @@ struct RenderArgs {
     /// No progress bar and no summary.
     #[arg(short, long)]
     quiet: bool,
+    /// Rays traced at once: auto (the CPU's widest), scalar, 4, 8 or 16. Every choice
+    /// gives the same image; this is for measuring.
+    #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
+    lanes: LanesArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum LanesArg {
+    Auto,
+    Scalar,
+    #[value(name = "4")]
+    X4,
+    #[value(name = "8")]
+    X8,
+    #[value(name = "16")]
+    X16,
+}
+
+impl From<LanesArg> for marcher_render::Lanes {
+    fn from(l: LanesArg) -> Self {
+        match l {
+            LanesArg::Auto => Self::Auto,
+            LanesArg::Scalar => Self::Scalar,
+            LanesArg::X4 => Self::X4,
+            LanesArg::X8 => Self::X8,
+            LanesArg::X16 => Self::X16,
+        }
+    }
 }
 
 /// A failure and its exit code: 2 for bad input or usage, 1 for runtime failures.
@@ -214,6 +242,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             aovs: args.aovs.is_some(),
             progress: Some(&progress),
             cancel: None,
+            lanes: args.lanes.into(),
         },
     )
     .map_err(|e| match e {

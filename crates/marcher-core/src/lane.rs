@@ -16,6 +16,8 @@ pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output
     fn any(self) -> bool;
     /// True when every lane is set.
     fn all(self) -> bool;
+    /// Lane `k`.
+    fn lane(self, k: usize) -> bool;
 }
 
 impl Mask for bool {
@@ -29,6 +31,10 @@ impl Mask for bool {
     }
     #[inline(always)]
     fn all(self) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> bool {
         self
     }
 }
@@ -55,11 +61,17 @@ pub trait Real:
 
     /// Every lane set to `v`.
     fn splat(v: f32) -> Self;
+    /// Lane `k` set to `f(k)`.
+    fn from_lanes(f: impl FnMut(usize) -> f32) -> Self;
+    /// Lane `k` (as f32).
+    fn lane(self, k: usize) -> f32;
     /// Every lane set to `v`, keeping f64 precision where the type has it.
     fn splat_f64(v: f64) -> Self;
     /// Square root per lane.
     fn sqrt(self) -> Self;
-    /// Natural logarithm per lane.
+    /// Natural logarithm per lane, of positive normal numbers. For `f32` lanes it is
+    /// [`ln_f32`], the same arithmetic in every lane width, so scalar and packet paths agree
+    /// to the bit.
     fn ln(self) -> Self;
     /// Absolute value per lane.
     fn abs(self) -> Self;
@@ -95,6 +107,41 @@ pub trait Real:
     }
 }
 
+/// ln x for positive normal `x`, from x = m·2ᵉ with m ∈ [√½, √2) and
+/// ln m = 2·atanh((m − 1)/(m + 1)) by its series to s⁹ (relative error below 1e-7).
+/// Branch-free basic arithmetic only, so it vectorises and rounds the same everywhere.
+#[inline(always)]
+pub fn ln_f32(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let e = ((bits >> 23) & 0xff) as i32 - 127;
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    let big = m > core::f32::consts::SQRT_2;
+    let m = if big { 0.5 * m } else { m };
+    let e = (e + big as i32) as f32;
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let series = 1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0))));
+    e * core::f32::consts::LN_2 + 2.0 * s * series
+}
+
+trait Ln {
+    fn lane_ln(self) -> Self;
+}
+
+impl Ln for f32 {
+    #[inline(always)]
+    fn lane_ln(self) -> Self {
+        ln_f32(self)
+    }
+}
+
+impl Ln for f64 {
+    #[inline(always)]
+    fn lane_ln(self) -> Self {
+        self.ln()
+    }
+}
+
 macro_rules! impl_real_for_float {
     ($t:ty) => {
         impl Real for $t {
@@ -103,6 +150,14 @@ macro_rules! impl_real_for_float {
             #[inline(always)]
             fn splat(v: f32) -> Self {
                 v as $t
+            }
+            #[inline(always)]
+            fn from_lanes(mut f: impl FnMut(usize) -> f32) -> Self {
+                f(0) as $t
+            }
+            #[inline(always)]
+            fn lane(self, _: usize) -> f32 {
+                self as f32
             }
             #[inline(always)]
             fn splat_f64(v: f64) -> Self {
@@ -114,7 +169,7 @@ macro_rules! impl_real_for_float {
             }
             #[inline(always)]
             fn ln(self) -> Self {
-                <$t>::ln(self)
+                Ln::lane_ln(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {
@@ -250,6 +305,19 @@ mod tests {
         assert_eq!(<f32 as Real>::select(true, 1.0, 2.0), 1.0);
         assert_eq!(<f32 as Real>::select(false, 1.0, 2.0), 2.0);
         assert!(1.0f32.lt(2.0) && !2.0f32.lt(2.0) && 2.0f32.le(2.0));
+    }
+
+    #[test]
+    fn the_portable_logarithm_matches_the_library_one() {
+        for i in 0..20_000 {
+            let x = 1e-20f32 * 1.0037f32.powi(i);
+            let (a, b) = (ln_f32(x), x.ln());
+            assert!(
+                (a - b).abs() <= 2e-7 * b.abs().max(1.0),
+                "ln {x}: {a} vs {b}"
+            );
+        }
+        assert_eq!(ln_f32(1.0), 0.0);
     }
 
     #[test]

@@ -14,6 +14,7 @@ pub mod rotation;
 pub mod sample;
 pub mod scene;
 pub mod shade;
+pub mod simd;
 
 pub use fractal::{FORMULAS, Fractal};
 pub use pixel::{Kernel, PixelValue};

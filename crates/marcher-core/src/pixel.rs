@@ -1,10 +1,15 @@
 //! The per-pixel kernel: a pixel's colour and AOVs as a pure function of the scene and the
 //! pixel's coordinates. Everything the kernel needs is prepared once in [`Kernel::new`];
-//! [`Kernel::pixel`] allocates nothing.
+//! [`Kernel::pixels`] allocates nothing.
+//!
+//! One source serves every lane width: [`Kernel::pixels`] traces `T::LANES` neighbouring
+//! pixels of a row at once — marching, refinement, normals and shadow rays over lanes with
+//! masks — and shades each lane in scalar code. With `T = f32` it is the scalar reference;
+//! with `simd::Pack<N>` the SIMD engine; both give the same bits (tested).
 
 use crate::camera::Camera;
 use crate::fractal::{Fractal, PlaneView};
-use crate::lane::{Real, V3};
+use crate::lane::{Mask, Real, V3};
 use crate::march::{
     Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_trace,
 };
@@ -12,10 +17,11 @@ use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, MarchMethod, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
+use crate::simd::MAX_LANES;
 use glam::Vec3;
 
 /// One pixel's result.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PixelValue {
     /// Mean colour of the pixel's samples, linear light.
     pub color: Vec3,
@@ -166,7 +172,7 @@ impl Kernel {
     }
 
     /// The distance estimate of the fractal cut by the clipping half-space.
-    #[inline]
+    #[inline(always)]
     fn de<T: Real>(&self, p: V3<T>) -> T {
         let d = self.fractal.de(p, &mut ());
         match self.clip {
@@ -175,14 +181,8 @@ impl Kernel {
         }
     }
 
-    /// The scalar distance estimate of the (clipped) fractal.
-    #[inline]
-    fn de_at(&self, q: Vec3) -> f32 {
-        self.de(V3::<f32>::splat(q))
-    }
-
     /// The inside test of the fractal cut by the clipping half-space.
-    #[inline]
+    #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         let inside = self.fractal.inside(p);
         match self.clip {
@@ -191,30 +191,53 @@ impl Kernel {
         }
     }
 
-    /// Pixel (`px`, `py`), counted from the top-left: the mean of its N×N samples; the AOVs
-    /// come from the sample nearest the pixel centre.
+    /// Whether the scene is drawn on the complex plane rather than marched.
+    pub fn is_plane(&self) -> bool {
+        self.plane.is_some()
+    }
+
+    /// Pixel (`px`, `py`), counted from the top-left, by the scalar path.
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
+        let mut out = [PixelValue::default()];
+        self.pixels::<f32>(px, py, &mut out);
+        out[0]
+    }
+
+    /// The pixels (`x0` + k, `y`) for k < `out.len()` ≤ `T::LANES`, traced `T::LANES` at a
+    /// time: each the mean of its N×N samples, its AOVs from the sample nearest its centre.
+    #[inline(always)]
+    pub fn pixels<T: Real>(&self, x0: u32, y: u32, out: &mut [PixelValue]) {
+        let count = out.len();
+        assert!(count >= 1 && count <= T::LANES && T::LANES <= MAX_LANES);
         if let Some(view) = self.plane {
-            return self.plane_pixel(view, px, py);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = self.plane_pixel(view, x0 + k as u32, y);
+            }
+            return;
         }
         let n = self.samples;
         let middle = (n / 2) * n + n / 2;
-        let mut sum = Vec3::ZERO;
-        let mut aov = None;
+        let mut sum = [Vec3::ZERO; MAX_LANES];
+        let mut aov = [PixelValue::default(); MAX_LANES];
+        let mut traced = [PixelValue::default(); MAX_LANES];
         for i in 0..n * n {
             let (dx, dy) = grid_offset(i, n);
-            let seed = (py * self.width + px).wrapping_mul(n * n).wrapping_add(i);
-            let (x, y) = (px as f32 + dx, py as f32 + dy);
-            let s = self.trace(x, y, seed);
-            sum += s.color;
-            if i == middle {
-                aov = Some(s);
+            // Lanes past the end repeat the last pixel; their results are dropped.
+            let px = |k: usize| x0 + k.min(count - 1) as u32;
+            let seed = |k: usize| (y * self.width + px(k)).wrapping_mul(n * n).wrapping_add(i);
+            self.trace_lanes::<T>(|k| px(k) as f32 + dx, y as f32 + dy, seed, &mut traced);
+            for k in 0..count {
+                sum[k] += traced[k].color;
+                if i == middle {
+                    aov[k] = traced[k];
+                }
             }
         }
-        let aov = aov.expect("the middle sample exists");
-        PixelValue {
-            color: sum / (n * n) as f32,
-            ..aov
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = PixelValue {
+                color: sum[k] / (n * n) as f32,
+                ..aov[k]
+            };
         }
     }
 
@@ -245,48 +268,70 @@ impl Kernel {
         }
     }
 
-    /// Finds where the camera ray `ro + t·rd` meets the surface, by the scene's method;
-    /// `seed` drives random sampling.
-    fn find_surface(&self, ro: Vec3, rd: Vec3, seed: u32) -> Option<March<f32>> {
-        let (t_near, t_exit) = sphere_interval(ro, rd, self.bound)?;
-        let t_far = t_exit.min(self.max_distance);
-        let inside = |p: V3<f32>| self.inside(p);
+    /// Where the rays `ro + t·rd`, t ∈ [`near`, `far`] per lane, meet the surface, by the
+    /// scene's method; `seed` drives random sampling.
+    #[inline(always)]
+    fn find_surface<T: Real>(
+        &self,
+        ro: V3<T>,
+        rd: V3<T>,
+        near: &[f32; MAX_LANES],
+        far: &[f32; MAX_LANES],
+        seed: impl Fn(usize) -> u32,
+    ) -> March<T> {
+        let (t_near, t_far) = (T::from_lanes(|k| near[k]), T::from_lanes(|k| far[k]));
         let refine = self.limits.refine_steps.max(16);
-        Some(match self.method {
-            MarchMethod::Sphere => {
-                let de = |p: V3<f32>| self.de(p);
-                sphere_trace(
-                    de,
-                    V3::splat(ro),
-                    V3::splat(rd),
-                    t_near,
-                    t_far,
-                    self.eps,
-                    &self.limits,
-                )
-            }
+        match self.method {
+            MarchMethod::Sphere => sphere_trace(
+                |q| self.de(q),
+                ro,
+                rd,
+                t_near,
+                t_far,
+                self.eps,
+                &self.limits,
+            ),
             MarchMethod::Brute => brute_march(
-                inside,
-                V3::splat(ro),
-                V3::splat(rd),
+                |q| self.inside(q),
+                ro,
+                rd,
                 t_near,
                 t_far,
                 self.brute_steps,
                 refine,
             ),
             MarchMethod::BruteRandom => {
-                let inside = |p: Vec3| inside(V3::splat(p));
-                brute_random(
-                    inside,
-                    ro,
-                    rd,
-                    (t_near, t_far),
-                    self.brute_steps,
-                    refine,
-                    seed,
-                )
+                let mut found = [March {
+                    hit: false,
+                    t: 0.0,
+                    steps: 0.0,
+                }; MAX_LANES];
+                for (k, f) in found.iter_mut().enumerate().take(T::LANES) {
+                    if near[k] < far[k] {
+                        let inside = |q: Vec3| self.inside(V3::<f32>::splat(q));
+                        let (o, d) = (lane3(ro, k), lane3(rd, k));
+                        let span = (near[k], far[k]);
+                        *f = brute_random(inside, o, d, span, self.brute_steps, refine, seed(k));
+                    }
+                }
+                let hit = T::from_lanes(|k| found[k].hit as u8 as f32).gt(T::splat(0.5));
+                March {
+                    hit,
+                    t: T::from_lanes(|k| found[k].t),
+                    steps: T::from_lanes(|k| found[k].steps),
+                }
             }
-        })
+        }
+    }
+
+    /// The scalar ray through image point (`x`, `y`): where it meets the surface, if it does.
+    fn hit_point(&self, x: f32, y: f32, seed: u32) -> Option<Vec3> {
+        let (ro, rd) = (self.camera.eye, self.camera.direction(x, y));
+        let (t0, t1) = sphere_interval(ro, rd, self.bound)?;
+        let (mut near, mut far) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+        (near[0], far[0]) = (t0, t1.min(self.max_distance));
+        let m = self.find_surface::<f32>(V3::splat(ro), V3::splat(rd), &near, &far, |_| seed);
+        m.hit.then(|| ro + rd * m.t)
     }
 
     /// The normal at `p` without a distance estimate, from neighbouring depths (the paper's
@@ -294,12 +339,7 @@ impl Kernel {
     /// to either side and above and below — central differences where both neighbours hit,
     /// one-sided ones at silhouettes, facing the eye.
     fn normal_from_depths(&self, x: f32, y: f32, p: Vec3, rd: Vec3, seed: u32) -> Vec3 {
-        let ro = self.camera.eye;
-        let near = |dx: f32, dy: f32| {
-            let d = self.camera.direction(x + dx, y + dy);
-            let m = self.find_surface(ro, d, seed)?;
-            m.hit.then(|| ro + d * m.t)
-        };
+        let near = |dx: f32, dy: f32| self.hit_point(x + dx, y + dy, seed);
         let span = |a: Option<Vec3>, b: Option<Vec3>| match (a, b) {
             (Some(a), Some(b)) => Some(b - a),
             (Some(a), None) => Some(p - a),
@@ -322,53 +362,172 @@ impl Kernel {
         self.camera.direction(x, y)
     }
 
-    /// Traces the camera ray through image point (`x`, `y`) (pixels from the top-left).
-    pub fn trace(&self, x: f32, y: f32, seed: u32) -> PixelValue {
-        let rd = self.camera.direction(x, y);
-        let ro = self.camera.eye;
-        let miss = |steps| PixelValue {
-            color: self.background(rd),
-            depth: f32::INFINITY,
-            normal: Vec3::ZERO,
-            steps,
-        };
-        let Some(m) = self.find_surface(ro, rd, seed) else {
-            return miss(0);
-        };
-        let steps = m.steps as u32;
-        if !m.hit {
-            return miss(steps);
+    /// Traces the `T::LANES` camera rays through image points (`x(k)`, `y`) into `out`.
+    #[inline(always)]
+    fn trace_lanes<T: Real>(
+        &self,
+        x: impl Fn(usize) -> f32,
+        y: f32,
+        seed: impl Fn(usize) -> u32,
+        out: &mut [PixelValue; MAX_LANES],
+    ) {
+        let lanes = T::LANES;
+        let eye = self.camera.eye;
+        let mut dirs = [Vec3::ZERO; MAX_LANES];
+        let (mut near, mut far) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES]);
+        for k in 0..lanes {
+            dirs[k] = self.camera.direction(x(k), y);
+            if let Some((t0, t1)) = sphere_interval(eye, dirs[k], self.bound) {
+                (near[k], far[k]) = (t0, t1.min(self.max_distance));
+            }
         }
-        let p = ro + rd * m.t;
+        let ro = V3::<T>::splat(eye);
+        let rd = V3::new(
+            T::from_lanes(|k| dirs[k].x),
+            T::from_lanes(|k| dirs[k].y),
+            T::from_lanes(|k| dirs[k].z),
+        );
+        let m = self.find_surface(ro, rd, &near, &far, &seed);
+        for k in 0..lanes {
+            out[k] = PixelValue {
+                color: self.background(dirs[k]),
+                depth: f32::INFINITY,
+                normal: Vec3::ZERO,
+                steps: m.steps.lane(k) as u32,
+            };
+        }
+        if !m.hit.any() {
+            return;
+        }
+        let p = ro.along(rd, m.t);
         let eps = self.eps.at(m.t);
-        let de_at = |q: Vec3| self.de_at(q);
-        let de_p = match self.normal {
-            NormalMethod::Forward => de_at(p),
-            NormalMethod::Central => 0.0,
-        };
         let n = match self.method {
-            MarchMethod::Sphere => estimate_normal(de_at, p, de_p, eps, self.normal),
+            MarchMethod::Sphere => estimate_normal(|q| self.de(q), p, eps, self.normal),
             MarchMethod::Brute | MarchMethod::BruteRandom => {
-                self.normal_from_depths(x, y, p, rd, seed)
+                let mut normals = [Vec3::ZERO; MAX_LANES];
+                for (k, nk) in normals.iter_mut().enumerate().take(lanes) {
+                    if m.hit.lane(k) {
+                        *nk = self.normal_from_depths(x(k), y, lane3(p, k), dirs[k], seed(k));
+                    }
+                }
+                V3::new(
+                    T::from_lanes(|k| normals[k].x),
+                    T::from_lanes(|k| normals[k].y),
+                    T::from_lanes(|k| normals[k].z),
+                )
             }
         };
-        let diffuse = match &self.trap {
-            None => self.diffuse,
-            Some(coloring) => {
-                let mut trap = coloring.recorder();
-                self.fractal.de(V3::<f32>::splat(p), &mut trap);
-                coloring.diffuse(&trap, self.diffuse)
+        let mut diffuse = [self.diffuse; MAX_LANES];
+        if let Some(coloring) = &self.trap {
+            for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
+                if m.hit.lane(k) {
+                    let mut trap = coloring.recorder();
+                    self.fractal.de(V3::<f32>::splat(lane3(p, k)), &mut trap);
+                    *d = coloring.diffuse(&trap, self.diffuse);
+                }
             }
-        };
-        let mut color = self.shade(p, n, rd, eps, diffuse);
-        if let Some(ln_a) = self.ln_attenuation {
-            color *= (ln_a * m.t).exp();
         }
-        PixelValue {
-            color,
-            depth: m.t,
-            normal: n,
-            steps,
+        let mut color = [self.ambient; MAX_LANES];
+        for light in &self.lights {
+            self.add_light(light, &m, p, n, eps, &dirs, &diffuse, &mut color);
+        }
+        for k in 0..lanes {
+            if m.hit.lane(k) {
+                let t = m.t.lane(k);
+                let mut c = color[k];
+                if let Some(ln_a) = self.ln_attenuation {
+                    c *= (ln_a * t).exp();
+                }
+                out[k] = PixelValue {
+                    color: c,
+                    depth: t,
+                    normal: lane3(n, k),
+                    steps: out[k].steps,
+                };
+            }
+        }
+    }
+
+    /// Adds one light's reflection to the hit lanes of `color`: a shadow ray per lane
+    /// facing it (hard, or soft from its radius), then Phong per lane.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add_light<T: Real>(
+        &self,
+        light: &PreparedLight,
+        m: &March<T>,
+        p: V3<T>,
+        n: V3<T>,
+        eps: T,
+        dirs: &[Vec3; MAX_LANES],
+        diffuse: &[Vec3; MAX_LANES],
+        color: &mut [Vec3; MAX_LANES],
+    ) {
+        let one = T::splat(1.0);
+        let (l, dist) = match light.emitter {
+            Emitter::Directional(l) => (V3::splat(l), T::splat(f32::INFINITY)),
+            Emitter::Point(pos) => {
+                let to = V3::splat(pos) - p;
+                let d = to.length();
+                (to * (one / d.max(T::splat(1e-12))), d)
+            }
+        };
+        // Facing away: unlit, and its shadow ray would start inside.
+        let facing = m.hit & n.dot(l).gt(T::splat(0.0));
+        if !facing.any() {
+            return;
+        }
+        let visible = if !self.shadows {
+            T::select(facing, one, T::splat(0.0))
+        } else {
+            let t_max = T::from_lanes(|k| {
+                let exit =
+                    sphere_interval(lane3(p, k), lane3(l, k), self.bound).map_or(0.0, |(_, t1)| t1);
+                exit.min(dist.lane(k)).min(self.max_distance)
+            });
+            let de = |q: V3<T>| self.de(q);
+            let steps = self.limits.max_steps;
+            match (self.method, light.emitter) {
+                (MarchMethod::Sphere, _) if light.radius <= 0.0 => {
+                    hard_shadow(de, p, l, t_max, eps, steps, facing)
+                }
+                (MarchMethod::Sphere, Emitter::Directional(_)) => {
+                    let k = T::splat(1.0 / light.radius.tan().max(1e-6));
+                    soft_shadow(de, p, l, t_max, eps, k, steps, facing)
+                }
+                (MarchMethod::Sphere, Emitter::Point(_)) => {
+                    // 1/tan of the light's angular radius atan(radius/distance).
+                    let k = dist * T::splat(1.0 / light.radius);
+                    soft_shadow(de, p, l, t_max, eps, k, steps, facing)
+                }
+                // Without a DE: the same fixed stepping with the inside test, hard-edged.
+                (MarchMethod::Brute | MarchMethod::BruteRandom, _) => {
+                    let dt = t_max * T::splat(1.0 / self.brute_steps as f32);
+                    let blocked =
+                        brute_march(|q| self.inside(q), p, l, dt, t_max, self.brute_steps, 0).hit;
+                    T::select(facing & !blocked, one, T::splat(0.0))
+                }
+            }
+        };
+        for k in 0..T::LANES {
+            let v = visible.lane(k);
+            if !facing.lane(k) || v <= 0.0 {
+                continue;
+            }
+            let mut radiance = light.radiance;
+            if let (Some(ln_a), Emitter::Point(_)) = (self.ln_attenuation, light.emitter) {
+                radiance *= (ln_a * dist.lane(k)).exp();
+            }
+            let reflected = phong(
+                lane3(n, k),
+                lane3(l, k),
+                -dirs[k],
+                diffuse[k],
+                self.specular,
+                self.exponent,
+                self.model,
+            );
+            color[k] += radiance * v * reflected;
         }
     }
 
@@ -380,56 +539,10 @@ impl Kernel {
                 .lerp(top, 0.5 * (1.0 + rd.dot(self.camera.up()))),
         }
     }
+}
 
-    /// Phong shading of surface point `p` with normal `n` and diffuse colour `diffuse`, seen
-    /// along `rd`.
-    fn shade(&self, p: Vec3, n: Vec3, rd: Vec3, eps: f32, diffuse: Vec3) -> Vec3 {
-        let de = |q: Vec3| self.de_at(q);
-        let v = -rd;
-        let mut color = self.ambient;
-        for light in &self.lights {
-            let (l, dist) = match light.emitter {
-                Emitter::Directional(l) => (l, f32::INFINITY),
-                Emitter::Point(pos) => {
-                    let to = pos - p;
-                    let d = to.length();
-                    (to / d.max(1e-12), d)
-                }
-            };
-            if n.dot(l) <= 0.0 {
-                continue; // facing away: unlit, and its shadow ray would start inside.
-            }
-            let mut radiance = light.radiance;
-            if let (Some(ln_a), true) = (self.ln_attenuation, dist.is_finite()) {
-                radiance *= (ln_a * dist).exp();
-            }
-            let visible = if self.shadows {
-                let exit = sphere_interval(p, l, self.bound).map_or(0.0, |(_, t1)| t1);
-                let t_max = exit.min(dist).min(self.max_distance);
-                if self.method != MarchMethod::Sphere {
-                    // Without a DE: the same fixed stepping with the inside test, hard-edged.
-                    let inside = |q: V3<f32>| self.inside(q);
-                    let dt = t_max / self.brute_steps as f32;
-                    let (ro, rl) = (V3::splat(p), V3::splat(l));
-                    let m = brute_march(inside, ro, rl, dt, t_max, self.brute_steps, 0);
-                    if m.hit { 0.0 } else { 1.0 }
-                } else if light.radius > 0.0 {
-                    let angle = match light.emitter {
-                        Emitter::Directional(_) => light.radius,
-                        Emitter::Point(_) => (light.radius / dist.max(1e-6)).atan(),
-                    };
-                    soft_shadow(de, p, l, t_max, eps, angle, self.limits.max_steps)
-                } else {
-                    hard_shadow(de, p, l, t_max, eps, self.limits.max_steps)
-                }
-            } else {
-                1.0
-            };
-            if visible > 0.0 {
-                let reflected = phong(n, l, v, diffuse, self.specular, self.exponent, self.model);
-                color += radiance * visible * reflected;
-            }
-        }
-        color
-    }
+/// Lane `k` of a lane vector, as a scalar vector.
+#[inline(always)]
+fn lane3<T: Real>(v: V3<T>, k: usize) -> Vec3 {
+    Vec3::new(v.x.lane(k), v.y.lane(k), v.z.lane(k))
 }

@@ -7,10 +7,12 @@
 mod compare;
 mod encode;
 mod film;
+mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png};
 pub use film::{Aovs, Film};
+pub use simd::Lanes;
 
 use marcher_core::{Kernel, Scene};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -76,6 +78,8 @@ pub struct RenderOptions<'a> {
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Set to stop the render early; it then returns [`RenderError::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
+    /// Rays traced at once; every choice gives the same image.
+    pub lanes: Lanes,
 }
 
 /// Refuses images beyond [`MAX_PIXELS`] before anything is allocated.
@@ -109,9 +113,8 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> 
             if cancelled() {
                 return;
             }
-            for x in 0..w {
-                row.set(x as usize, kernel.pixel(x, row.y));
-            }
+            let y = row.y;
+            simd::render_row(&kernel, y, w, opts.lanes, &mut |x, v| row.set(x, v));
             let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = opts.progress {
                 p(done, total);

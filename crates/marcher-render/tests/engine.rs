@@ -138,3 +138,62 @@ fn sixteen_bit_and_linear_encodings_write_what_they_say() {
     );
     assert!(px8[0] > lin[0]);
 }
+
+#[test]
+fn every_packet_width_renders_the_scalar_image_to_the_bit() {
+    use marcher_render::Lanes;
+    let scenes = [
+        "scenes/julia.toml",
+        "scenes/traps/texture.toml",
+        "scenes/mix.toml",
+        "scenes/julia_cut.toml",
+        "scenes/kifs_menger.toml",
+        "scenes/spheres.toml",
+        "scenes/sphere.toml",
+        "scenes/peers/sierpinski.toml",
+        "scenes/plane/julia.toml",
+    ];
+    for rel in scenes {
+        let mut s = common::load(rel);
+        s.image.width = 37; // not a multiple of any packet width
+        s.image.height = 21;
+        s.image.samples = 2;
+        let render = |lanes| {
+            marcher_render::render(
+                &s,
+                &RenderOptions {
+                    aovs: true,
+                    lanes,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+        };
+        let scalar = render(Lanes::Scalar);
+        for lanes in [Lanes::X4, Lanes::X8, Lanes::X16, Lanes::Auto] {
+            assert!(
+                render(lanes) == scalar,
+                "{rel}: {lanes:?} differs from the scalar path"
+            );
+        }
+    }
+    // Marching without a DE, in packets too.
+    let mut s = small_julia();
+    s.image.width = 19;
+    s.image.height = 9;
+    s.march.method = marcher_core::scene::MarchMethod::Brute;
+    let render = |lanes| {
+        marcher_render::render(
+            &s,
+            &RenderOptions {
+                lanes,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    assert!(
+        render(Lanes::X16) == render(Lanes::Scalar),
+        "brute marching differs in packets"
+    );
+}

@@ -1,80 +1,105 @@
-//! Shadows by marching from the surface towards the light.
+//! Shadows by marching from the surface towards the light, over lanes.
 
-use glam::Vec3;
+use crate::lane::{Mask, Real, V3};
 
-/// Hard shadow: 0 if the ray from `ro` along `rd` meets the surface before `t_max`, else 1.
-/// `eps` is the hit threshold of the primary hit; the march starts `eps` away from the
-/// surface so the surface the point lies on does not shadow it.
-#[inline]
-pub fn hard_shadow(
-    de: impl Fn(Vec3) -> f32,
-    ro: Vec3,
-    rd: Vec3,
-    t_max: f32,
-    eps: f32,
+/// Hard shadow per lane: 0 if the ray from `ro` along `rd` meets the surface before
+/// `t_max`, else 1; lanes outside `active` give 0. `eps` is the hit threshold of the
+/// primary hit; the march starts `eps` away so the surface the point lies on does not
+/// shadow it.
+#[inline(always)]
+pub fn hard_shadow<T: Real>(
+    de: impl Fn(V3<T>) -> T,
+    ro: V3<T>,
+    rd: V3<T>,
+    t_max: T,
+    eps: T,
     max_steps: u32,
-) -> f32 {
+    active: T::Mask,
+) -> T {
     let mut t = eps;
+    let mut blocked = T::Mask::splat(false);
+    let mut going = active & t.lt(t_max);
     for _ in 0..max_steps {
-        if t >= t_max {
-            return 1.0;
-        }
-        let h = de(ro + rd * t);
-        if h < eps {
-            return 0.0;
-        }
-        t += h;
-    }
-    1.0
-}
-
-/// Soft shadow factor in [0, 1] along `rd` from `ro` (1 = fully lit), for a light of
-/// angular radius `angle` (radians) seen from `ro`. Penumbra from the closest approach
-/// ratio h/t (Quilez, "penumbra shadows in raymarched SDFs"): the light is covered by a
-/// fraction of h/(t·tan angle).
-#[inline]
-pub fn soft_shadow(
-    de: impl Fn(Vec3) -> f32,
-    ro: Vec3,
-    rd: Vec3,
-    t_max: f32,
-    eps: f32,
-    angle: f32,
-    max_steps: u32,
-) -> f32 {
-    let k = 1.0 / angle.tan().max(1e-6);
-    let mut lit = 1.0f32;
-    let mut t = eps;
-    for _ in 0..max_steps {
-        if t >= t_max {
+        if !going.any() {
             break;
         }
-        let h = de(ro + rd * t);
-        if h < eps {
-            return 0.0;
-        }
-        lit = lit.min(k * h / t);
-        t += h;
+        let h = de(ro.along(rd, t));
+        let hit = going & h.lt(eps);
+        blocked = blocked | hit;
+        going = going & !hit;
+        t = T::select(going, t + h, t);
+        going = going & t.lt(t_max);
     }
-    // Smooth the transition so the penumbra has no visible edge.
-    let s = lit.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
+    T::select(active & !blocked, T::splat(1.0), T::splat(0.0))
+}
+
+/// Soft shadow factor per lane in [0, 1] along `rd` from `ro` (1 = fully lit), for a light
+/// that a cone of half-angle θ covers, given as `k` = 1/tan θ. Penumbra from the closest
+/// approach ratio h/t (Quilez, "penumbra shadows in raymarched SDFs"): the light is covered
+/// by a fraction of k·h/t, smoothed so the penumbra has no visible edge. Lanes outside
+/// `active` give 0.
+#[allow(clippy::too_many_arguments)] // the hard shadow's arguments plus the cone
+#[inline(always)]
+pub fn soft_shadow<T: Real>(
+    de: impl Fn(V3<T>) -> T,
+    ro: V3<T>,
+    rd: V3<T>,
+    t_max: T,
+    eps: T,
+    k: T,
+    max_steps: u32,
+    active: T::Mask,
+) -> T {
+    let (zero, one) = (T::splat(0.0), T::splat(1.0));
+    let mut lit = one;
+    let mut t = eps;
+    let mut blocked = T::Mask::splat(false);
+    let mut going = active & t.lt(t_max);
+    for _ in 0..max_steps {
+        if !going.any() {
+            break;
+        }
+        let h = de(ro.along(rd, t));
+        let hit = going & h.lt(eps);
+        blocked = blocked | hit;
+        going = going & !hit;
+        lit = T::select(going, lit.min(k * h / t), lit);
+        t = T::select(going, t + h, t);
+        going = going & t.lt(t_max);
+    }
+    let s = lit.clamp(zero, one);
+    let smooth = s * s * (T::splat(3.0) - T::splat(2.0) * s);
+    T::select(active & !blocked, smooth, zero)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
-    fn ball(p: Vec3) -> f32 {
-        (p - Vec3::new(0.0, 1.0, 0.0)).length() - 0.5
+    fn ball(p: V3<f32>) -> f32 {
+        (p - V3::new(0.0, 1.0, 0.0)).length() - 0.5
+    }
+
+    fn v(p: Vec3) -> V3<f32> {
+        V3::splat(p)
     }
 
     #[test]
     fn a_ball_above_shadows_the_point_below_but_not_its_neighbour() {
-        assert_eq!(hard_shadow(ball, Vec3::ZERO, Vec3::Y, 10.0, 1e-4, 200), 0.0);
+        let up = v(Vec3::Y);
         assert_eq!(
-            hard_shadow(ball, Vec3::new(1.0, 0.0, 0.0), Vec3::Y, 10.0, 1e-4, 200),
+            hard_shadow(ball, v(Vec3::ZERO), up, 10.0, 1e-4, 200, true),
+            0.0
+        );
+        assert_eq!(
+            hard_shadow(ball, v(Vec3::X), up, 10.0, 1e-4, 200, true),
             1.0
+        );
+        assert_eq!(
+            hard_shadow(ball, v(Vec3::X), up, 10.0, 1e-4, 200, false),
+            0.0,
+            "inactive"
         );
     }
 
@@ -83,7 +108,7 @@ mod tests {
     /// passes through the ball — except within a hair of the shadow's edge.
     #[test]
     fn a_balls_hard_shadow_on_a_plane_falls_where_geometry_says() {
-        let scene = |p: Vec3| ball(p).min(p.y);
+        let scene = |p: V3<f32>| ball(p).min(p.y);
         let l = Vec3::new(0.6, 1.0, -0.3).normalize();
         let centre = Vec3::new(0.0, 1.0, 0.0);
         let eps = 1e-4;
@@ -98,7 +123,7 @@ mod tests {
                     continue;
                 }
                 // Start where a refined hit would be: at the epsilon level above the ground.
-                let lit = hard_shadow(scene, ground + Vec3::Y * eps, l, 10.0, eps, 500);
+                let lit = hard_shadow(scene, v(ground + Vec3::Y * eps), v(l), 10.0, eps, 500, true);
                 assert_eq!(lit == 0.0, miss_by < 0.0, "ground point {ground}");
                 checked += 1;
                 shadowed += (lit == 0.0) as u32;
@@ -112,25 +137,28 @@ mod tests {
 
     #[test]
     fn soft_shadow_has_a_penumbra() {
-        let angle = 0.1;
-        let umbra = soft_shadow(ball, Vec3::ZERO, Vec3::Y, 10.0, 1e-4, angle, 200);
+        let k = 1.0 / 0.1f32.tan();
+        let up = v(Vec3::Y);
+        let umbra = soft_shadow(ball, v(Vec3::ZERO), up, 10.0, 1e-4, k, 200, true);
         let lit = soft_shadow(
             ball,
-            Vec3::new(3.0, 0.0, 0.0),
-            Vec3::Y,
+            v(Vec3::new(3.0, 0.0, 0.0)),
+            up,
             10.0,
             1e-4,
-            angle,
+            k,
             200,
+            true,
         );
         let edge = soft_shadow(
             ball,
-            Vec3::new(0.55, 0.0, 0.0),
-            Vec3::Y,
+            v(Vec3::new(0.55, 0.0, 0.0)),
+            up,
             10.0,
             1e-4,
-            angle,
+            k,
             200,
+            true,
         );
         assert_eq!(umbra, 0.0);
         assert_eq!(lit, 1.0);
