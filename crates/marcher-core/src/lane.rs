@@ -296,6 +296,35 @@ impl<T: Real> Mul<T> for V3<T> {
     }
 }
 
+/// A distance estimate over lanes: what the marcher, normals and shadows evaluate. Closures
+/// `Fn(V3<T>) -> T` are fields; the kernel implements it directly so the whole estimate
+/// inlines into the SIMD caller (a closure would be compiled on its own, without the
+/// caller's vector features).
+pub trait Field<T: Real> {
+    /// The distance estimate at `p`.
+    fn de(&self, p: V3<T>) -> T;
+}
+
+impl<T: Real, F: Fn(V3<T>) -> T> Field<T> for F {
+    #[inline(always)]
+    fn de(&self, p: V3<T>) -> T {
+        self(p)
+    }
+}
+
+/// An inside/outside test over lanes, for marching without a distance estimate.
+pub trait Solid<T: Real> {
+    /// Lanes whose point is inside.
+    fn inside(&self, p: V3<T>) -> T::Mask;
+}
+
+impl<T: Real, F: Fn(V3<T>) -> T::Mask> Solid<T> for F {
+    #[inline(always)]
+    fn inside(&self, p: V3<T>) -> T::Mask {
+        self(p)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

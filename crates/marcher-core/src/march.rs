@@ -6,7 +6,7 @@
 //! falls below the epsilon, then bisection refines the hit to the epsilon level so shading
 //! and shadow rays start from a consistent surface. Written over the lane type with masks.
 
-use crate::lane::{Mask, Real, V3};
+use crate::lane::{Field, Mask, Real, Solid, V3};
 
 /// The hit threshold along a ray: ε(t) = `base` + `per_t`·t.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,7 +50,7 @@ pub struct March<T: Real> {
 /// Traces rays `ro + t·rd` for t in [`t_near`, `t_far`] against the distance estimate `de`.
 #[inline(always)]
 pub fn sphere_trace<T: Real>(
-    de: impl Fn(V3<T>) -> T,
+    de: &impl Field<T>,
     ro: V3<T>,
     rd: V3<T>,
     t_near: T,
@@ -69,7 +69,7 @@ pub fn sphere_trace<T: Real>(
         if !active.any() {
             break;
         }
-        let d = de(ro.along(rd, t));
+        let d = de.de(ro.along(rd, t));
         steps = T::select(active, steps + one, steps);
         let reached = active & d.lt(eps.at(t));
         hit = hit | reached;
@@ -84,7 +84,7 @@ pub fn sphere_trace<T: Real>(
         let half = T::splat(0.5);
         for _ in 0..limits.refine_steps {
             let m = (a + b) * half;
-            let inside = de(ro.along(rd, m)).lt(eps.at(m));
+            let inside = de.de(ro.along(rd, m)).lt(eps.at(m));
             b = T::select(hit & inside, m, b);
             a = T::select(hit & !inside, m, a);
         }
@@ -131,7 +131,7 @@ mod tests {
         };
         let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 3.0));
         let rd = V3::splat(Vec3::NEG_Z);
-        let m = sphere_trace(unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
+        let m = sphere_trace(&unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
         assert!(m.hit);
         assert!((m.t - 2.0).abs() < 2e-4, "t = {}", m.t);
         assert!(m.steps >= 1.0);
@@ -145,7 +145,7 @@ mod tests {
         };
         let ro = V3::<f32>::splat(Vec3::new(1.5, 0.0, 3.0));
         let rd = V3::splat(Vec3::NEG_Z);
-        let m = sphere_trace(unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
+        let m = sphere_trace(&unit_sphere, ro, rd, 0.0, 10.0, eps, &LIMITS);
         assert!(!m.hit);
         assert!(m.t >= 10.0);
     }
@@ -161,7 +161,7 @@ mod tests {
         let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 1.0));
         let rd = V3::splat(Vec3::new(1.0, 0.0, -0.05).normalize());
         let m = sphere_trace(
-            slab,
+            &slab,
             ro,
             rd,
             0.0,
@@ -204,7 +204,7 @@ mod tests {
 /// than a step can be missed: the price of needing no estimate.
 #[inline(always)]
 pub fn brute_march<T: Real>(
-    inside: impl Fn(V3<T>) -> T::Mask,
+    inside: &impl Solid<T>,
     ro: V3<T>,
     rd: V3<T>,
     t_near: T,
@@ -222,7 +222,7 @@ pub fn brute_march<T: Real>(
         if !active.any() {
             break;
         }
-        let reached = active & inside(ro.along(rd, t));
+        let reached = active & inside.inside(ro.along(rd, t));
         count = T::select(active, count + one, count);
         hit = hit | reached;
         active = active & !reached;
@@ -234,7 +234,7 @@ pub fn brute_march<T: Real>(
         let half = T::splat(0.5);
         for _ in 0..refine {
             let m = (a + b) * half;
-            let is_in = inside(ro.along(rd, m));
+            let is_in = inside.inside(ro.along(rd, m));
             b = T::select(hit & is_in, m, b);
             a = T::select(hit & !is_in, m, a);
         }
@@ -311,10 +311,10 @@ mod brute_tests {
     fn fixed_steps_find_the_sphere_and_refine_to_its_surface() {
         let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 3.0));
         let rd = V3::splat(Vec3::NEG_Z);
-        let m = brute_march(in_unit_sphere, ro, rd, 1.0, 5.0, 100, 20);
+        let m = brute_march(&in_unit_sphere, ro, rd, 1.0, 5.0, 100, 20);
         assert!(m.hit && (m.t - 2.0).abs() < 1e-4, "t = {}", m.t);
         let beside = V3::<f32>::splat(Vec3::new(1.2, 0.0, 3.0));
-        assert!(!brute_march(in_unit_sphere, beside, rd, 1.0, 5.0, 100, 20).hit);
+        assert!(!brute_march(&in_unit_sphere, beside, rd, 1.0, 5.0, 100, 20).hit);
     }
 
     #[test]

@@ -9,7 +9,7 @@
 
 use crate::camera::Camera;
 use crate::fractal::{Fractal, PlaneView};
-use crate::lane::{Mask, Real, V3};
+use crate::lane::{Field, Mask, Real, Solid, V3};
 use crate::march::{
     Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_trace,
 };
@@ -17,7 +17,7 @@ use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, MarchMethod, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
-use crate::simd::MAX_LANES;
+use crate::simd::{Lanes, MAX_LANES};
 use glam::Vec3;
 
 /// One pixel's result.
@@ -173,8 +173,8 @@ impl Kernel {
 
     /// The distance estimate of the fractal cut by the clipping half-space.
     #[inline(always)]
-    fn de<T: Real>(&self, p: V3<T>) -> T {
-        let d = self.fractal.de(p, &mut ());
+    fn de<T: Lanes>(&self, p: V3<T>) -> T {
+        let d = T::fractal_de(&self.fractal, p);
         match self.clip {
             None => d,
             Some((n, offset)) => d.max(V3::splat(n).dot(p) - T::splat(offset)),
@@ -183,8 +183,8 @@ impl Kernel {
 
     /// The inside test of the fractal cut by the clipping half-space.
     #[inline(always)]
-    fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-        let inside = self.fractal.inside(p);
+    fn inside<T: Lanes>(&self, p: V3<T>) -> T::Mask {
+        let inside = T::fractal_inside(&self.fractal, p);
         match self.clip {
             None => inside,
             Some((n, offset)) => inside & V3::splat(n).dot(p).le(T::splat(offset)),
@@ -206,7 +206,7 @@ impl Kernel {
     /// The pixels (`x0` + k, `y`) for k < `out.len()` ≤ `T::LANES`, traced `T::LANES` at a
     /// time: each the mean of its N×N samples, its AOVs from the sample nearest its centre.
     #[inline(always)]
-    pub fn pixels<T: Real>(&self, x0: u32, y: u32, out: &mut [PixelValue]) {
+    pub fn pixels<T: Lanes>(&self, x0: u32, y: u32, out: &mut [PixelValue]) {
         let count = out.len();
         assert!(count >= 1 && count <= T::LANES && T::LANES <= MAX_LANES);
         if let Some(view) = self.plane {
@@ -271,7 +271,7 @@ impl Kernel {
     /// Where the rays `ro + t·rd`, t ∈ [`near`, `far`] per lane, meet the surface, by the
     /// scene's method; `seed` drives random sampling.
     #[inline(always)]
-    fn find_surface<T: Real>(
+    fn find_surface<T: Lanes>(
         &self,
         ro: V3<T>,
         rd: V3<T>,
@@ -282,24 +282,12 @@ impl Kernel {
         let (t_near, t_far) = (T::from_lanes(|k| near[k]), T::from_lanes(|k| far[k]));
         let refine = self.limits.refine_steps.max(16);
         match self.method {
-            MarchMethod::Sphere => sphere_trace(
-                |q| self.de(q),
-                ro,
-                rd,
-                t_near,
-                t_far,
-                self.eps,
-                &self.limits,
-            ),
-            MarchMethod::Brute => brute_march(
-                |q| self.inside(q),
-                ro,
-                rd,
-                t_near,
-                t_far,
-                self.brute_steps,
-                refine,
-            ),
+            MarchMethod::Sphere => {
+                sphere_trace(self, ro, rd, t_near, t_far, self.eps, &self.limits)
+            }
+            MarchMethod::Brute => {
+                brute_march(self, ro, rd, t_near, t_far, self.brute_steps, refine)
+            }
             MarchMethod::BruteRandom => {
                 let mut found = [March {
                     hit: false,
@@ -364,7 +352,7 @@ impl Kernel {
 
     /// Traces the `T::LANES` camera rays through image points (`x(k)`, `y`) into `out`.
     #[inline(always)]
-    fn trace_lanes<T: Real>(
+    fn trace_lanes<T: Lanes>(
         &self,
         x: impl Fn(usize) -> f32,
         y: f32,
@@ -402,7 +390,7 @@ impl Kernel {
         let p = ro.along(rd, m.t);
         let eps = self.eps.at(m.t);
         let n = match self.method {
-            MarchMethod::Sphere => estimate_normal(|q| self.de(q), p, eps, self.normal),
+            MarchMethod::Sphere => estimate_normal(self, p, eps, self.normal),
             MarchMethod::Brute | MarchMethod::BruteRandom => {
                 let mut normals = [Vec3::ZERO; MAX_LANES];
                 for (k, nk) in normals.iter_mut().enumerate().take(lanes) {
@@ -452,7 +440,7 @@ impl Kernel {
     /// facing it (hard, or soft from its radius), then Phong per lane.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn add_light<T: Real>(
+    fn add_light<T: Lanes>(
         &self,
         light: &PreparedLight,
         m: &March<T>,
@@ -485,7 +473,7 @@ impl Kernel {
                     sphere_interval(lane3(p, k), lane3(l, k), self.bound).map_or(0.0, |(_, t1)| t1);
                 exit.min(dist.lane(k)).min(self.max_distance)
             });
-            let de = |q: V3<T>| self.de(q);
+            let de = self;
             let steps = self.limits.max_steps;
             match (self.method, light.emitter) {
                 (MarchMethod::Sphere, _) if light.radius <= 0.0 => {
@@ -503,8 +491,7 @@ impl Kernel {
                 // Without a DE: the same fixed stepping with the inside test, hard-edged.
                 (MarchMethod::Brute | MarchMethod::BruteRandom, _) => {
                     let dt = t_max * T::splat(1.0 / self.brute_steps as f32);
-                    let blocked =
-                        brute_march(|q| self.inside(q), p, l, dt, t_max, self.brute_steps, 0).hit;
+                    let blocked = brute_march(self, p, l, dt, t_max, self.brute_steps, 0).hit;
                     T::select(facing & !blocked, one, T::splat(0.0))
                 }
             }
@@ -538,6 +525,20 @@ impl Kernel {
                 .background
                 .lerp(top, 0.5 * (1.0 + rd.dot(self.camera.up()))),
         }
+    }
+}
+
+impl<T: Lanes> Field<T> for Kernel {
+    #[inline(always)]
+    fn de(&self, p: V3<T>) -> T {
+        Kernel::de(self, p)
+    }
+}
+
+impl<T: Lanes> Solid<T> for Kernel {
+    #[inline(always)]
+    fn inside(&self, p: V3<T>) -> T::Mask {
+        Kernel::inside(self, p)
     }
 }
 

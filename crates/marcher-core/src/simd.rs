@@ -6,7 +6,8 @@
 //! 4 on SSE and NEON). No fused multiply-add is used, so each lane rounds exactly as the
 //! scalar `f32` path does: packets and the scalar reference give the same bits.
 
-use crate::lane::{Mask, Real, ln_f32};
+use crate::Fractal;
+use crate::lane::{Mask, Real, V3, ln_f32};
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
 /// The widest packet any path uses.
@@ -177,8 +178,6 @@ impl<const N: usize> Real for Pack<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Fractal;
-    use crate::lane::V3;
 
     /// Every formula's DE in packets equals the scalar DE lane by lane, bit for bit.
     #[test]
@@ -219,5 +218,148 @@ mod tests {
             Pack::<4>::select(m, Pack::splat(1.0), Pack::splat(2.0)).0,
             [1.0, 2.0, 2.0, 2.0]
         );
+    }
+}
+
+/// Lane types the kernel runs on, with the formula evaluation compiled once per width and
+/// instruction set: the formulas are inlined into one function per lane type (with AVX2 or
+/// AVX-512 enabled when the CPU has them), which the kernel calls, rather than into every
+/// call site — that keeps the build fast and the code small.
+pub trait Lanes: Real {
+    /// The fractal's distance estimate over these lanes.
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self;
+    /// The fractal's inside test over these lanes.
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> Self::Mask;
+}
+
+#[inline(always)]
+fn de_body<T: Real>(f: &Fractal, p: V3<T>) -> T {
+    f.de(p, &mut ())
+}
+
+#[inline(always)]
+fn inside_body<T: Real>(f: &Fractal, p: V3<T>) -> T::Mask {
+    f.inside(p)
+}
+
+macro_rules! baseline_lanes {
+    ($t:ty, $de:ident, $inside:ident) => {
+        #[inline(never)]
+        fn $de(f: &Fractal, p: V3<$t>) -> $t {
+            de_body(f, p)
+        }
+        #[inline(never)]
+        fn $inside(f: &Fractal, p: V3<$t>) -> <$t as Real>::Mask {
+            inside_body(f, p)
+        }
+    };
+}
+
+baseline_lanes!(f32, de_f32, inside_f32);
+baseline_lanes!(Pack<4>, de_4, inside_4);
+baseline_lanes!(Pack<8>, de_8, inside_8);
+baseline_lanes!(Pack<16>, de_16, inside_16);
+
+impl Lanes for f32 {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<f32>) -> f32 {
+        de_f32(f, p)
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<f32>) -> bool {
+        inside_f32(f, p)
+    }
+}
+
+impl Lanes for Pack<4> {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        de_4(f, p)
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<4> {
+        inside_4(f, p)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::*;
+
+    /// Whether the AVX2 path may run (checked once, then a relaxed load).
+    pub(super) fn has_avx2() -> bool {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+
+    /// Whether the AVX-512 path may run.
+    pub(super) fn has_avx512() -> bool {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+    }
+
+    #[inline(never)]
+    #[target_feature(enable = "avx2")]
+    pub(super) fn de_8_avx2(f: &Fractal, p: V3<Pack<8>>) -> Pack<8> {
+        de_body(f, p)
+    }
+
+    #[inline(never)]
+    #[target_feature(enable = "avx2")]
+    pub(super) fn inside_8_avx2(f: &Fractal, p: V3<Pack<8>>) -> PackMask<8> {
+        inside_body(f, p)
+    }
+
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
+    pub(super) fn de_16_avx512(f: &Fractal, p: V3<Pack<16>>) -> Pack<16> {
+        de_body(f, p)
+    }
+
+    #[inline(never)]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
+    pub(super) fn inside_16_avx512(f: &Fractal, p: V3<Pack<16>>) -> PackMask<16> {
+        inside_body(f, p)
+    }
+}
+
+impl Lanes for Pack<8> {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if x86::has_avx2() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { x86::de_8_avx2(f, p) };
+        }
+        de_8(f, p)
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<8> {
+        #[cfg(target_arch = "x86_64")]
+        if x86::has_avx2() {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { x86::inside_8_avx2(f, p) };
+        }
+        inside_8(f, p)
+    }
+}
+
+impl Lanes for Pack<16> {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        if x86::has_avx512() {
+            // SAFETY: the CPU has AVX-512F and VL, checked just above.
+            return unsafe { x86::de_16_avx512(f, p) };
+        }
+        de_16(f, p)
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<16> {
+        #[cfg(target_arch = "x86_64")]
+        if x86::has_avx512() {
+            // SAFETY: the CPU has AVX-512F and VL, checked just above.
+            return unsafe { x86::inside_16_avx512(f, p) };
+        }
+        inside_16(f, p)
     }
 }

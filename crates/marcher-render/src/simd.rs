@@ -2,7 +2,7 @@
 //! 4 otherwise (SSE2 on every x86-64, NEON on every AArch64), or the scalar path on request.
 //! Every width runs the same kernel source and gives the same bits.
 
-use marcher_core::simd::{MAX_LANES, Pack};
+use marcher_core::simd::{Lanes as LaneType, MAX_LANES, Pack};
 use marcher_core::{Kernel, PixelValue};
 
 /// How many lanes the engine traces at once.
@@ -85,12 +85,10 @@ pub(crate) fn render_row(
 }
 
 #[inline(always)]
-fn row<const N: usize>(
-    kernel: &Kernel,
-    y: u32,
-    width: u32,
-    set: &mut dyn FnMut(usize, PixelValue),
-) {
+fn row<const N: usize>(kernel: &Kernel, y: u32, width: u32, set: &mut dyn FnMut(usize, PixelValue))
+where
+    Pack<N>: LaneType,
+{
     const { assert!(N <= MAX_LANES) };
     let mut values = [PixelValue::default(); N];
     let mut x0 = 0;

@@ -149,7 +149,10 @@ macro_rules! registry {
                 }
             }
             /// The distance estimate at `p`, reporting the orbit to `orbit`.
-            #[inline]
+            // Always inlined into the one evaluation function per lane type (`simd::Lanes`),
+            // so the formulas compile with its vector features; a combination's members go
+            // through `Combination::de`, which is not inlined, and so breaks the recursion.
+            #[inline(always)]
             pub fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
                 match self {
                     $( Fractal::$ty(f) => f.de(p, orbit), )*
@@ -157,7 +160,7 @@ macro_rules! registry {
                 }
             }
             /// The inside/outside test.
-            #[inline]
+            #[inline(always)]
             pub fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
                 match self {
                     $( Fractal::$ty(f) => f.inside(p), )*

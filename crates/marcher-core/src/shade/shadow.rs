@@ -1,6 +1,6 @@
 //! Shadows by marching from the surface towards the light, over lanes.
 
-use crate::lane::{Mask, Real, V3};
+use crate::lane::{Field, Mask, Real, V3};
 
 /// Hard shadow per lane: 0 if the ray from `ro` along `rd` meets the surface before
 /// `t_max`, else 1; lanes outside `active` give 0. `eps` is the hit threshold of the
@@ -8,7 +8,7 @@ use crate::lane::{Mask, Real, V3};
 /// shadow it.
 #[inline(always)]
 pub fn hard_shadow<T: Real>(
-    de: impl Fn(V3<T>) -> T,
+    de: &impl Field<T>,
     ro: V3<T>,
     rd: V3<T>,
     t_max: T,
@@ -23,7 +23,7 @@ pub fn hard_shadow<T: Real>(
         if !going.any() {
             break;
         }
-        let h = de(ro.along(rd, t));
+        let h = de.de(ro.along(rd, t));
         let hit = going & h.lt(eps);
         blocked = blocked | hit;
         going = going & !hit;
@@ -41,7 +41,7 @@ pub fn hard_shadow<T: Real>(
 #[allow(clippy::too_many_arguments)] // the hard shadow's arguments plus the cone
 #[inline(always)]
 pub fn soft_shadow<T: Real>(
-    de: impl Fn(V3<T>) -> T,
+    de: &impl Field<T>,
     ro: V3<T>,
     rd: V3<T>,
     t_max: T,
@@ -59,7 +59,7 @@ pub fn soft_shadow<T: Real>(
         if !going.any() {
             break;
         }
-        let h = de(ro.along(rd, t));
+        let h = de.de(ro.along(rd, t));
         let hit = going & h.lt(eps);
         blocked = blocked | hit;
         going = going & !hit;
@@ -89,15 +89,15 @@ mod tests {
     fn a_ball_above_shadows_the_point_below_but_not_its_neighbour() {
         let up = v(Vec3::Y);
         assert_eq!(
-            hard_shadow(ball, v(Vec3::ZERO), up, 10.0, 1e-4, 200, true),
+            hard_shadow(&ball, v(Vec3::ZERO), up, 10.0, 1e-4, 200, true),
             0.0
         );
         assert_eq!(
-            hard_shadow(ball, v(Vec3::X), up, 10.0, 1e-4, 200, true),
+            hard_shadow(&ball, v(Vec3::X), up, 10.0, 1e-4, 200, true),
             1.0
         );
         assert_eq!(
-            hard_shadow(ball, v(Vec3::X), up, 10.0, 1e-4, 200, false),
+            hard_shadow(&ball, v(Vec3::X), up, 10.0, 1e-4, 200, false),
             0.0,
             "inactive"
         );
@@ -123,7 +123,15 @@ mod tests {
                     continue;
                 }
                 // Start where a refined hit would be: at the epsilon level above the ground.
-                let lit = hard_shadow(scene, v(ground + Vec3::Y * eps), v(l), 10.0, eps, 500, true);
+                let lit = hard_shadow(
+                    &scene,
+                    v(ground + Vec3::Y * eps),
+                    v(l),
+                    10.0,
+                    eps,
+                    500,
+                    true,
+                );
                 assert_eq!(lit == 0.0, miss_by < 0.0, "ground point {ground}");
                 checked += 1;
                 shadowed += (lit == 0.0) as u32;
@@ -139,9 +147,9 @@ mod tests {
     fn soft_shadow_has_a_penumbra() {
         let k = 1.0 / 0.1f32.tan();
         let up = v(Vec3::Y);
-        let umbra = soft_shadow(ball, v(Vec3::ZERO), up, 10.0, 1e-4, k, 200, true);
+        let umbra = soft_shadow(&ball, v(Vec3::ZERO), up, 10.0, 1e-4, k, 200, true);
         let lit = soft_shadow(
-            ball,
+            &ball,
             v(Vec3::new(3.0, 0.0, 0.0)),
             up,
             10.0,
@@ -151,7 +159,7 @@ mod tests {
             true,
         );
         let edge = soft_shadow(
-            ball,
+            &ball,
             v(Vec3::new(0.55, 0.0, 0.0)),
             up,
             10.0,
