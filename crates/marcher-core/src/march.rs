@@ -34,6 +34,9 @@ pub struct MarchLimits {
     pub step_scale: f32,
     /// Bisection steps that refine a hit.
     pub refine_steps: u32,
+    /// Over-relaxation ω ∈ [1, 2): steps of ω times the estimate while the unbounding
+    /// spheres overlap (Keinert et al. 2014); 1 is plain sphere tracing.
+    pub relaxation: f32,
 }
 
 /// The outcome of a march, per lane.
@@ -48,6 +51,11 @@ pub struct March<T: Real> {
 }
 
 /// Traces rays `ro + t·rd` for t in [`t_near`, `t_far`] against the distance estimate `de`.
+///
+/// With over-relaxation (ω > 1) a step may reach past the unbounding sphere; it is kept
+/// only if the sphere at its end overlaps the one it started from (d + d_prev ≥ step), which
+/// proves the segment between them free of surface. Otherwise the lane falls back to the
+/// plain step from the previous point and marches unrelaxed from then on.
 #[inline(always)]
 pub fn sphere_trace<T: Real>(
     de: &impl Field<T>,
@@ -60,8 +68,11 @@ pub fn sphere_trace<T: Real>(
 ) -> March<T> {
     let one = T::splat(1.0);
     let scale = T::splat(limits.step_scale);
+    let mut omega = T::splat(limits.relaxation.max(1.0));
+    let relaxing = limits.relaxation > 1.0;
     let mut t = t_near;
     let mut t_prev = t_near;
+    let mut d_prev = T::splat(0.0);
     let mut steps = T::splat(0.0);
     let mut hit = T::Mask::splat(false);
     let mut active = t_near.lt(t_far);
@@ -71,11 +82,21 @@ pub fn sphere_trace<T: Real>(
         }
         let d = de.de(ro.along(rd, t));
         steps = T::select(active, steps + one, steps);
-        let reached = active & d.lt(eps.at(t));
+        let mut ok = active;
+        if relaxing {
+            // The relaxed step overshot the spheres' union: redo it plainly, relax no more.
+            let failed = active & omega.gt(one) & (d + d_prev).lt(t - t_prev) & t_prev.lt(t);
+            t = T::select(failed, d_prev.mul_add(scale, t_prev), t);
+            omega = T::select(failed, one, omega);
+            ok = active & !failed;
+        }
+        let reached = ok & d.lt(eps.at(t));
         hit = hit | reached;
         active = active & !reached;
-        t_prev = T::select(active, t, t_prev);
-        t = T::select(active, d.mul_add(scale, t), t);
+        let stepping = ok & !reached;
+        t_prev = T::select(stepping, t, t_prev);
+        d_prev = T::select(stepping, d, d_prev);
+        t = T::select(stepping, (d * omega).mul_add(scale, t), t);
         active = active & t.lt(t_far);
     }
     if hit.any() {
@@ -121,7 +142,56 @@ mod tests {
         max_steps: 200,
         step_scale: 1.0,
         refine_steps: 20,
+        relaxation: 1.0,
     };
+
+    #[test]
+    fn over_relaxation_falls_back_and_still_hits_the_thin_plate() {
+        let slab = |p: V3<f32>| p.z.abs() - 0.01;
+        let eps = Epsilon {
+            base: 1e-5,
+            per_t: 0.0,
+        };
+        let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, 1.0));
+        let rd = V3::splat(Vec3::new(1.0, 0.0, -0.05).normalize());
+        let relaxed = MarchLimits {
+            max_steps: 10_000,
+            relaxation: 1.6,
+            ..LIMITS
+        };
+        let m = sphere_trace(&slab, ro, rd, 0.0, 100.0, eps, &relaxed);
+        assert!(m.hit);
+        assert!((1.0 + rd.z * m.t - 0.01).abs() < 1e-4);
+        let plain = sphere_trace(
+            &slab,
+            ro,
+            rd,
+            0.0,
+            100.0,
+            eps,
+            &MarchLimits {
+                relaxation: 1.0,
+                ..relaxed
+            },
+        );
+        assert!((m.t - plain.t).abs() < 1e-3, "{} vs {}", m.t, plain.t);
+        assert!(
+            m.steps < plain.steps,
+            "relaxed {} steps, plain {}",
+            m.steps,
+            plain.steps
+        );
+        let ball = sphere_trace(
+            &unit_sphere,
+            V3::splat(Vec3::new(0.0, 0.0, 3.0)),
+            V3::splat(Vec3::NEG_Z),
+            0.0,
+            10.0,
+            eps,
+            &relaxed,
+        );
+        assert!(ball.hit && (ball.t - 2.0).abs() < 1e-4, "t = {}", ball.t);
+    }
 
     #[test]
     fn a_ray_at_the_sphere_hits_at_its_surface() {

@@ -142,6 +142,7 @@ impl Kernel {
                 max_steps: m.max_steps,
                 step_scale: m.step_scale as f32,
                 refine_steps: m.refine_steps,
+                relaxation: m.relaxation as f32,
             },
             method: m.method,
             brute_steps: m.brute_steps.max(1),

@@ -164,6 +164,9 @@ pub struct MarchSpec {
     pub max_distance: f64,
     /// Fraction of the distance estimate taken per step, in (0, 1].
     pub step_scale: f64,
+    /// Over-relaxation ω in [1, 2): longer steps while they provably cross no surface
+    /// (Keinert et al. 2014), falling back to plain steps where they would; 1 turns it off.
+    pub relaxation: f64,
     /// Bisection steps refining each hit to the epsilon level.
     pub refine_steps: u32,
     /// Gradient sampling for normals.
@@ -180,6 +183,7 @@ impl Default for MarchSpec {
             epsilon_mode: EpsilonMode::Pixel,
             max_distance: 50.0,
             step_scale: 1.0,
+            relaxation: 1.0,
             refine_steps: 12,
             normal: NormalMethod::Central,
         }

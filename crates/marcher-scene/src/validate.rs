@@ -138,6 +138,12 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
         );
     }
     in_range("march.refine_steps", m.refine_steps, 0, 64)?;
+    if !(m.relaxation >= 1.0 && m.relaxation < 2.0) {
+        return fail(
+            "march.relaxation",
+            format!("must be at least 1 and below 2, got {}", m.relaxation),
+        );
+    }
 
     let mat = &scene.material;
     colour("material.ambient", mat.ambient)?;
