@@ -62,42 +62,35 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
     }
 }
 
-#[test]
-fn the_peer_julia_scene_matches_mandelbulber2() {
-    let s = common::load("scenes/peers/julia_quat.toml");
+/// Renders `scenes/peers/NAME.toml` and holds it to Mandelbulber2's picture of the same
+/// scene (`tests/peers/NAME.mandelbulber2.png`, rendered with one thread so it is exactly
+/// reproducible): hit/miss agrees on ≥ 99.5 % of pixels, and where both hit the grey levels
+/// differ by ≤ 2 on average.
+fn check_peer(name: &str) {
+    let s = common::load(&format!("scenes/peers/{name}.toml"));
     let ours = common::to_rgb8(&s, &common::render(&s, None, false));
-    let peer =
-        Rgb8::read_png(&common::repo().join("tests/peers/julia_quat.mandelbulber2.png")).unwrap();
-    let c = compare(&ours, &peer).unwrap();
+    let reference = common::repo().join(format!("tests/peers/{name}.mandelbulber2.png"));
+    let c = compare(&ours, &Rgb8::read_png(&reference).unwrap()).unwrap();
     assert!(
         c.hit_agreement >= 0.995,
-        "hit/miss agreement {:.4}",
+        "{name}: hit/miss agreement {:.4}",
         c.hit_agreement
     );
     assert!(
         c.mean_grey_difference <= 2.0,
-        "mean grey difference {:.3}",
+        "{name}: mean grey difference {:.3}",
         c.mean_grey_difference
     );
 }
 
 #[test]
+fn the_peer_julia_scene_matches_mandelbulber2() {
+    check_peer("julia_quat");
+}
+
+#[test]
 fn the_peer_sierpinski_scene_matches_mandelbulber2() {
-    let s = common::load("scenes/peers/sierpinski.toml");
-    let ours = common::to_rgb8(&s, &common::render(&s, None, false));
-    let peer =
-        Rgb8::read_png(&common::repo().join("tests/peers/sierpinski.mandelbulber2.png")).unwrap();
-    let c = compare(&ours, &peer).unwrap();
-    assert!(
-        c.hit_agreement >= 0.995,
-        "hit/miss agreement {:.4}",
-        c.hit_agreement
-    );
-    assert!(
-        c.mean_grey_difference <= 2.0,
-        "mean grey difference {:.3}",
-        c.mean_grey_difference
-    );
+    check_peer("sierpinski");
 }
 
 /// Compares a render with its golden image: at most 1 % of pixels may differ by more than
