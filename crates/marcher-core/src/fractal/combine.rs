@@ -154,9 +154,13 @@ impl Combination {
     /// formulas, and subtracted members whose DE is not exact.
     pub fn new(op: Operation, members: Vec<Member>) -> Result<Self, String> {
         if members.is_empty() || (op == Operation::Difference && members.len() < 2) {
-            let least = if op == Operation::Difference { 2 } else { 1 };
+            let least = if op == Operation::Difference {
+                "two members"
+            } else {
+                "one member"
+            };
             return Err(format!(
-                "{} needs at least {least} members (`[[fractal.member]]` tables)",
+                "{} needs at least {least} (`[[fractal.member]]` tables)",
                 op.tag()
             ));
         }
