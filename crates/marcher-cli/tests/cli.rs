@@ -527,3 +527,58 @@ fn window_1_renders_to_the_file_and_says_so() {
     assert!(png.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_textured_render_re_renders_from_its_png_in_another_folder() {
+    let dir =
+        std::env::temp_dir().join(format!("marcher-cli-test-{}-moved-png", std::process::id()));
+    let moved = dir.join("elsewhere");
+    std::fs::create_dir_all(&moved).unwrap();
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/traps/texture.toml"
+    );
+    let (first, second) = (dir.join("first.png"), moved.join("second.png"));
+    let small = [
+        "--width",
+        "24",
+        "--height",
+        "18",
+        "--samples",
+        "1",
+        "--quiet",
+    ];
+    let out = marcher(
+        &[
+            &["render", scene, "-o", first.to_str().unwrap()][..],
+            &small,
+        ]
+        .concat(),
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let copy = moved.join("first.png");
+    std::fs::copy(&first, &copy).unwrap();
+    let out = marcher(&[
+        "render",
+        copy.to_str().unwrap(),
+        "-o",
+        second.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&first).unwrap(),
+        std::fs::read(&second).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

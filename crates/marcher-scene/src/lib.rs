@@ -135,7 +135,8 @@ pub fn parse(src: &str, file: &str, base: Option<&Path>) -> Result<Scene, SceneE
     Ok(scene)
 }
 
-/// Loads the files a scene refers to (the orbit-trap texture) into it.
+/// Loads the files a scene refers to (the orbit-trap texture) into it, and makes their
+/// paths absolute.
 pub fn load_resources(scene: &mut Scene, base: Option<&Path>) -> Result<(), validate::Violation> {
     let trap = &mut scene.orbit_trap;
     trap.texture_image = None;
@@ -146,6 +147,11 @@ pub fn load_resources(scene: &mut Scene, base: Option<&Path>) -> Result<(), vali
             message: format!("cannot read texture {}: {message}", path.display()),
         })?;
         trap.texture_image = Some(std::sync::Arc::new(texture));
+        // From here on the scene names the file absolutely, so the copy embedded in a
+        // rendered PNG (or written by `convert`) finds it from wherever it is read.
+        if let Ok(absolute) = std::path::absolute(&path) {
+            trap.texture = Some(absolute.display().to_string());
+        }
     }
     Ok(())
 }
