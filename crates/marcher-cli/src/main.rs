@@ -209,8 +209,12 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             v.message
         )));
     }
-    if args.threads == Some(0) {
-        return Err(bad_input("--threads: must be at least 1"));
+    if let Some(t) = args.threads
+        && !(1..=1024).contains(&t)
+    {
+        return Err(bad_input(format!(
+            "--threads: must be between 1 and 1024, got {t}"
+        )));
     }
     let (w, h, n) = (scene.image.width, scene.image.height, scene.image.samples);
     marcher_render::check_budget(w, h, args.aovs.is_some()).map_err(bad_input)?;
