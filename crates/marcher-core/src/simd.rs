@@ -18,9 +18,16 @@ pub const MAX_LANES: usize = 16;
 #[repr(C, align(64))]
 pub struct Pack<const N: usize>(pub [f32; N]);
 
-/// `N` boolean lanes.
+/// `N` boolean lanes, each all ones (set) or all zeros, as vector compares produce them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PackMask<const N: usize>(pub [bool; N]);
+pub struct PackMask<const N: usize>(pub [u32; N]);
+
+const SET: u32 = !0;
+
+#[inline(always)]
+fn bit(b: bool) -> u32 {
+    if b { SET } else { 0 }
+}
 
 macro_rules! lanewise {
     ($n:ident, |$k:ident| $e:expr) => {{
@@ -97,19 +104,19 @@ impl<const N: usize> Not for PackMask<N> {
 impl<const N: usize> Mask for PackMask<N> {
     #[inline(always)]
     fn splat(value: bool) -> Self {
-        PackMask([value; N])
+        PackMask([bit(value); N])
     }
     #[inline(always)]
     fn any(self) -> bool {
-        self.0.iter().fold(false, |a, &b| a | b)
+        self.0.iter().fold(0, |a, &b| a | b) != 0
     }
     #[inline(always)]
     fn all(self) -> bool {
-        self.0.iter().fold(true, |a, &b| a & b)
+        self.0.iter().fold(SET, |a, &b| a & b) == SET
     }
     #[inline(always)]
     fn lane(self, k: usize) -> bool {
-        self.0[k]
+        self.0[k] != 0
     }
 }
 
@@ -163,15 +170,17 @@ impl<const N: usize> Real for Pack<N> {
     }
     #[inline(always)]
     fn lt(self, o: Self) -> PackMask<N> {
-        PackMask(lanewise!(N, |k| self.0[k] < o.0[k]))
+        PackMask(lanewise!(N, |k| bit(self.0[k] < o.0[k])))
     }
     #[inline(always)]
     fn le(self, o: Self) -> PackMask<N> {
-        PackMask(lanewise!(N, |k| self.0[k] <= o.0[k]))
+        PackMask(lanewise!(N, |k| bit(self.0[k] <= o.0[k])))
     }
     #[inline(always)]
     fn select(m: PackMask<N>, a: Self, b: Self) -> Self {
-        Pack(lanewise!(N, |k| if m.0[k] { a.0[k] } else { b.0[k] }))
+        Pack(lanewise!(N, |k| f32::from_bits(
+            (a.0[k].to_bits() & m.0[k]) | (b.0[k].to_bits() & !m.0[k])
+        )))
     }
 }
 
@@ -204,7 +213,7 @@ mod tests {
                         "{} at {q:?}",
                         info.tag
                     );
-                    assert_eq!(inside.0[k], f.inside(q), "{} inside at {q:?}", info.tag);
+                    assert_eq!(inside.lane(k), f.inside(q), "{} inside at {q:?}", info.tag);
                 }
             }
         }
@@ -212,7 +221,7 @@ mod tests {
 
     #[test]
     fn masks_reduce() {
-        let m = PackMask([true, false, false, false]);
+        let m = PackMask([SET, 0, 0, 0]);
         assert!(m.any() && !m.all() && (!m).any());
         assert_eq!(
             Pack::<4>::select(m, Pack::splat(1.0), Pack::splat(2.0)).0,
