@@ -192,11 +192,6 @@ impl Kernel {
         }
     }
 
-    /// Whether the scene is drawn on the complex plane rather than marched.
-    pub fn is_plane(&self) -> bool {
-        self.plane.is_some()
-    }
-
     /// Pixel (`px`, `py`), counted from the top-left, by the scalar path.
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
         let mut out = [PixelValue::default()];
