@@ -486,7 +486,8 @@ impl Kernel {
                 }
                 // Without a DE: the same fixed stepping with the inside test, hard-edged.
                 (MarchMethod::Brute | MarchMethod::BruteRandom, _) => {
-                    let dt = t_max * T::splat(1.0 / self.brute_steps as f32);
+                    // `brute_steps` samples in (0, t_max], the first one step from the surface.
+                    let dt = t_max * T::splat(1.0 / (self.brute_steps + 1) as f32);
                     let blocked = brute_march(self, p, l, dt, t_max, self.brute_steps, 0).hit;
                     T::select(facing & !blocked, one, T::splat(0.0))
                 }

@@ -222,6 +222,7 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
     scene.lights.clear();
     let mut scene_lines_here = false;
     let mut camera: Option<CameraAspect> = None;
+    let mut origins: Vec<Origin> = Vec::new();
     for line in lines(text) {
         let key = line.key.to_ascii_lowercase();
         match key.as_str() {
@@ -272,7 +273,7 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
             "fractalc2" => cfg.c2 = Some(c4(&r.numbers(&line, &[2, 4], "2 numbers (re, im) or 4 (re, i, j, k)")?)),
             "light" | "camera" | "sp" | "attenuation" => {
                 scene_lines_here = true;
-                camera = scene_line(&r, &line, &key, &mut scene)?.or(camera);
+                camera = scene_line(&r, &line, &key, &mut scene, &mut origins)?.or(camera);
             }
             _ => warnings.push(Warning { file: name.clone(), line: line.number, message: format!("unknown key `{}` skipped", line.key) }),
         }
@@ -288,10 +289,11 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
         })?;
         let scene_name = scene_path.display().to_string();
         let sr = Reader { file: &scene_name };
-        for line in lines(&scene_text) {
+        let scene_text = scene_text.strip_prefix('\u{feff}').unwrap_or(&scene_text);
+        for line in lines(scene_text) {
             let key = line.key.to_ascii_lowercase();
             if SCENE_KEYS.contains(&key.as_str()) {
-                camera = scene_line(&sr, &line, &key, &mut scene)?.or(camera);
+                camera = scene_line(&sr, &line, &key, &mut scene, &mut origins)?.or(camera);
             } else {
                 warnings.push(Warning {
                     file: scene_name.clone(),
@@ -323,9 +325,16 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
         }
     }
     if let Err(v) = crate::validate(&scene) {
+        // Name the line that set the field; the configuration's own values are checked as
+        // they are read, so what is left came from a scene line.
+        let origin = origins
+            .iter()
+            .rev()
+            .find(|o| v.field.starts_with(&o.prefix));
+        let (file, line) = origin.map_or((name, 1), |o| (o.file.clone(), o.line));
         return Err(SceneError::Invalid {
-            file: name,
-            line: 1,
+            file,
+            line,
             column: 1,
             field: Some(v.field),
             message: v.message,
@@ -345,13 +354,33 @@ struct CameraAspect {
     aspect: f64,
 }
 
-/// One LIGHT, CAMERA, SP or ATTENUATION line into `scene`; a CAMERA line reports its aspect.
+/// Which line set the scene fields under `prefix`, for validation messages.
+struct Origin {
+    prefix: String,
+    file: String,
+    line: usize,
+}
+
+/// One LIGHT, CAMERA, SP or ATTENUATION line into `scene`, remembering its `origins`; a
+/// CAMERA line reports its aspect.
 fn scene_line(
     r: &Reader,
     line: &Line,
     key: &str,
     scene: &mut Scene,
+    origins: &mut Vec<Origin>,
 ) -> Result<Option<CameraAspect>, SceneError> {
+    let prefix = match key {
+        "light" => format!("light[{}]", scene.lights.len()),
+        "camera" => "camera".into(),
+        "sp" => "material".into(),
+        _ => "lighting.attenuation".into(),
+    };
+    origins.push(Origin {
+        prefix,
+        file: r.file.to_string(),
+        line: line.number,
+    });
     match key {
         "light" => {
             let n = r.numbers(
@@ -376,7 +405,7 @@ fn scene_line(
                 glam::DVec3::from_slice(&n[6..9]),
                 n[9],
             );
-            if eye <= 0.0
+            if !(eye > 0.0 && v.cross(u).normalize().is_finite())
                 || u.length() == 0.0
                 || v.length() == 0.0
                 || u.cross(v).length() < 1e-9 * u.length() * v.length()

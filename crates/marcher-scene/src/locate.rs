@@ -22,13 +22,29 @@ struct Entry {
     offset: usize,
 }
 
-/// The paths the lines of `src` define: `[table]` and `[[array]]` headers (arrays indexed
-/// as `name[i]`) and `key = value` lines under them. Good enough for locating messages;
-/// the parser itself has already accepted the file.
+/// The paths the lines of `src` define: `[table]` and `[[array]]` headers (array elements
+/// indexed as `name[i]`, nested arrays under their parent's current element) and
+/// `key = value` lines under them. Good enough for locating messages; the parser itself has
+/// already accepted the file.
 fn entries(src: &str) -> Vec<Entry> {
     let mut out = Vec::new();
     let mut table = String::new();
-    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    // Elements seen so far of each array of tables, by its resolved path.
+    let mut arrays: std::collections::HashMap<String, usize> = Default::default();
+    // `a.b.c` with every segment that names an array of tables pointing at its last element.
+    let resolve = |name: &str, arrays: &std::collections::HashMap<String, usize>| {
+        let mut path = String::new();
+        for seg in name.split('.') {
+            if !path.is_empty() {
+                path.push('.');
+            }
+            path.push_str(seg);
+            if let Some(n) = arrays.get(&path) {
+                path = format!("{path}[{}]", n - 1);
+            }
+        }
+        path
+    };
     let mut offset = 0;
     for (i, raw) in src.split_inclusive('\n').enumerate() {
         let line_start = offset;
@@ -38,11 +54,19 @@ fn entries(src: &str) -> Vec<Entry> {
         let column = raw[..indent].chars().count() + 1;
         if let Some(name) = text.strip_prefix("[[").and_then(|t| t.split("]]").next()) {
             let name = clean_key(name);
-            let n = counts.entry(name.clone()).or_insert(0);
-            table = format!("{name}[{n}]");
+            let (parent, last) = name
+                .rsplit_once('.')
+                .map_or(("", name.as_str()), |(p, l)| (p, l));
+            let array = if parent.is_empty() {
+                last.to_string()
+            } else {
+                format!("{}.{last}", resolve(parent, &arrays))
+            };
+            let n = arrays.entry(array.clone()).or_insert(0);
+            table = format!("{array}[{n}]");
             *n += 1;
         } else if let Some(name) = text.strip_prefix('[').and_then(|t| t.split(']').next()) {
-            table = clean_key(name);
+            table = resolve(&clean_key(name), &arrays);
         } else if let Some((key, _)) = text.split_once('=') {
             if text.starts_with('#') {
                 continue;
@@ -122,10 +146,15 @@ pub(crate) fn toml_error(src: &str, file: &str, e: &toml::de::Error) -> SceneErr
         .rev()
         .find(|en| en.offset <= offset)
         .map(|en| en.path);
+    // An unknown key is a segment of the entry's path (a dotted key names it first), or
+    // sits inside the entry's value (an inline table).
     let field = match unknown_field_name(&message) {
         Some(name) => field.map(|f| {
-            f.rsplit_once('.')
-                .map_or(name.clone(), |(t, _)| format!("{t}.{name}"))
+            let segments: Vec<&str> = f.split('.').collect();
+            match segments.iter().position(|s| *s == name) {
+                Some(i) => segments[..=i].join("."),
+                None => format!("{f}.{name}"),
+            }
         }),
         None => field,
     };

@@ -276,6 +276,25 @@ mod legacy_files {
             let e = read(&d, text).unwrap_err().to_string();
             assert!(e.contains(want), "{text:?} gave {e}");
         }
+        d.file(
+            "bom_scene.txt",
+            "\u{feff}CAMERA: (0, 0, 3), (1, 0, 0), (0, 1, 0), 0\n",
+        );
+        let e = load(&d.file("c3.txt", "Scene: bom_scene.txt\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("bom_scene.txt:1:1: CAMERA: expected a positive eye length"),
+            "{e}"
+        );
+        d.file("sp_scene.txt", "// x\nCAMERA: (0, 0, 2), (0.8, 0, 0), (0, 0.6, 0), 1.5\n\nSP: (0,0,0), (1,1,1), 0.5, -3\n");
+        let e = load(&d.file("c4.txt", "Scene: sp_scene.txt\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sp_scene.txt:4:1: material.exponent: must be between"),
+            "{e}"
+        );
         d.file("bad_scene.txt", "CAMERA: (0, 0, 2), (1, 0, 0)\n");
         let e = load(&d.file("c2.txt", "Scene: bad_scene.txt\n"))
             .unwrap_err()
@@ -293,4 +312,21 @@ mod legacy_files {
         assert!(!legacy::is_legacy("[fractal]\ntype = \"quat_julia\"\n"));
         assert!(!legacy::is_legacy("version = 1\n"));
     }
+}
+
+#[test]
+fn nested_arrays_dotted_keys_and_inline_tables_are_located() {
+    let src = "[fractal]\ntype = \"union\"\n[[fractal.member]]\ntype = \"union\"\n[[fractal.member.member]]\ntype = \"sphere\"\n[[fractal.member.member]]\ntype = \"sphere\"\n[[fractal.member]]\ntype = \"union\"\n[[fractal.member.member]]\ntype = \"quat_julia\"\niterations = 0\n";
+    let e = err(src);
+    assert!(
+        e.starts_with("s.toml:13:1: fractal.member[1].member[0].iterations: must be"),
+        "{e}"
+    );
+    let e = err("[image]\nwidth = 10\ncamera.fov_y_deg = 5\n");
+    assert!(
+        e.starts_with("s.toml:3:1: image.camera: unknown field"),
+        "{e}"
+    );
+    let e = err("camera = { eye = [0, 0, 3], bogus = 1 }\n");
+    assert!(e.contains("camera.bogus: unknown field"), "{e}");
 }
