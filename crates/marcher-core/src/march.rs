@@ -151,6 +151,29 @@ mod tests {
     };
 
     #[test]
+    fn a_relaxed_step_never_jumps_out_of_the_interval_past_a_surface() {
+        // A small ball just before the far end: a step of 1.9·d from the start would leave
+        // [0, 10] before any sphere could check the segment.
+        let ball = |p: V3<f32>| (p - V3::new(0.0, 0.0, -9.5)).length() - 0.4;
+        let eps = Epsilon {
+            base: 1e-5,
+            per_t: 0.0,
+        };
+        let relaxed = MarchLimits {
+            relaxation: 1.9,
+            ..LIMITS
+        };
+        let o = V3::<f32>::splat(Vec3::ZERO);
+        let m = sphere_trace(&ball, o, V3::splat(Vec3::NEG_Z), 0.0, 10.0, eps, &relaxed);
+        assert!(
+            m.hit && (m.t - 9.1).abs() < 1e-3,
+            "hit {} at {}",
+            m.hit,
+            m.t
+        );
+    }
+
+    #[test]
     fn over_relaxation_falls_back_and_still_hits_the_thin_plate() {
         let slab = |p: V3<f32>| p.z.abs() - 0.01;
         let eps = Epsilon {
