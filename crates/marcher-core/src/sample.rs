@@ -27,6 +27,15 @@ impl Hash {
     }
 }
 
+/// `n` pseudo-random points in the cube [−`s`, `s`]³, a pure function of `seed`: the
+/// sample sets of the property tests.
+pub fn cube_points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = glam::Vec3> {
+    (0..n).map(move |i| {
+        let h = Hash::new(seed, i);
+        glam::Vec3::new(h.unit(0), h.unit(1), h.unit(2)) * (2.0 * s) - glam::Vec3::splat(s)
+    })
+}
+
 /// Offset inside the pixel, in `[0, 1)²`, of sample `i` of an `n`×`n` stratified grid:
 /// the centre of cell `(i mod n, i div n)`.
 #[inline]

@@ -246,15 +246,9 @@ impl Formula for Kifs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sample::Hash;
+    use crate::sample::cube_points;
     use glam::Vec3;
 
-    fn points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = Vec3> {
-        (0..n).map(move |i| {
-            let h = Hash::new(seed, i);
-            Vec3::new(h.unit(0), h.unit(1), h.unit(2)) * (2.0 * s) - Vec3::splat(s)
-        })
-    }
 
     fn de(k: &Kifs, p: Vec3) -> f32 {
         k.de(V3::<f32>::splat(p), &mut ())
@@ -308,7 +302,7 @@ mod tests {
             (menger(), &octa_planes),
         ];
         for (k, planes) in cases {
-            for p in points(12, 500, 2.5) {
+            for p in cube_points(12, 500, 2.5) {
                 let d = de(&k, p);
                 for (name, mirror) in planes.iter() {
                     let dm = de(&k, mirror(p));
@@ -336,7 +330,7 @@ mod tests {
                     rotation_after_deg: after,
                     ..base.clone()
                 };
-                for p in points(13, 300, 2.0) {
+                for p in cube_points(13, 300, 2.0) {
                     let (a, b) = (de(&base, p), de(&k, p));
                     assert!(
                         (a - b).abs() <= 1e-5,
@@ -423,7 +417,7 @@ mod tests {
         ];
         for k in cases {
             let c = Vec3::from_array(k.scale_point);
-            for p in points(17, 2000, 2.0) {
+            for p in cube_points(17, 2000, 2.0) {
                 let (a, b) = (de(&k, p), christensen_menger(p, k.iterations, k.scale, c));
                 assert!(
                     (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
@@ -452,7 +446,7 @@ mod tests {
         for k in [octa(), menger(), rotated, menger_rotated] {
             let r = k.bounding_radius();
             let mut checked = 0;
-            for (a, b) in points(14, 120, 1.0).zip(points(15, 120, 0.5 * r)) {
+            for (a, b) in cube_points(14, 120, 1.0).zip(cube_points(15, 120, 0.5 * r)) {
                 let ro = a.normalize_or(Vec3::X) * (1.5 * r);
                 let rd = (b - ro).normalize();
                 let step = 2e-4;
@@ -500,7 +494,7 @@ mod tests {
         ];
         for k in cases {
             let r = k.bounding_radius();
-            for p in points(16, 3000, 3.0 * r).filter(|p| p.length() > r) {
+            for p in cube_points(16, 3000, 3.0 * r).filter(|p| p.length() > r) {
                 assert!(de(&k, p) > 0.0, "fold {}: de({p}) = {}", k.fold, de(&k, p));
             }
         }

@@ -73,15 +73,9 @@ impl Formula for Spheres {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sample::Hash;
+    use crate::sample::cube_points;
     use glam::Vec3;
 
-    fn points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = Vec3> {
-        (0..n).map(move |i| {
-            let h = Hash::new(seed, i);
-            Vec3::new(h.unit(0), h.unit(1), h.unit(2)) * (2.0 * s) - Vec3::splat(s)
-        })
-    }
 
     fn de(s: &Spheres, p: Vec3) -> f32 {
         s.de(V3::<f32>::splat(p), &mut ())
@@ -118,7 +112,7 @@ mod tests {
             },
         ];
         for s in cases {
-            for p in points(21, 3000, 20.0).chain(points(22, 1000, 1.5)) {
+            for p in cube_points(21, 3000, 20.0).chain(cube_points(22, 1000, 1.5)) {
                 let (d, want) = (de(&s, p), nearest_sphere_distance(&s, p));
                 let tol = 1e-5 * (1.0 + p.length() as f64);
                 assert!(
@@ -136,7 +130,7 @@ mod tests {
         let s = Spheres::default();
         assert_eq!(de(&s, Vec3::ZERO), -0.5);
         assert!((de(&s, Vec3::new(1.0, 1.0, 1.0)) - (3.0f32.sqrt() - 0.5)).abs() < 1e-6);
-        for p in points(23, 200, 1.0) {
+        for p in cube_points(23, 200, 1.0) {
             let shifted = p + Vec3::new(2.0, -4.0, 6.0);
             assert!((de(&s, p) - de(&s, shifted)).abs() < 1e-5);
         }

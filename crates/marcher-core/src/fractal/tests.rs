@@ -1,21 +1,13 @@
 //! Property tests run over every registered formula.
 
 use super::*;
-use crate::sample::Hash;
+use crate::sample::cube_points;
 use glam::Vec3;
 
 fn every_fractal() -> impl Iterator<Item = Fractal> {
     FORMULAS
         .iter()
         .map(|f| Fractal::from_tag(f.tag).expect("tag resolves"))
-}
-
-/// Deterministic pseudo-random points in the cube [-s, s]³.
-fn points(seed: u32, n: u32, s: f32) -> impl Iterator<Item = Vec3> {
-    (0..n).map(move |i| {
-        let h = Hash::new(seed, i);
-        Vec3::new(h.unit(0), h.unit(1), h.unit(2)) * (2.0 * s) - Vec3::splat(s)
-    })
 }
 
 /// Half the side of the cube sampled around a formula with bounding radius `r`: `scale`·r,
@@ -58,7 +50,7 @@ fn de_is_finite_everywhere_including_the_origin() {
         let r = f.bounding_radius();
         assert!(r > 0.0, "{}: bounding radius {r}", f.tag()); // +∞ for space-filling ones
         assert!(f.de_at(Vec3::ZERO).is_finite(), "{} at the origin", f.tag());
-        for p in points(1, 4000, sample_half_side(r, 2.0)).chain(points(2, 500, 50.0)) {
+        for p in cube_points(1, 4000, sample_half_side(r, 2.0)).chain(cube_points(2, 500, 50.0)) {
             let d = f.de_at(p);
             assert!(d.is_finite(), "{}: de({p}) = {d}", f.tag());
         }
@@ -70,7 +62,7 @@ fn de_is_positive_outside_the_bounding_sphere() {
     for f in every_fractal() {
         let r = f.bounding_radius();
         // Vacuous for formulas without a bound (r = +∞): nothing lies outside.
-        for p in points(3, 4000, sample_half_side(r, 3.0)).filter(|p| p.length() > r) {
+        for p in cube_points(3, 4000, sample_half_side(r, 3.0)).filter(|p| p.length() > r) {
             assert!(f.de_at(p) > 0.0, "{}: de({p}) = {}", f.tag(), f.de_at(p));
         }
     }
@@ -94,7 +86,10 @@ fn de_never_exceeds_the_distance_along_random_rays() {
     for f in every_fractal() {
         let r = f.bounding_radius();
         let mut checked = 0;
-        for (i, (a, b)) in points(4, 150, 1.0).zip(points(5, 150, 0.5 * r)).enumerate() {
+        for (i, (a, b)) in cube_points(4, 150, 1.0)
+            .zip(cube_points(5, 150, 0.5 * r))
+            .enumerate()
+        {
             let (ro, rd, t_max) = if r.is_finite() {
                 let ro = a.normalize_or(Vec3::X) * (1.5 * r);
                 (ro, (b - ro).normalize(), 3.0 * r)
@@ -102,7 +97,10 @@ fn de_never_exceeds_the_distance_along_random_rays() {
                 // No bound to start outside of: start from points of the box of side 10
                 // in empty space, in random directions, and look 10 units ahead.
                 let ro = a * 5.0;
-                let rd = points(6, 150, 1.0).nth(i).unwrap().normalize_or(Vec3::Z);
+                let rd = cube_points(6, 150, 1.0)
+                    .nth(i)
+                    .unwrap()
+                    .normalize_or(Vec3::Z);
                 if f.inside(crate::lane::V3::<f32>::splat(ro)) {
                     continue;
                 }
