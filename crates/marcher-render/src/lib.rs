@@ -41,6 +41,19 @@ pub enum RenderError {
     /// The render was cancelled.
     #[error("the render was cancelled")]
     Cancelled,
+    /// The region does not lie inside the image.
+    #[error(
+        "the region {}×{} at ({}, {}) does not fit in the {width}×{height} image",
+        region.width, region.height, region.x, region.y
+    )]
+    BadRegion {
+        /// The region asked for.
+        region: Region,
+        /// Image width.
+        width: u32,
+        /// Image height.
+        height: u32,
+    },
     /// The thread pool could not be built.
     #[error("could not start {threads} render threads: {message}")]
     Threads {
@@ -80,6 +93,22 @@ pub struct RenderOptions<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Rays traced at once; every choice gives the same image.
     pub lanes: Lanes,
+    /// Render only this rectangle of the scene's image (a tile); the film is the
+    /// rectangle's size and its pixels are bitwise those of the whole image.
+    pub region: Option<Region>,
+}
+
+/// A rectangle of pixels of the scene's image, from its top-left corner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    /// Left column.
+    pub x: u32,
+    /// Top row.
+    pub y: u32,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
 }
 
 /// Refuses images beyond [`MAX_PIXELS`] before anything is allocated.
@@ -100,9 +129,28 @@ pub fn check_budget(width: u32, height: u32, aovs: bool) -> Result<(), RenderErr
 /// scene and its coordinates, so the film is the same for any thread count.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> {
     let (w, h) = (scene.image.width, scene.image.height);
-    check_budget(w, h, opts.aovs)?;
+    let region = opts.region.unwrap_or(Region {
+        x: 0,
+        y: 0,
+        width: w,
+        height: h,
+    });
+    let fits = |start: u32, len: u32, all: u32| start.checked_add(len).is_some_and(|e| e <= all);
+    if region.width == 0
+        || region.height == 0
+        || !fits(region.x, region.width, w)
+        || !fits(region.y, region.height, h)
+    {
+        return Err(RenderError::BadRegion {
+            region,
+            width: w,
+            height: h,
+        });
+    }
+    check_budget(region.width, region.height, opts.aovs)?;
     let kernel = Kernel::new(scene);
-    let mut film = Film::new(w, h, opts.aovs);
+    let mut film = Film::new(region.width, region.height, opts.aovs);
+    let xs = (region.x, region.x + region.width);
     let rows_done = AtomicUsize::new(0);
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let rows = film.rows();
@@ -113,8 +161,8 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> 
             if cancelled() {
                 return;
             }
-            let y = row.y;
-            simd::render_row(&kernel, y, w, opts.lanes, &mut |x, v| row.set(x, v));
+            let y = region.y + row.y;
+            simd::render_row(&kernel, y, xs, opts.lanes, &mut |x, v| row.set(x, v));
             let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = opts.progress {
                 p(done, total);

@@ -50,11 +50,12 @@ impl Lanes {
     }
 }
 
-/// Renders row `y` (`width` pixels) with `lanes`, handing each pixel to `set`.
+/// Renders pixels `x0..x1` of row `y` with `lanes`, handing each pixel to `set` with its
+/// index from `x0`.
 pub(crate) fn render_row(
     kernel: &Kernel,
     y: u32,
-    width: u32,
+    (x0, x1): (u32, u32),
     lanes: Lanes,
     set: &mut dyn FnMut(usize, PixelValue),
 ) {
@@ -64,52 +65,56 @@ pub(crate) fn render_row(
         lanes
     };
     match lanes {
-        Lanes::Scalar => (0..width).for_each(|x| set(x as usize, kernel.pixel(x, y))),
-        Lanes::X4 => row::<4>(kernel, y, width, set),
+        Lanes::Scalar => (x0..x1).for_each(|x| set((x - x0) as usize, kernel.pixel(x, y))),
+        Lanes::X4 => row::<4>(kernel, y, (x0, x1), set),
         #[cfg(target_arch = "x86_64")]
         Lanes::X8 if std::arch::is_x86_feature_detected!("avx2") => {
             // SAFETY: the CPU has AVX2, checked just above.
-            unsafe { row_avx2(kernel, y, width, set) }
+            unsafe { row_avx2(kernel, y, (x0, x1), set) }
         }
-        Lanes::X8 => row::<8>(kernel, y, width, set),
+        Lanes::X8 => row::<8>(kernel, y, (x0, x1), set),
         #[cfg(target_arch = "x86_64")]
         Lanes::X16
             if std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx512vl") =>
         {
             // SAFETY: the CPU has AVX-512F and VL, checked just above.
-            unsafe { row_avx512(kernel, y, width, set) }
+            unsafe { row_avx512(kernel, y, (x0, x1), set) }
         }
-        Lanes::X16 | Lanes::Auto => row::<16>(kernel, y, width, set),
+        Lanes::X16 | Lanes::Auto => row::<16>(kernel, y, (x0, x1), set),
     }
 }
 
 #[inline(always)]
-fn row<const N: usize>(kernel: &Kernel, y: u32, width: u32, set: &mut dyn FnMut(usize, PixelValue))
-where
+fn row<const N: usize>(
+    kernel: &Kernel,
+    y: u32,
+    (x0, x1): (u32, u32),
+    set: &mut dyn FnMut(usize, PixelValue),
+) where
     Pack<N>: LaneType,
 {
     const { assert!(N <= MAX_LANES) };
     let mut values = [PixelValue::default(); N];
-    let mut x0 = 0;
-    while x0 < width {
-        let count = (width - x0).min(N as u32) as usize;
-        kernel.pixels::<Pack<N>>(x0, y, &mut values[..count]);
+    let mut x = x0;
+    while x < x1 {
+        let count = (x1 - x).min(N as u32) as usize;
+        kernel.pixels::<Pack<N>>(x, y, &mut values[..count]);
         for (k, v) in values[..count].iter().enumerate() {
-            set(x0 as usize + k, *v);
+            set((x - x0) as usize + k, *v);
         }
-        x0 += N as u32;
+        x += N as u32;
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn row_avx2(kernel: &Kernel, y: u32, width: u32, set: &mut dyn FnMut(usize, PixelValue)) {
-    row::<8>(kernel, y, width, set)
+fn row_avx2(kernel: &Kernel, y: u32, xs: (u32, u32), set: &mut dyn FnMut(usize, PixelValue)) {
+    row::<8>(kernel, y, xs, set)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
-fn row_avx512(kernel: &Kernel, y: u32, width: u32, set: &mut dyn FnMut(usize, PixelValue)) {
-    row::<16>(kernel, y, width, set)
+fn row_avx512(kernel: &Kernel, y: u32, xs: (u32, u32), set: &mut dyn FnMut(usize, PixelValue)) {
+    row::<16>(kernel, y, xs, set)
 }

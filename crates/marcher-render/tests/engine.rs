@@ -2,7 +2,7 @@
 
 mod common;
 
-use marcher_render::{RenderError, RenderOptions};
+use marcher_render::{Region, RenderError, RenderOptions};
 use std::sync::atomic::AtomicBool;
 
 fn small_julia() -> marcher_core::Scene {
@@ -196,4 +196,96 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         render(Lanes::X16) == render(Lanes::Scalar),
         "brute marching differs in packets"
     );
+}
+
+/// Tiles rendered as regions and put together give the whole image bit for bit, AOVs
+/// included, for marching with and without a DE.
+#[test]
+fn regions_assemble_to_the_whole_image() {
+    let mut brute = small_julia();
+    brute.march.method = marcher_core::scene::MarchMethod::Brute;
+    for mut s in [small_julia(), brute] {
+        s.image.width = 45;
+        s.image.height = 23;
+        s.image.samples = 2;
+        let opts = |region| RenderOptions {
+            aovs: true,
+            region,
+            ..Default::default()
+        };
+        let whole = marcher_render::render(&s, &opts(None)).unwrap();
+        let whole_aovs = whole.aovs.as_ref().unwrap();
+        let tile = 16;
+        for ty in (0..s.image.height).step_by(tile) {
+            for tx in (0..s.image.width).step_by(tile) {
+                let region = Region {
+                    x: tx,
+                    y: ty,
+                    width: (s.image.width - tx).min(tile as u32),
+                    height: (s.image.height - ty).min(tile as u32),
+                };
+                let part = marcher_render::render(&s, &opts(Some(region))).unwrap();
+                assert_eq!((part.width, part.height), (region.width, region.height));
+                let a = part.aovs.as_ref().unwrap();
+                for y in 0..region.height {
+                    for x in 0..region.width {
+                        let i = (y * region.width + x) as usize;
+                        let j = ((ty + y) * s.image.width + tx + x) as usize;
+                        assert_eq!(
+                            part.color[i], whole.color[j],
+                            "colour at ({tx}+{x}, {ty}+{y})"
+                        );
+                        assert_eq!(a.depth[i].to_bits(), whole_aovs.depth[j].to_bits());
+                        assert_eq!(a.normal[i], whole_aovs.normal[j]);
+                        assert_eq!(a.steps[i], whole_aovs.steps[j]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn regions_outside_the_image_are_refused() {
+    let s = small_julia();
+    let (w, h) = (s.image.width, s.image.height);
+    for region in [
+        Region {
+            x: 0,
+            y: 0,
+            width: 0,
+            height: 1,
+        },
+        Region {
+            x: w - 1,
+            y: 0,
+            width: 2,
+            height: 1,
+        },
+        Region {
+            x: 0,
+            y: h,
+            width: 1,
+            height: 1,
+        },
+        Region {
+            x: u32::MAX,
+            y: 0,
+            width: 2,
+            height: 1,
+        },
+    ] {
+        let err = marcher_render::render(
+            &s,
+            &RenderOptions {
+                region: Some(region),
+                ..Default::default()
+            },
+        )
+        .unwrap_err();
+        assert!(
+            matches!(err, RenderError::BadRegion { .. }),
+            "{region:?}: {err}"
+        );
+    }
 }
