@@ -247,6 +247,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             progress: Some(&progress),
             cancel: None,
             lanes: args.lanes.into(),
+            region: None,
         },
     )
     .map_err(|e| match e {

@@ -1,0 +1,66 @@
+"""Type stubs of the native module (re-exported by ``marcher``)."""
+
+import os
+from typing import Any, Literal, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class SceneError(ValueError):
+    """A scene that could not be read or is not valid; the message names the file, line
+    and field, as the ``marcher`` command prints it."""
+
+class Scene:
+    """A Marcher scene: fractal, camera, lights, colouring and image settings."""
+
+    @staticmethod
+    def load(path: str | os.PathLike[str]) -> Scene:
+        """Reads TOML, a PNG rendered by Marcher, or the seed's configuration files."""
+    @staticmethod
+    def from_toml(text: str, name: str = "<string>") -> Scene: ...
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> Scene:
+        """Same schema as the TOML files; every key optional."""
+    def to_toml(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def save(self, path: str | os.PathLike[str]) -> None: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def fractal(self) -> str: ...
+    def _repr_png_(self) -> bytes: ...
+    def __eq__(self, other: object) -> bool: ...
+
+@overload
+def render(
+    scene: Scene,
+    width: int | None = None,
+    height: int | None = None,
+    samples: int | None = None,
+    threads: int | None = None,
+    aovs: Literal[False] = False,
+    region: tuple[int, int, int, int] | None = None,
+) -> npt.NDArray[np.float32]: ...
+@overload
+def render(
+    scene: Scene,
+    width: int | None = None,
+    height: int | None = None,
+    samples: int | None = None,
+    threads: int | None = None,
+    *,
+    aovs: Literal[True],
+    region: tuple[int, int, int, int] | None = None,
+) -> dict[str, npt.NDArray[Any]]: ...
+def save_png(
+    path: str | os.PathLike[str],
+    image: npt.NDArray[np.float32],
+    scene: Scene | None = None,
+) -> None: ...
+def fractals() -> list[dict[str, Any]]: ...

@@ -1,0 +1,350 @@
+"""Rendering on a Dask cluster: large images as tiles, animations as one task per frame.
+
+Both functions take ``client=None`` to start a ``LocalCluster`` on this machine (one
+single-threaded worker process per core) and close it afterwards; pass a
+``distributed.Client``, or a scheduler address such as ``"tcp://host:8786"``, to run on a
+real cluster. Workers need the ``marcher`` package installed, and for ``render_frames``
+the output folder must be one they all see (a shared file system).
+
+From the shell::
+
+    python -m marcher.distributed tiles SCENE -o poster.png --scheduler tcp://HOST:8786
+    python -m marcher.distributed frames SCENE --sweep fractal.c[0]=-0.3:0.1 --frames 120 -o frames/
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Union
+
+import numpy as np
+
+from . import Scene, SceneError, render, save_png
+
+__all__ = ["FramesResult", "render_frames", "render_tiles", "sweep_scene", "tiles"]
+
+#: A progress report: ``True`` prints a line on stderr, ``False`` stays quiet, a callable
+#: is called as ``progress(done, total)`` each time a task finishes.
+Progress = Union[bool, Callable[[int, int], None]]
+
+#: A sweep value: the start and end of a number, or of a list of numbers element by element.
+SweepRange = tuple[Any, Any]
+
+#: Retries of a task that raised; tasks lost with a worker are rerun by the scheduler.
+TASK_RETRIES = 2
+
+
+def tiles(width: int, height: int, tile: int) -> list[tuple[int, int, int, int]]:
+    """The ``(x, y, w, h)`` tiles covering a ``width`` × ``height`` image, row by row."""
+    if tile < 1:
+        raise ValueError(f"tile: must be at least 1 pixel, got {tile}")
+    return [
+        (x, y, min(tile, width - x), min(tile, height - y))
+        for y in range(0, height, tile)
+        for x in range(0, width, tile)
+    ]
+
+
+def _render_tile(scene: Scene, region: tuple[int, int, int, int], threads: int | None) -> np.ndarray:
+    return render(scene, threads=threads, region=region)
+
+
+def render_tiles(
+    scene: Scene,
+    client: Any = None,
+    tile: int = 256,
+    *,
+    width: int | None = None,
+    height: int | None = None,
+    samples: int | None = None,
+    threads: int | None = 1,
+    progress: Progress = True,
+) -> np.ndarray:
+    """Renders ``scene`` as ``tile`` × ``tile`` tiles on Dask workers and returns the
+    assembled float32 (H, W, 3) image, bitwise equal to ``marcher.render`` of the same
+    scene. ``width``, ``height`` and ``samples`` override the scene's; ``threads`` is the
+    render threads per task (1: the cluster's workers are the parallelism)."""
+    scene = _with_image(scene, width, height, samples)
+    regions = tiles(scene.width, scene.height, tile)
+    out = np.empty((scene.height, scene.width, 3), dtype=np.float32)
+    with _client(client) as c:
+        from distributed import as_completed
+
+        futures = {
+            c.submit(_render_tile, scene, r, threads, pure=False, retries=TASK_RETRIES): r
+            for r in regions
+        }
+        report = _reporter(progress, "tiles", len(regions))
+        for done, (fut, part) in enumerate(as_completed(futures, with_results=True), 1):
+            x, y, w, h = futures[fut]
+            out[y : y + h, x : x + w] = part
+            report(done)
+    return out
+
+
+@dataclass
+class FramesResult:
+    """What ``render_frames`` did."""
+
+    #: Every frame's file, in frame order.
+    paths: list[Path]
+    #: Frames rendered by this call.
+    rendered: list[int] = field(default_factory=list)
+    #: Frames already on disk, left as they were.
+    skipped: list[int] = field(default_factory=list)
+
+
+def _render_frame(scene: Scene, path: str, threads: int | None) -> str:
+    image = render(scene, threads=threads)
+    save_png(path, image, scene)  # written under a temporary name, then renamed
+    return path
+
+
+def render_frames(
+    scene: Scene,
+    sweep: Mapping[str, SweepRange],
+    frames: int,
+    out_dir: str | os.PathLike[str],
+    client: Any = None,
+    *,
+    pattern: str = "frame_{:05d}.png",
+    threads: int | None = 1,
+    progress: Progress = True,
+) -> FramesResult:
+    """Renders an animation of ``frames`` frames, one Dask task per frame, into
+    ``out_dir`` (created if missing). ``sweep`` maps scene fields to ``(start, end)``;
+    each moves linearly from start (first frame) to end (last frame). Fields are dotted
+    paths of the TOML schema with list indices (``fractal.c[0]``, ``camera.fov_y_deg``,
+    ``light[0].position``); ``camera.orbit`` turns the eye about the target around the
+    up axis by that many degrees. Each frame is written atomically with its scene
+    embedded; frames already on disk are skipped, so a crashed run resumes where it
+    stopped. Tasks lost with a worker are rerun by Dask."""
+    if frames < 1:
+        raise ValueError(f"frames: must be at least 1, got {frames}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / pattern.format(i) for i in range(frames)]
+    result = FramesResult(paths=paths)
+    todo = []
+    for i, p in enumerate(paths):
+        if p.exists():
+            result.skipped.append(i)
+        else:
+            todo.append(i)
+    # Every frame's scene is built (and checked) before any work is sent out.
+    scenes = {i: sweep_scene(scene, sweep, _t(i, frames)) for i in todo}
+    if todo:
+        with _client(client) as c:
+            from distributed import as_completed
+
+            futures = {
+                c.submit(
+                    _render_frame, scenes[i], str(paths[i]), threads, pure=False, retries=TASK_RETRIES
+                ): i
+                for i in todo
+            }
+            report = _reporter(progress, "frames", len(todo))
+            for done, fut in enumerate(as_completed(futures), 1):
+                fut.result()
+                result.rendered.append(futures[fut])
+                report(done)
+    result.rendered.sort()
+    return result
+
+
+def _t(i: int, frames: int) -> float:
+    return i / (frames - 1) if frames > 1 else 0.0
+
+
+_STEP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
+
+
+def _parse_path(path: str) -> list[str | int]:
+    keys: list[str | int] = []
+    for part in path.split("."):
+        m = _STEP.fullmatch(part)
+        if not m:
+            raise SceneError(f"sweep: {path}: not a field path like fractal.c[0]")
+        keys.append(m.group(1))
+        keys.extend(int(i) for i in re.findall(r"\[(\d+)\]", m.group(2)))
+    return keys
+
+
+def _lerp(a: Any, b: Any, t: float, path: str) -> Any:
+    if isinstance(a, (list, tuple)) or isinstance(b, (list, tuple)):
+        if not (isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)) and len(a) == len(b)):
+            raise SceneError(f"sweep: {path}: start and end must be numbers or lists of one length")
+        return [_lerp(x, y, t, path) for x, y in zip(a, b)]
+    try:
+        return float(a) + (float(b) - float(a)) * t
+    except (TypeError, ValueError):
+        raise SceneError(f"sweep: {path}: start and end must be numbers, got {a!r} and {b!r}") from None
+
+
+def _orbit(d: dict[str, Any], degrees: float) -> None:
+    cam = d["camera"]
+    eye, target, up = (np.asarray(cam[k], dtype=np.float64) for k in ("eye", "target", "up"))
+    k = up / np.linalg.norm(up)
+    v = eye - target
+    a = math.radians(degrees)
+    # Rodrigues' rotation of the eye's offset about the up axis.
+    v = v * math.cos(a) + np.cross(k, v) * math.sin(a) + k * np.dot(k, v) * (1 - math.cos(a))
+    cam["eye"] = [float(x) for x in target + v]
+
+
+def sweep_scene(scene: Scene, sweep: Mapping[str, SweepRange], t: float) -> Scene:
+    """The scene at ``t`` (0 at the sweep's start, 1 at its end)."""
+    d = scene.to_dict()
+    for path, rng in sweep.items():
+        try:
+            start, end = rng
+        except (TypeError, ValueError):
+            raise SceneError(f"sweep: {path}: expected (start, end), got {rng!r}") from None
+        value = _lerp(start, end, t, path)
+        if path == "camera.orbit":
+            _orbit(d, float(value))
+            continue
+        keys = _parse_path(path)
+        node: Any = d
+        for k in keys[:-1]:
+            try:
+                node = node[k]
+            except (KeyError, IndexError, TypeError):
+                raise SceneError(f"sweep: {path}: the scene has no field {k!r} there") from None
+        last = keys[-1]
+        try:
+            old = node[last]
+        except (KeyError, IndexError, TypeError):
+            raise SceneError(f"sweep: {path}: the scene has no field {last!r} there") from None
+        if isinstance(old, int) and not isinstance(old, bool) and not isinstance(value, list):
+            value = round(value)
+        node[last] = value
+    return Scene.from_dict(d)
+
+
+def _with_image(scene: Scene, width: int | None, height: int | None, samples: int | None) -> Scene:
+    if width is None and height is None and samples is None:
+        return scene
+    d = scene.to_dict()
+    for key, value in (("width", width), ("height", height), ("samples", samples)):
+        if value is not None:
+            d["image"][key] = value
+    return Scene.from_dict(d)
+
+
+@contextlib.contextmanager
+def _client(client: Any) -> Iterator[Any]:
+    """Yields a Dask client: the one given, one connected to a scheduler address, or one
+    of a LocalCluster started here (and closed on the way out)."""
+    from distributed import Client, LocalCluster
+
+    if client is None:
+        workers = os.cpu_count() or 1
+        with LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        ) as cluster, Client(cluster) as c:
+            yield c
+    elif isinstance(client, str):
+        with Client(client) as c:
+            yield c
+    else:
+        yield client
+
+
+def _reporter(progress: Progress, what: str, total: int) -> Callable[[int], None]:
+    if callable(progress):
+        return lambda done: progress(done, total)
+    if not progress:
+        return lambda done: None
+    start = time.monotonic()
+    tty = sys.stderr.isatty()
+    step = max(1, total // 10)
+
+    def report(done: int) -> None:
+        if tty or done == total or done % step == 0:
+            secs = time.monotonic() - start
+            end = "\n" if done == total or not tty else ""
+            print(f"\r{what} {done}/{total}  {secs:.1f} s", end=end, file=sys.stderr, flush=True)
+
+    return report
+
+
+def _parse_sweep(spec: str) -> tuple[str, SweepRange]:
+    path, eq, rng = spec.partition("=")
+    start, colon, end = rng.partition(":")
+    if not (eq and colon and path):
+        raise SceneError(f"--sweep {spec}: expected FIELD=START:END, e.g. fractal.c[0]=-0.3:0.1")
+    try:
+        return path, (float(start), float(end))
+    except ValueError:
+        raise SceneError(f"--sweep {spec}: START and END must be numbers") from None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m marcher.distributed``: tiles of one image, or frames of a sweep."""
+    ap = argparse.ArgumentParser(
+        prog="python -m marcher.distributed",
+        description="Render Marcher scenes on a Dask cluster (a local one by default).",
+    )
+    sub = ap.add_subparsers(dest="command", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("scene", help="scene file: TOML, a Marcher PNG, or the seed's files")
+    common.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
+    common.add_argument("--samples", type=int, help="samples per pixel side")
+    common.add_argument("--width", type=int, help="image width in pixels")
+    common.add_argument("--height", type=int, help="image height in pixels")
+    common.add_argument("--quiet", action="store_true", help="no progress")
+    t = sub.add_parser("tiles", parents=[common], help="one image, rendered as tiles")
+    t.add_argument("-o", "--output", required=True, help="PNG to write")
+    t.add_argument("--tile", type=int, default=256, help="tile side in pixels (default 256)")
+    f = sub.add_parser("frames", parents=[common], help="an animation, one task per frame")
+    f.add_argument("-o", "--output", required=True, help="folder for frame_NNNNN.png")
+    f.add_argument("--frames", type=int, required=True, help="number of frames")
+    f.add_argument(
+        "--sweep", action="append", default=[], metavar="FIELD=START:END",
+        help="a field moving from START to END, e.g. fractal.c[0]=-0.3:0.1 (repeatable)",
+    )
+    f.add_argument("--orbit", type=float, help="turn the camera this many degrees about the target")
+    args = ap.parse_args(argv)
+    try:
+        scene = _with_image(Scene.load(args.scene), args.width, args.height, args.samples)
+        progress = not args.quiet
+        if args.command == "tiles":
+            out = Path(args.output)
+            if not out.parent.resolve().is_dir():
+                print(f"marcher: {out}: cannot write: folder {out.parent} does not exist", file=sys.stderr)
+                return 1
+            image = render_tiles(scene, args.scheduler, args.tile, progress=progress)
+            save_png(out, image, scene)
+            if progress:
+                print(f"{out}: {scene.width}×{scene.height}", file=sys.stderr)
+        else:
+            sweep = dict(_parse_sweep(s) for s in args.sweep)
+            if args.orbit is not None:
+                sweep["camera.orbit"] = (0.0, args.orbit)
+            r = render_frames(scene, sweep, args.frames, args.output, args.scheduler, progress=progress)
+            if progress:
+                print(
+                    f"{args.output}: {len(r.rendered)} frames rendered, {len(r.skipped)} already there",
+                    file=sys.stderr,
+                )
+    except (SceneError, ValueError) as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

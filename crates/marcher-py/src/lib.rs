@@ -1,0 +1,502 @@
+//! The native half of the `marcher` Python package (`marcher._marcher`): scenes, rendering
+//! into numpy arrays, PNG output and the formula list, all over the same engine as the
+//! `marcher` command. No rendering logic lives here: it converts, releases the GIL, and
+//! calls `marcher-scene` and `marcher-render`.
+
+use marcher_core::Scene as CoreScene;
+use marcher_core::fractal::DeKind;
+use marcher_core::params::{ParamKind, ParamValue};
+use marcher_core::{FORMULAS, Fractal};
+use marcher_render::{Film, Region, RenderError, RenderOptions};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyUserWarning, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+pyo3::create_exception!(
+    marcher,
+    SceneError,
+    PyValueError,
+    "A scene that could not be read or is not valid; the message names the file, line and field."
+);
+
+/// Widest preview `Scene._repr_png_` renders.
+const PREVIEW_WIDTH: u32 = 640;
+
+/// The name dict-built scenes go by in messages.
+const DICT_NAME: &str = "scene dict";
+
+fn scene_error(e: marcher_scene::SceneError) -> PyErr {
+    SceneError::new_err(e.to_string())
+}
+
+/// A Marcher scene: the fractal, camera, lights, colouring and image settings.
+#[pyclass(name = "Scene", module = "marcher", frozen, eq)]
+#[derive(Clone, PartialEq)]
+struct PyScene {
+    inner: CoreScene,
+}
+
+#[pymethods]
+impl PyScene {
+    /// Reads a scene file: TOML, a PNG rendered by Marcher, or the seed's configuration
+    /// and scene files. The seed files' warnings become Python warnings.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let loaded = py
+            .detach(|| marcher_scene::load_with_notes(&path))
+            .map_err(scene_error)?;
+        let category = py.get_type::<PyUserWarning>();
+        for w in &loaded.warnings {
+            let msg = std::ffi::CString::new(w.to_string()).unwrap_or_default();
+            PyErr::warn(py, &category, &msg, 1)?;
+        }
+        Ok(PyScene {
+            inner: loaded.scene,
+        })
+    }
+
+    /// Parses scene TOML; `name` stands for the text in error messages. Relative texture
+    /// paths are read from the current folder.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn from_toml(text: &str, name: &str) -> PyResult<Self> {
+        marcher_scene::from_toml_str(text, name)
+            .map(|inner| PyScene { inner })
+            .map_err(scene_error)
+    }
+
+    /// Builds a scene from a dict with the same schema as the TOML files (every key
+    /// optional; `None` values are left out).
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let table = dict_to_table(d, "")?;
+        let text = toml::to_string(&table)
+            .map_err(|e| SceneError::new_err(format!("{DICT_NAME}: {e}")))?;
+        marcher_scene::from_toml_str(&text, DICT_NAME)
+            .map(|inner| PyScene { inner })
+            .map_err(|e| match e {
+                // Line and column of generated text mean nothing to the dict's author.
+                marcher_scene::SceneError::Invalid { field, message, .. } => {
+                    SceneError::new_err(match field {
+                        Some(f) => format!("{DICT_NAME}: {f}: {message}"),
+                        None => format!("{DICT_NAME}: {message}"),
+                    })
+                }
+                e => scene_error(e),
+            })
+    }
+
+    /// The complete scene as TOML (every field written); `from_toml` reads it back to an
+    /// equal scene.
+    fn to_toml(&self) -> String {
+        marcher_scene::to_toml_string(&self.inner)
+    }
+
+    /// The complete scene as a dict of the TOML schema; `from_dict` reads it back to an
+    /// equal scene.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let text = marcher_scene::to_toml_string(&self.inner);
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e| PyRuntimeError::new_err(format!("scene TOML did not parse: {e}")))?;
+        table_to_dict(py, &table)
+    }
+
+    /// Writes the scene as TOML, atomically.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let text = self.to_toml();
+        py.detach(|| marcher_render::write_bytes_atomically(&path, text.as_bytes()))
+            .map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!(
+                    "{}: cannot write: {e}",
+                    path.display()
+                ))
+            })
+    }
+
+    /// Image width in pixels.
+    #[getter]
+    fn width(&self) -> u32 {
+        self.inner.image.width
+    }
+
+    /// Image height in pixels.
+    #[getter]
+    fn height(&self) -> u32 {
+        self.inner.image.height
+    }
+
+    /// Samples per pixel side (n × n per pixel).
+    #[getter]
+    fn samples(&self) -> u32 {
+        self.inner.image.samples
+    }
+
+    /// The fractal's scene-file tag.
+    #[getter]
+    fn fractal(&self) -> &'static str {
+        self.inner.fractal.tag()
+    }
+
+    fn __repr__(&self) -> String {
+        let i = &self.inner.image;
+        format!(
+            "<marcher.Scene {} {}×{}, {}×{} samples>",
+            self.inner.fractal.tag(),
+            i.width,
+            i.height,
+            i.samples,
+            i.samples
+        )
+    }
+
+    /// Pickles as its TOML, so scenes travel to Dask workers.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let ctor = py.get_type::<PyScene>().getattr("from_toml")?;
+        let args = (slf.get().to_toml(), "<pickled scene>");
+        (ctor, args).into_pyobject(py)
+    }
+
+    /// The scene rendered as PNG (at most 640 pixels wide), for Jupyter.
+    fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let mut scene = self.inner.clone();
+        if scene.image.width > PREVIEW_WIDTH {
+            let h = (scene.image.height as u64 * PREVIEW_WIDTH as u64 / scene.image.width as u64)
+                .max(1);
+            scene.image.width = PREVIEW_WIDTH;
+            scene.image.height = h as u32;
+        }
+        let film = render_cancellable(py, &scene, None, false, None)?;
+        let toml = marcher_scene::to_toml_string(&scene);
+        let bytes =
+            marcher_render::png_bytes(&film, marcher_core::scene::Encoding::Srgb, 8, Some(&toml))
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+}
+
+/// Renders on a worker thread without the GIL, checking for Ctrl-C (and any other signal
+/// handler's exception) every 20 ms; a raised exception cancels the render.
+fn render_cancellable(
+    py: Python<'_>,
+    scene: &CoreScene,
+    threads: Option<usize>,
+    aovs: bool,
+    region: Option<Region>,
+) -> PyResult<Film> {
+    let cancel = AtomicBool::new(false);
+    let result = std::thread::scope(|s| {
+        let (tx, rx) = mpsc::channel();
+        let cancel = &cancel;
+        s.spawn(move || {
+            let opts = RenderOptions {
+                threads,
+                aovs,
+                cancel: Some(cancel),
+                region,
+                ..Default::default()
+            };
+            let _ = tx.send(marcher_render::render(scene, &opts));
+        });
+        let mut rx = rx;
+        loop {
+            // The receiver is moved in and out: it may be sent to, not shared.
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(Duration::from_millis(20));
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(r) => return Ok(r),
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::Relaxed);
+                        // The worker sees the flag at its next row and stops.
+                        let _ = py.detach(move || rx.recv());
+                        return Err(e);
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(PyRuntimeError::new_err("the render thread stopped"));
+                }
+            }
+        }
+    })?;
+    result.map_err(|e| match e {
+        RenderError::TooLarge { .. } | RenderError::BadRegion { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
+        e => PyRuntimeError::new_err(e.to_string()),
+    })
+}
+
+/// Renders a scene into a float32 numpy array of shape (height, width, 3) in linear light.
+/// `width`, `height` and `samples` override the scene's; `threads` defaults to every core;
+/// `region = (x, y, w, h)` renders only that rectangle of the image (its pixels are those
+/// of the whole render, bit for bit). With `aovs=True` the result is a dict of `color`,
+/// `depth` (H, W; +inf where the ray missed), `normal` (H, W, 3) and `steps` (H, W, uint32).
+#[pyfunction]
+#[pyo3(signature = (scene, width = None, height = None, samples = None, threads = None, aovs = false, region = None))]
+#[allow(clippy::too_many_arguments)]
+fn render<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    width: Option<u32>,
+    height: Option<u32>,
+    samples: Option<u32>,
+    threads: Option<usize>,
+    aovs: bool,
+    region: Option<(u32, u32, u32, u32)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut s = scene.inner.clone();
+    s.image.width = width.unwrap_or(s.image.width);
+    s.image.height = height.unwrap_or(s.image.height);
+    s.image.samples = samples.unwrap_or(s.image.samples);
+    marcher_scene::validate(&s).map_err(|v| {
+        let name = v.field.rsplit('.').next().unwrap_or(&v.field);
+        let overridden = [("width", width), ("height", height), ("samples", samples)]
+            .iter()
+            .any(|(n, o)| *n == name && o.is_some());
+        SceneError::new_err(if overridden {
+            format!("{name}: {}", v.message)
+        } else {
+            format!("{}: {}", v.field, v.message)
+        })
+    })?;
+    if let Some(t) = threads
+        && !(1..=1024).contains(&t)
+    {
+        return Err(PyValueError::new_err(format!(
+            "threads: must be between 1 and 1024, got {t}"
+        )));
+    }
+    let region = region.map(|(x, y, width, height)| Region {
+        x,
+        y,
+        width,
+        height,
+    });
+    let film = render_cancellable(py, &s, threads, aovs, region)?;
+    film_to_numpy(py, film)
+}
+
+fn film_to_numpy<'py>(py: Python<'py>, film: Film) -> PyResult<Bound<'py, PyAny>> {
+    let (w, h) = (film.width as usize, film.height as usize);
+    let color = PyArray1::from_vec(py, film.color.into_iter().flatten().collect())
+        .reshape([h, w, 3])?
+        .into_any();
+    let Some(a) = film.aovs else {
+        return Ok(color);
+    };
+    let d = PyDict::new(py);
+    d.set_item("color", color)?;
+    d.set_item("depth", PyArray1::from_vec(py, a.depth).reshape([h, w])?)?;
+    d.set_item(
+        "normal",
+        PyArray1::from_vec(py, a.normal.into_iter().flatten().collect()).reshape([h, w, 3])?,
+    )?;
+    d.set_item("steps", PyArray1::from_vec(py, a.steps).reshape([h, w])?)?;
+    Ok(d.into_any())
+}
+
+/// Writes a linear-light float image of shape (H, W, 3) as PNG, atomically. With a scene,
+/// its output settings (encoding, bit depth) apply and the scene is embedded, exactly as
+/// `marcher render` writes it; without, 8-bit sRGB.
+#[pyfunction]
+#[pyo3(signature = (path, image, scene = None))]
+fn save_png(
+    py: Python<'_>,
+    path: PathBuf,
+    image: PyReadonlyArray3<'_, f32>,
+    scene: Option<&PyScene>,
+) -> PyResult<()> {
+    let shape = image.shape();
+    if shape[2] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "image: expected shape (height, width, 3), got {shape:?}"
+        )));
+    }
+    let (h, w) = (shape[0], shape[1]);
+    let (Ok(width), Ok(height)) = (u32::try_from(w), u32::try_from(h)) else {
+        return Err(PyValueError::new_err("image: too large"));
+    };
+    if w == 0 || h == 0 {
+        return Err(PyValueError::new_err("image: has no pixels"));
+    }
+    let view = image.as_array();
+    let color: Vec<[f32; 3]> = view
+        .rows()
+        .into_iter()
+        .map(|px| [px[0], px[1], px[2]])
+        .collect();
+    let film = Film {
+        width,
+        height,
+        color,
+        aovs: None,
+    };
+    let (encoding, bits, toml) = match scene {
+        Some(s) => (
+            s.inner.output.encoding,
+            s.inner.output.bit_depth,
+            Some(marcher_scene::to_toml_string(&s.inner)),
+        ),
+        None => (marcher_core::scene::Encoding::Srgb, 8, None),
+    };
+    py.detach(|| marcher_render::write_png(&path, &film, encoding, bits, toml.as_deref()))
+        .map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", path.display()))
+        })
+}
+
+/// Every formula: name, one-line summary, whether its distance is exact, and its
+/// parameters with kind, range, default and documentation.
+#[pyfunction]
+fn fractals(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for f in FORMULAS {
+        let d = PyDict::new(py);
+        d.set_item("name", f.tag)?;
+        d.set_item("summary", f.summary)?;
+        d.set_item("exact", matches!(f.de_kind, DeKind::Exact))?;
+        let defaults = Fractal::from_tag(f.tag);
+        let params = PyList::empty(py);
+        for p in f.params {
+            let pd = PyDict::new(py);
+            pd.set_item("name", p.name)?;
+            pd.set_item("doc", p.doc)?;
+            let kind = match p.kind {
+                ParamKind::Float => "float".to_string(),
+                ParamKind::Int => "int".to_string(),
+                ParamKind::Bool => "bool".to_string(),
+                ParamKind::Vector(n) => format!("vector{n}"),
+            };
+            pd.set_item("kind", kind)?;
+            pd.set_item("min", p.min)?;
+            pd.set_item("max", p.max)?;
+            let default = defaults.as_ref().and_then(|fr| fr.get(p.name));
+            pd.set_item("default", default.map(|v| param_to_py(py, &v)).transpose()?)?;
+            params.append(pd)?;
+        }
+        d.set_item("params", params)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+fn param_to_py<'py>(py: Python<'py>, v: &ParamValue) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        ParamValue::Float(x) => x.into_pyobject(py)?.into_any(),
+        ParamValue::Int(x) => x.into_pyobject(py)?.into_any(),
+        ParamValue::Bool(x) => PyBool::new(py, *x).to_owned().into_any(),
+        ParamValue::Vector(xs) => PyList::new(py, xs)?.into_any(),
+    })
+}
+
+fn dict_to_table(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
+    let mut t = toml::Table::new();
+    for (k, v) in d.iter() {
+        let key: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{DICT_NAME}: {}keys must be strings, got {}",
+                if path.is_empty() {
+                    String::new()
+                } else {
+                    format!("{path}: ")
+                },
+                k.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })?;
+        let here = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        if v.is_none() {
+            continue;
+        }
+        t.insert(key, py_to_value(&v, &here)?);
+    }
+    Ok(t)
+}
+
+fn py_to_value(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v.extract::<i64>().map(toml::Value::Integer).map_err(|_| {
+            PyValueError::new_err(format!("{DICT_NAME}: {path}: integer out of range"))
+        });
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        return Ok(toml::Value::String(s.to_str()?.to_owned()));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        return dict_to_table(d, path).map(toml::Value::Table);
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for (i, item) in v.try_iter()?.enumerate() {
+            items.push(py_to_value(&item?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(toml::Value::Array(items));
+    }
+    // numpy scalars and arrays.
+    if let Ok(list) = v.call_method0("tolist")
+        && !list.is(v)
+    {
+        return py_to_value(&list, path);
+    }
+    Err(PyTypeError::new_err(format!(
+        "{DICT_NAME}: {path}: cannot hold a {}",
+        v.get_type().name()?
+    )))
+}
+
+fn table_to_dict<'py>(py: Python<'py>, t: &toml::Table) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in t {
+        d.set_item(k, value_to_py(py, v)?)?;
+    }
+    Ok(d)
+}
+
+fn value_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::String(s) => PyString::new(py, s).into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => f.into_pyobject(py)?.into_any(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::Datetime(dt) => PyString::new(py, &dt.to_string()).into_any(),
+        toml::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(value_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        toml::Value::Table(t) => table_to_dict(py, t)?.into_any(),
+    })
+}
+
+/// The native module `marcher._marcher`; the `marcher` package re-exports it.
+#[pymodule]
+fn _marcher(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScene>()?;
+    m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(fractals, m)?)?;
+    m.add("SceneError", m.py().get_type::<SceneError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,140 @@
+"""Tiles and frames on a Dask cluster: identical to local renders, surviving a killed
+worker, resuming an interrupted animation, and the shell commands."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import marcher
+from marcher import distributed as md
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    ) as cluster, distributed.Client(cluster) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def julia(julia_path):
+    return marcher.Scene.load(julia_path)
+
+
+def bits(a):
+    return a.view(np.uint32)
+
+
+def test_tiles_cover_the_image_once():
+    regions = md.tiles(100, 70, 32)
+    cover = np.zeros((70, 100), dtype=int)
+    for x, y, w, h in regions:
+        cover[y : y + h, x : x + w] += 1
+    assert (cover == 1).all()
+    with pytest.raises(ValueError):
+        md.tiles(10, 10, 0)
+
+
+def test_tiles_on_two_worker_processes_equal_the_local_render(client, julia):
+    assert len(client.scheduler_info()["workers"]) == 2
+    local = marcher.render(julia, width=200, height=150)
+    tiled = md.render_tiles(julia, client, tile=64, width=200, height=150, progress=False)
+    assert np.array_equal(bits(tiled), bits(local))
+
+
+def test_a_worker_killed_mid_run_still_gives_the_complete_identical_image(julia):
+    scene = marcher.Scene.from_dict({**julia.to_dict(), "image": {"width": 640, "height": 480, "samples": 2}})
+    local = marcher.render(scene)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    ) as cluster, distributed.Client(cluster) as c:
+        pids = set(c.run(os.getpid).values())
+        assert len(pids) == 2
+        victim = min(pids)
+        killed = []
+
+        def progress(done, total):
+            if not killed:
+                assert done < total, "the render finished before a worker could be killed"
+                os.kill(victim, signal.SIGKILL)
+                killed.append(done)
+
+        tiled = md.render_tiles(scene, c, tile=32, progress=progress)
+        assert killed
+        # The worker really died: its nanny started a new process.
+        assert victim not in set(c.run(os.getpid).values())
+    assert np.array_equal(bits(tiled), bits(local))
+
+
+def test_frames_resume_rendering_only_what_is_missing(client, julia, tmp_path):
+    small = marcher.Scene.from_dict({**julia.to_dict(), "image": {"width": 48, "height": 36, "samples": 1}})
+    sweep = {"fractal.c[0]": (-0.3, 0.1)}
+    first = md.render_frames(small, sweep, 4, tmp_path, client, progress=False)
+    assert first.rendered == [0, 1, 2, 3] and first.skipped == []
+    before = {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in first.paths}
+    # Frames differ: the sweep moves.
+    assert len({b for _, b in before.values()}) == 4
+    for i in (1, 3):
+        first.paths[i].unlink()
+    again = md.render_frames(small, sweep, 4, tmp_path, client, progress=False)
+    assert again.rendered == [1, 3] and again.skipped == [0, 2]
+    for i, p in enumerate(again.paths):
+        if i in (0, 2):
+            assert p.stat().st_mtime_ns == before[p][0], "a frame on disk was rendered again"
+        assert p.read_bytes() == before[p][1]
+    assert not [f for f in os.listdir(tmp_path) if not f.startswith("frame_")]
+    # Each frame is the scene of its point of the sweep, rendered as `marcher.render` would.
+    mid = md.sweep_scene(small, sweep, 1 / 3)
+    assert marcher.Scene.load(again.paths[1]) == mid
+    assert math.isclose(mid.to_dict()["fractal"]["c"][0], -0.3 + 0.4 / 3, rel_tol=1e-6)
+
+
+def test_sweeps_interpolate_fields_and_orbit_the_camera(julia):
+    d0 = julia.to_dict()
+    s = md.sweep_scene(julia, {"camera.fov_y_deg": (30, 50), "camera.orbit": (0, 90)}, 0.5)
+    d = s.to_dict()
+    assert d["camera"]["fov_y_deg"] == pytest.approx(40)
+    eye0, eye, target = (np.array(x) for x in (d0["camera"]["eye"], d["camera"]["eye"], d["camera"]["target"]))
+    assert np.linalg.norm(eye - target) == pytest.approx(np.linalg.norm(eye0 - target), rel=1e-6)
+    assert not np.allclose(eye, eye0)
+    assert md.sweep_scene(julia, {"camera.orbit": (0, 90)}, 0.0) == julia
+    with pytest.raises(marcher.SceneError, match="no field 'nonsense'"):
+        md.sweep_scene(julia, {"fractal.nonsense": (0, 1)}, 0.5)
+    with pytest.raises(marcher.SceneError, match="camera.fov_y_deg"):
+        md.sweep_scene(julia, {"camera.fov_y_deg": (30, 500)}, 1.0)
+
+
+def run_module(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "marcher.distributed", *map(str, args)],
+        capture_output=True, text=True, cwd=cwd, timeout=300,
+    )
+
+
+def test_the_shell_commands_render_tiles_and_frames_on_a_local_cluster(tmp_path, julia_path, marcher_bin):
+    r = run_module("tiles", julia_path, "-o", tmp_path / "poster.png", "--width", "96", "--height", "64",
+                   "--tile", "32", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    subprocess.run([marcher_bin, "render", julia_path, "--width", "96", "--height", "64",
+                    "-o", tmp_path / "cli.png", "--quiet"], check=True)
+    assert (tmp_path / "poster.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+
+    r = run_module("frames", julia_path, "--sweep", "fractal.c[0]=-0.3:0.1", "--orbit", "30",
+                   "--frames", "3", "--width", "32", "--height", "24", "-o", tmp_path / "frames", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "frames 3/3" in r.stderr
+    assert sorted(os.listdir(tmp_path / "frames")) == [f"frame_{i:05d}.png" for i in range(3)]
+
+    r = run_module("frames", julia_path, "--sweep", "fractal.c[0]", "--frames", "3", "-o", tmp_path / "f2",
+                   cwd=tmp_path)
+    assert r.returncode == 2 and "FIELD=START:END" in r.stderr
+    r = run_module("tiles", tmp_path / "missing.toml", "-o", tmp_path / "x.png", cwd=tmp_path)
+    assert r.returncode == 2 and "missing.toml" in r.stderr

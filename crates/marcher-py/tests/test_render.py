@@ -1,0 +1,149 @@
+"""Rendering into numpy: the CLI's pixels, AOVs, regions, threads, the GIL and Ctrl-C."""
+
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import marcher
+
+
+@pytest.fixture(scope="module")
+def julia(julia_path):
+    return marcher.Scene.load(julia_path)
+
+
+def sized(scene, **image):
+    d = scene.to_dict()
+    d["image"].update(image)
+    return marcher.Scene.from_dict(d)
+
+
+def test_render_is_a_linear_float_image_of_the_fractal(julia):
+    im = marcher.render(julia, width=96, height=72)
+    assert im.shape == (72, 96, 3) and im.dtype == np.float32
+    assert np.isfinite(im).all()
+    # The fractal is there: not one colour, the centre differs from the corner.
+    assert im.std() > 0.02
+    assert not np.allclose(im[36, 48], im[0, 0])
+
+
+@pytest.mark.parametrize("bits", [8, 16])
+def test_render_and_save_png_write_the_bytes_of_the_command_line(tmp_path, julia, julia_path, marcher_bin, bits):
+    d = julia.to_dict()
+    d["output"]["bit_depth"] = bits
+    src = tmp_path / "scene.toml"
+    scene = marcher.Scene.from_dict(d)
+    scene.save(src)
+    cli_png = tmp_path / "cli.png"
+    subprocess.run(
+        [marcher_bin, "render", src, "--width", "80", "--height", "60", "-o", cli_png, "--quiet"],
+        check=True,
+    )
+    small = sized(scene, width=80, height=60)
+    py_png = tmp_path / "py.png"
+    marcher.save_png(py_png, marcher.render(small), small)
+    assert py_png.read_bytes() == cli_png.read_bytes()
+    # The PNG carries its scene.
+    assert marcher.Scene.load(py_png) == small
+
+
+def test_save_png_without_a_scene_writes_plain_srgb(tmp_path):
+    im = np.zeros((4, 5, 3), dtype=np.float32)
+    im[..., 0] = 1.0
+    marcher.save_png(tmp_path / "red.png", im)
+    data = (tmp_path / "red.png").read_bytes()
+    assert data.startswith(b"\x89PNG")
+    with pytest.raises(marcher.SceneError, match="carries no Marcher scene"):
+        marcher.Scene.load(tmp_path / "red.png")
+    with pytest.raises(ValueError, match=r"shape \(height, width, 3\)"):
+        marcher.save_png(tmp_path / "bad.png", np.zeros((4, 5, 4), dtype=np.float32))
+    with pytest.raises(OSError, match="cannot write"):
+        marcher.save_png(tmp_path / "no" / "such" / "dir.png", im)
+
+
+def test_aovs_add_depth_normal_and_steps(julia):
+    r = marcher.render(julia, width=64, height=48, samples=1, aovs=True)
+    assert set(r) == {"color", "depth", "normal", "steps"}
+    assert r["color"].shape == (48, 64, 3)
+    assert r["depth"].shape == (48, 64) and r["depth"].dtype == np.float32
+    assert r["normal"].shape == (48, 64, 3)
+    assert r["steps"].shape == (48, 64) and r["steps"].dtype == np.uint32
+    hit = np.isfinite(r["depth"])
+    assert hit.any() and not hit.all()
+    lengths = np.linalg.norm(r["normal"][hit], axis=1)
+    assert np.allclose(lengths, 1.0, atol=1e-3)
+    assert (r["normal"][~hit] == 0).all()
+    assert np.array_equal(r["color"], marcher.render(julia, width=64, height=48, samples=1))
+
+
+def test_a_region_is_the_matching_slice_of_the_whole_render(julia):
+    whole = marcher.render(julia, width=70, height=50)
+    part = marcher.render(julia, width=70, height=50, region=(13, 7, 40, 30))
+    assert np.array_equal(part.view(np.uint32), whole[7:37, 13:53].view(np.uint32))
+    with pytest.raises(ValueError, match="does not fit"):
+        marcher.render(julia, width=70, height=50, region=(60, 0, 20, 10))
+
+
+def test_thread_counts_give_identical_images(julia):
+    a = marcher.render(julia, width=64, height=48, threads=1)
+    b = marcher.render(julia, width=64, height=48, threads=2)
+    assert np.array_equal(a.view(np.uint32), b.view(np.uint32))
+
+
+def test_bad_arguments_are_clear_errors(julia):
+    with pytest.raises(ValueError, match="threads: must be between 1 and 1024"):
+        marcher.render(julia, width=8, height=8, threads=0)
+    with pytest.raises(marcher.SceneError, match="^width: "):
+        marcher.render(julia, width=0)
+    with pytest.raises(ValueError, match="limit"):
+        marcher.render(julia, width=65535, height=65535)
+
+
+def test_the_gil_is_released_while_rendering(julia):
+    ticks = 0
+    done = threading.Event()
+
+    def work():
+        marcher.render(julia, width=400, height=300, threads=1)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    while not done.is_set():
+        ticks += 1
+    t.join()
+    # With the GIL held through the render, this loop could not have run at all.
+    assert ticks > 10_000
+
+
+def test_ctrl_c_cancels_a_render_promptly(julia_path):
+    # A render that would take many minutes; SIGINT must stop it within seconds.
+    code = (
+        "import marcher, sys\n"
+        f"s = marcher.Scene.load({str(julia_path)!r})\n"
+        "print('started', flush=True)\n"
+        "marcher.render(s, width=8000, height=6000, samples=4)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=20)
+    finally:
+        p.kill()
+    assert p.returncode != 0
+    assert "KeyboardInterrupt" in err
+
+
+def test_repr_png_shows_the_scene(julia):
+    png = julia._repr_png_()
+    assert png.startswith(b"\x89PNG\r\n\x1a\n")
+    width = int.from_bytes(png[16:20], "big")
+    assert 0 < width <= 640
+    assert "quat_julia" in repr(julia)
