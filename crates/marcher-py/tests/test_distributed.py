@@ -138,3 +138,43 @@ def test_the_shell_commands_render_tiles_and_frames_on_a_local_cluster(tmp_path,
     assert r.returncode == 2 and "FIELD=START:END" in r.stderr
     r = run_module("tiles", tmp_path / "missing.toml", "-o", tmp_path / "x.png", cwd=tmp_path)
     assert r.returncode == 2 and "missing.toml" in r.stderr
+
+
+def free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_a_real_scheduler_and_worker_started_from_the_shell(tmp_path, julia_path):
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen([*dask, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--nworkers", "2", "--dashboard-address", ":0"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
+        with distributed.Client(address, timeout=60) as c:
+            c.wait_for_workers(2, timeout=120)
+        r = run_module("tiles", julia_path, "-o", tmp_path / "poster.png", "--width", "120", "--height", "90",
+                       "--tile", "40", "--scheduler", address, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert "tiles 9/9" in r.stderr
+        d = marcher.Scene.load(julia_path).to_dict()
+        d["image"].update(width=120, height=90)
+        small = marcher.Scene.from_dict(d)
+        marcher.save_png(tmp_path / "local.png", marcher.render(small), small)
+        assert (tmp_path / "poster.png").read_bytes() == (tmp_path / "local.png").read_bytes()
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
