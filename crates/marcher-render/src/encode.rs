@@ -62,7 +62,8 @@ fn io_other(e: impl std::fmt::Display) -> std::io::Error {
 }
 
 /// Encodes the film's colour as an RGB PNG of `bit_depth` 8 or 16 bits with `encoding`,
-/// embedding `scene_toml` (if given) in a `marcher:scene` iTXt chunk.
+/// embedding `scene_toml` (if given) in a `marcher:scene` iTXt chunk. Rows are converted
+/// and compressed as they stream into the file, so no copy of the image is held.
 pub fn write_png(
     path: &Path,
     film: &Film,
@@ -70,8 +71,7 @@ pub fn write_png(
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<()> {
-    let bytes = png_bytes(film, encoding, bit_depth, scene_toml)?;
-    write_atomically(path, |w| w.write_all(&bytes))
+    write_atomically(path, |w| encode_png(w, film, encoding, bit_depth, scene_toml))
 }
 
 /// The PNG file's bytes (see [`write_png`]).
@@ -82,47 +82,62 @@ pub fn png_bytes(
     scene_toml: Option<&str>,
 ) -> std::io::Result<Vec<u8>> {
     let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, film.width, film.height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_compression(png::Compression::Fast);
-        if encoding == Encoding::Srgb {
-            enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        }
-        enc.add_text_chunk(
-            "Software".into(),
-            format!("Marcher {}", env!("CARGO_PKG_VERSION")),
-        )
-        .map_err(io_other)?;
-        if let Some(toml) = scene_toml {
-            enc.add_itxt_chunk(marcher_scene::PNG_SCENE_KEY.into(), toml.into())
-                .map_err(io_other)?;
-        }
-        let data: Vec<u8> = match bit_depth {
-            16 => {
-                enc.set_depth(png::BitDepth::Sixteen);
-                film.color
-                    .iter()
-                    .flatten()
-                    .flat_map(|&v| {
-                        ((encode_value(v, encoding) * 65535.0).round() as u16).to_be_bytes()
-                    })
-                    .collect()
-            }
-            _ => {
-                enc.set_depth(png::BitDepth::Eight);
-                film.color
-                    .iter()
-                    .flatten()
-                    .map(|&v| (encode_value(v, encoding) * 255.0).round() as u8)
-                    .collect()
-            }
-        };
-        let mut writer = enc.write_header().map_err(io_other)?;
-        writer.write_image_data(&data).map_err(io_other)?;
-        writer.finish().map_err(io_other)?;
-    }
+    encode_png(&mut out, film, encoding, bit_depth, scene_toml)?;
     Ok(out)
+}
+
+/// Bytes of encoded image data handed to the compressor at a time.
+const PNG_STREAM_CHUNK: usize = 1 << 20;
+
+fn encode_png<W: Write>(
+    w: W,
+    film: &Film,
+    encoding: Encoding,
+    bit_depth: u32,
+    scene_toml: Option<&str>,
+) -> std::io::Result<()> {
+    let mut enc = png::Encoder::new(w, film.width, film.height);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_compression(png::Compression::Fast);
+    if encoding == Encoding::Srgb {
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    }
+    enc.add_text_chunk(
+        "Software".into(),
+        format!("Marcher {}", env!("CARGO_PKG_VERSION")),
+    )
+    .map_err(io_other)?;
+    if let Some(toml) = scene_toml {
+        enc.add_itxt_chunk(marcher_scene::PNG_SCENE_KEY.into(), toml.into())
+            .map_err(io_other)?;
+    }
+    let sixteen = bit_depth == 16;
+    enc.set_depth(if sixteen {
+        png::BitDepth::Sixteen
+    } else {
+        png::BitDepth::Eight
+    });
+    let mut writer = enc.write_header().map_err(io_other)?;
+    {
+        let mut stream = writer
+            .stream_writer_with_size(PNG_STREAM_CHUNK)
+            .map_err(io_other)?;
+        let mut row = Vec::with_capacity(film.width as usize * 3 * if sixteen { 2 } else { 1 });
+        for pixels in film.color.chunks(film.width.max(1) as usize) {
+            row.clear();
+            for &v in pixels.iter().flatten() {
+                let e = encode_value(v, encoding);
+                if sixteen {
+                    row.extend_from_slice(&((e * 65535.0).round() as u16).to_be_bytes());
+                } else {
+                    row.push((e * 255.0).round() as u8);
+                }
+            }
+            stream.write_all(&row)?;
+        }
+        stream.finish().map_err(io_other)?;
+    }
+    writer.finish().map_err(io_other)
 }
 
 /// Writes the film as a float32 EXR: linear `R`, `G`, `B`, and — when the film has AOVs —

@@ -26,9 +26,9 @@ pub struct Film {
     pub aovs: Option<Aovs>,
 }
 
-/// Memory per pixel of a film and its 16-bit encoding buffer.
+/// Memory per pixel of a film (the PNG encoder streams rows and holds no copy).
 pub(crate) fn bytes_per_pixel(aovs: bool) -> u64 {
-    12 + 6 + if aovs { 4 + 12 + 4 } else { 0 }
+    12 + if aovs { 4 + 12 + 4 } else { 0 }
 }
 
 /// One row of the depth, normal and step buffers.
