@@ -325,6 +325,41 @@ mod x86 {
     }
 
     #[inline(never)]
+    #[target_feature(enable = "avx512f,avx512vl,fma")]
+    pub(super) fn fma_chains_16(rounds: u32) -> f32 {
+        use std::arch::x86_64::*;
+        let (m, a) = (_mm512_set1_ps(0.999_999), _mm512_set1_ps(1.0e-7));
+        let mut acc = [_mm512_set1_ps(1.0); FMA_CHAINS];
+        for _ in 0..rounds {
+            for c in acc.iter_mut() {
+                *c = _mm512_fmadd_ps(*c, m, a);
+            }
+        }
+        acc.iter().map(|&c| _mm512_reduce_add_ps(c)).sum()
+    }
+
+    #[inline(never)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn fma_chains_8(rounds: u32) -> f32 {
+        use std::arch::x86_64::*;
+        let (m, a) = (_mm256_set1_ps(0.999_999), _mm256_set1_ps(1.0e-7));
+        let mut acc = [_mm256_set1_ps(1.0); FMA_CHAINS];
+        for _ in 0..rounds {
+            for c in acc.iter_mut() {
+                *c = _mm256_fmadd_ps(*c, m, a);
+            }
+        }
+        let mut out = [0.0f32; 8];
+        let mut sum = 0.0;
+        for c in acc {
+            // SAFETY: `out` holds 8 floats, the vector's width.
+            unsafe { _mm256_storeu_ps(out.as_mut_ptr(), c) };
+            sum += out.iter().sum::<f32>();
+        }
+        sum
+    }
+
+    #[inline(never)]
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
     pub(super) fn inside_16_avx512(f: &Fractal, p: V3<Pack<16>>) -> PackMask<16> {
         inside_body(f, p)
@@ -371,4 +406,43 @@ impl Lanes for Pack<16> {
         }
         inside_16(f, p)
     }
+}
+
+/// Independent multiply-add chains of [`fma_peak_probe`]: enough to cover the latency of
+/// two FMA units (4 cycles × 2 per cycle).
+const FMA_CHAINS: usize = 12;
+
+/// The machine's fused-multiply-add peak, for judging kernels against it: runs `rounds` ×
+/// 12 independent fused multiply-adds on the widest packet this CPU has (16 lanes with
+/// AVX-512, 8 with AVX2 + FMA, else 4) and returns a value that depends on every one (so
+/// none is optimised away) and the lanes per packet. Each lane's FMA is 2 floating-point
+/// operations.
+pub fn fma_peak_probe(rounds: u32) -> (f32, usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if x86::has_avx512() {
+            // SAFETY: the CPU has AVX-512F and VL, checked just above.
+            return (unsafe { x86::fma_chains_16(rounds) }, 16);
+        }
+        if x86::has_avx2() && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has AVX2 and FMA, checked just above.
+            return (unsafe { x86::fma_chains_8(rounds) }, 8);
+        }
+    }
+    (fma_chains::<4>(rounds), 4)
+}
+
+#[inline(always)]
+fn fma_chains<const N: usize>(rounds: u32) -> f32 {
+    let mut acc = [[1.0f32; N]; FMA_CHAINS];
+    let m = [0.999_999f32; N];
+    let a = [1.0e-7f32; N];
+    for _ in 0..rounds {
+        for chain in acc.iter_mut() {
+            for k in 0..N {
+                chain[k] = chain[k].mul_add(m[k], a[k]);
+            }
+        }
+    }
+    acc.iter().flatten().sum()
 }

@@ -71,7 +71,9 @@ pub fn write_png(
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<()> {
-    write_atomically(path, |w| encode_png(w, film, encoding, bit_depth, scene_toml))
+    write_atomically(path, |w| {
+        encode_png(w, film, encoding, bit_depth, scene_toml)
+    })
 }
 
 /// The PNG file's bytes (see [`write_png`]).

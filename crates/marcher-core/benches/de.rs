@@ -1,0 +1,116 @@
+//! Distance-estimate throughput of every formula at every lane width, beside the machine's
+//! fused-multiply-add peak: `cargo bench -p marcher-core --bench de`.
+//!
+//! The points are a fixed pseudo-random set near each formula's surface (0 < DE < 0.25),
+//! where marching spends its steps. For each formula the bench also prints the mean
+//! iterations per evaluation at those points, so evaluations per second convert into
+//! iterations per second and, with the operations per iteration, into a share of the peak.
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use marcher_core::fractal::{FORMULAS, Fractal, Orbit};
+use marcher_core::lane::{Real, V3};
+use marcher_core::quat::Quat;
+use marcher_core::sample::cube_points;
+use marcher_core::simd::{Lanes, Pack, fma_peak_probe};
+use std::hint::black_box;
+
+/// Points per measured batch (a multiple of every lane width).
+const POINTS: usize = 1024;
+
+/// Counts iterations: lanes still iterating, summed over every iteration.
+struct Count(u64);
+
+impl Orbit<f32> for Count {
+    fn visit(&mut self, _: Quat<f32>, active: bool) {
+        self.0 += active as u64;
+    }
+}
+
+fn near_surface(f: &Fractal) -> Vec<glam::Vec3> {
+    let bound = f.bounding_radius().min(4.0);
+    let mut pts: Vec<glam::Vec3> = cube_points(7, 400_000, bound)
+        .filter(|&p| {
+            let d = f.de(V3::<f32>::splat(p), &mut ());
+            d > 0.0 && d < 0.25
+        })
+        .take(POINTS)
+        .collect();
+    // Formulas whose shell is thin everywhere still get a full batch.
+    let mut i = 0;
+    while pts.len() < POINTS && !pts.is_empty() {
+        pts.push(pts[i]);
+        i += 1;
+    }
+    pts
+}
+
+fn packed<T: Real>(pts: &[glam::Vec3]) -> Vec<V3<T>> {
+    pts.chunks(T::LANES)
+        .map(|c| {
+            V3::new(
+                T::from_lanes(|k| c[k].x),
+                T::from_lanes(|k| c[k].y),
+                T::from_lanes(|k| c[k].z),
+            )
+        })
+        .collect()
+}
+
+fn bench_width<T: Lanes>(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    f: &Fractal,
+    pts: &[glam::Vec3],
+) {
+    let points = packed::<T>(pts);
+    group.bench_with_input(BenchmarkId::new(name, T::LANES), &points, |b, points| {
+        b.iter(|| {
+            let mut s = T::splat(0.0);
+            for &p in points {
+                s += T::fractal_de(f, black_box(p));
+            }
+            s
+        })
+    });
+}
+
+fn de(c: &mut Criterion) {
+    let mut group = c.benchmark_group("de");
+    group.throughput(Throughput::Elements(POINTS as u64));
+    for info in FORMULAS {
+        let f = Fractal::from_tag(info.tag).expect("registered");
+        let pts = near_surface(&f);
+        if pts.is_empty() {
+            continue;
+        }
+        let mut count = Count(0);
+        for &p in &pts {
+            f.de(V3::<f32>::splat(p), &mut count);
+        }
+        eprintln!(
+            "{}: {:.2} iterations per evaluation at these points",
+            info.tag,
+            count.0 as f64 / pts.len() as f64
+        );
+        bench_width::<f32>(&mut group, info.tag, &f, &pts);
+        bench_width::<Pack<4>>(&mut group, info.tag, &f, &pts);
+        bench_width::<Pack<8>>(&mut group, info.tag, &f, &pts);
+        bench_width::<Pack<16>>(&mut group, info.tag, &f, &pts);
+    }
+    group.finish();
+}
+
+fn fma_peak(c: &mut Criterion) {
+    const ROUNDS: u32 = 20_000;
+    let (_, lanes) = fma_peak_probe(1);
+    let mut group = c.benchmark_group("fma_peak");
+    // Elements are single-lane fused multiply-adds (2 floating-point operations each).
+    group.throughput(Throughput::Elements(ROUNDS as u64 * 12 * lanes as u64));
+    group.bench_function(BenchmarkId::new("lanes", lanes), |b| {
+        b.iter(|| fma_peak_probe(black_box(ROUNDS)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, fma_peak, de);
+criterion_main!(benches);
