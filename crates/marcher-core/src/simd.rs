@@ -188,6 +188,22 @@ impl<const N: usize> Real for Pack<N> {
 mod tests {
     use super::*;
 
+    /// The FMA probe computes what it claims: rounds of x ← x·m + a, fused, in every lane
+    /// of every chain.
+    #[test]
+    fn the_fma_probe_does_its_fused_multiply_adds() {
+        let rounds = 5;
+        let mut x = 1.0f32;
+        for _ in 0..rounds {
+            x = x.mul_add(0.999_999, 1.0e-7);
+        }
+        let (sum, lanes) = fma_peak_probe(rounds);
+        assert!([4, 8, 16].contains(&lanes));
+        let want = x * (FMA_CHAINS * lanes) as f32;
+        assert!((sum - want).abs() <= 1e-4 * want, "{sum} vs {want}");
+        assert_eq!(fma_peak_probe(0).0, (FMA_CHAINS * lanes) as f32);
+    }
+
     /// Every formula's DE in packets equals the scalar DE lane by lane, bit for bit.
     #[test]
     fn packets_and_scalars_agree_to_the_bit_for_every_formula() {
