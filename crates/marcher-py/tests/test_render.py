@@ -147,3 +147,13 @@ def test_repr_png_shows_the_scene(julia):
     width = int.from_bytes(png[16:20], "big")
     assert 0 < width <= 640
     assert "quat_julia" in repr(julia)
+
+
+def test_save_png_takes_float64_arrays_and_aov_dicts(tmp_path, julia):
+    small = sized(julia, width=40, height=30)
+    r = marcher.render(small, aovs=True)
+    marcher.save_png(tmp_path / "a.png", r["color"], small)
+    marcher.save_png(tmp_path / "b.png", r, small)
+    marcher.save_png(tmp_path / "c.png", r["color"].astype(np.float64), small)
+    a = (tmp_path / "a.png").read_bytes()
+    assert a == (tmp_path / "b.png").read_bytes() == (tmp_path / "c.png").read_bytes()

@@ -10,6 +10,27 @@ The package drives the same engine as the ``marcher`` command::
 ``marcher.distributed`` spreads tiles and animation frames over a Dask cluster.
 """
 
-from ._marcher import Scene, SceneError, __version__, fractals, render, save_png
+import os
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from . import _marcher
+from ._marcher import Scene, SceneError, __version__, fractals, render
+
+
+def save_png(
+    path: Union[str, "os.PathLike[str]"],
+    image: Any,
+    scene: Optional[Scene] = None,
+) -> None:
+    """Writes a linear-light image of shape (H, W, 3) as PNG, atomically: any float array
+    (or the dict ``render(..., aovs=True)`` returns). With a scene, its output settings
+    (encoding, bit depth) apply and the scene is embedded, exactly as ``marcher render``
+    writes it; without, 8-bit sRGB."""
+    if isinstance(image, dict):
+        image = image["color"]
+    _marcher.save_png(path, np.ascontiguousarray(image, dtype=np.float32), scene)
+
 
 __all__ = ["Scene", "SceneError", "__version__", "fractals", "render", "save_png"]

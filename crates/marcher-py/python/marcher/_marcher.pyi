@@ -62,5 +62,6 @@ def save_png(
     path: str | os.PathLike[str],
     image: npt.NDArray[np.float32],
     scene: Scene | None = None,
-) -> None: ...
+) -> None:
+    """The native writer; ``marcher.save_png`` also takes any float array or an AOV dict."""
 def fractals() -> list[dict[str, Any]]: ...
