@@ -36,13 +36,15 @@ impl Spheres {
     /// `p` minus the nearest lattice point, per coordinate.
     #[inline(always)]
     fn wrap<T: Real>(&self, p: V3<T>) -> V3<T> {
-        let cell = T::splat(self.cell);
-        let half = T::splat(0.5 * self.cell);
-        let w = |x: T| {
+        // A function, not a closure, so it is inlined into the SIMD entry points.
+        #[inline(always)]
+        fn w<T: Real>(x: T, cell: T, half: T) -> T {
             let y = x + half;
             y - cell * (y / cell).floor() - half
-        };
-        V3::new(w(p.x), w(p.y), w(p.z))
+        }
+        let cell = T::splat(self.cell);
+        let half = T::splat(0.5 * self.cell);
+        V3::new(w(p.x, cell, half), w(p.y, cell, half), w(p.z, cell, half))
     }
 }
 
