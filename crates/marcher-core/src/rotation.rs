@@ -24,13 +24,10 @@ impl Rotation {
     /// The rotated vector R·p.
     #[inline(always)]
     pub fn apply<T: Real>(&self, p: V3<T>) -> V3<T> {
-        // A function, not a closure: closures are not inlined into the SIMD entry points
-        // reliably, and an outlined call runs without their instruction set.
-        #[inline(always)]
-        fn row<T: Real>(r: [f32; 3], p: V3<T>) -> T {
+        let row = |r: [f32; 3]| {
             T::splat(r[0]).mul_add(p.x, T::splat(r[1]).mul_add(p.y, T::splat(r[2]) * p.z))
-        }
-        V3::new(row(self.0[0], p), row(self.0[1], p), row(self.0[2], p))
+        };
+        V3::new(row(self.0[0]), row(self.0[1]), row(self.0[2]))
     }
 }
 
