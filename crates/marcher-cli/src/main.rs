@@ -22,6 +22,9 @@ struct Cli {
 enum Command {
     /// Render a scene (TOML, or a PNG that Marcher rendered) to a PNG.
     Render(RenderArgs),
+    /// Explore a scene live in a window: orbit, pan, zoom and fly around it, tune its
+    /// parameters, save it, export a PNG.
+    View(ViewArgs),
     /// List the formulas, a line each.
     List,
     /// Convert a scene (the seed's configuration file, a PNG, or TOML) to commented TOML.
@@ -39,6 +42,16 @@ enum Command {
         /// The other image (PNG), the same size.
         b: PathBuf,
     },
+}
+
+#[derive(clap::Args)]
+struct ViewArgs {
+    /// The scene: TOML, the seed's configuration file (its WindowSize sizes the picture), or
+    /// a PNG that Marcher rendered. Default: scenes/julia.toml.
+    scene: Option<PathBuf>,
+    /// Fly a fixed camera path, print the frames per second of the preview, and quit.
+    #[arg(long)]
+    bench: bool,
 }
 
 #[derive(clap::Args)]
@@ -120,6 +133,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render(args),
+        Command::View(args) => view(args),
         Command::List => {
             list();
             Ok(())
@@ -184,7 +198,8 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     let loaded = load(&args.scene, args.quiet)?;
     if loaded.window && !args.quiet {
         eprintln!(
-            "marcher: {}: `Window: 1` asks for the interactive window, which this build does not have yet; rendering to {}",
+            "marcher: {}: `Window: 1` asks for the interactive window: `marcher view {}` opens it; rendering to {}",
+            args.scene.display(),
             args.scene.display(),
             args.output.display()
         );
@@ -247,6 +262,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             progress: Some(&progress),
             cancel: None,
             lanes: args.lanes.into(),
+            region: None,
         },
     )
     .map_err(|e| match e {
@@ -281,6 +297,34 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+fn view(args: ViewArgs) -> Result<(), Failure> {
+    let path = match args.scene {
+        Some(p) => Some(p),
+        None => marcher_view::files::scenes_dir().map(|d| d.join("julia.toml")),
+    };
+    let (scene, path_is_toml, warnings) = match &path {
+        Some(p) => {
+            let o = marcher_view::files::open(p).map_err(bad_input)?;
+            (o.scene, o.is_toml, o.warnings)
+        }
+        None => (marcher_core::Scene::default(), false, Vec::new()),
+    };
+    if std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty()) {
+        return Err(runtime(
+            "view: no X11 display (DISPLAY is not set); `marcher render` writes the picture to a file instead",
+        ));
+    }
+    marcher_view::run(marcher_view::ViewOptions {
+        scene,
+        path,
+        path_is_toml,
+        warnings,
+        bench: args.bench,
+        log: std::env::var_os("MARCHER_VIEW_LOG").is_some_and(|v| v == "1"),
+    })
+    .map_err(runtime)
 }
 
 /// Fails early (before rendering) when the output's folder does not exist.

@@ -16,6 +16,13 @@ pub fn linear_to_srgb(v: f32) -> f32 {
     }
 }
 
+/// The 8-bit value a linear colour channel becomes in a PNG of `encoding` (what the viewer
+/// shows is these same bytes).
+#[inline]
+pub fn encode_u8(v: f32, encoding: Encoding) -> u8 {
+    (encode_value(v, encoding) * 255.0).round() as u8
+}
+
 fn encode_value(v: f32, encoding: Encoding) -> f32 {
     let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
     match encoding {
@@ -114,7 +121,7 @@ pub fn png_bytes(
                 film.color
                     .iter()
                     .flatten()
-                    .map(|&v| (encode_value(v, encoding) * 255.0).round() as u8)
+                    .map(|&v| encode_u8(v, encoding))
                     .collect()
             }
         };

@@ -140,6 +140,29 @@ fn sixteen_bit_and_linear_encodings_write_what_they_say() {
 }
 
 #[test]
+fn encode_u8_gives_the_bytes_of_the_8_bit_png() {
+    use marcher_core::scene::Encoding;
+    let film = common::render(&small_julia(), None, false);
+    for enc in [Encoding::Srgb, Encoding::Linear] {
+        let bytes = marcher_render::png_bytes(&film, enc, 8, None).unwrap();
+        let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        r.next_frame(&mut buf).unwrap();
+        let ours: Vec<u8> = film
+            .color
+            .iter()
+            .flatten()
+            .map(|&v| marcher_render::encode_u8(v, enc))
+            .collect();
+        assert_eq!(ours, buf, "{enc:?}");
+    }
+    assert_eq!(marcher_render::encode_u8(f32::NAN, Encoding::Srgb), 0);
+    assert_eq!(marcher_render::encode_u8(7.0, Encoding::Linear), 255);
+}
+
+#[test]
 fn every_packet_width_renders_the_scalar_image_to_the_bit() {
     use marcher_render::Lanes;
     let scenes = [

@@ -1,0 +1,429 @@
+//! End to end: `marcher view` under a private Xvfb server. The test starts the real binary,
+//! waits for its first full-resolution picture, screenshots the window and checks the
+//! fractal is there, drags the mouse and checks the picture changed, resets the camera with
+//! R, flies with W, asks the window to close (the viewer must ask about the unsaved
+//! change), answers N, and expects a clean exit.
+//!
+//! Needs `Xvfb` (and Mesa for OpenGL); `scripts/test` installs both when run as root.
+//! Without Xvfb the test fails and says so, unless `MARCHER_SKIP_VIEW_TEST=1`.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use x11rb::connection::Connection;
+use x11rb::protocol::xproto::{
+    AtomEnum, ClientMessageEvent, ConnectionExt as _, EventMask, ImageFormat, InputFocus, Window,
+};
+use x11rb::protocol::xtest::ConnectionExt as _;
+use x11rb::rust_connection::RustConnection;
+
+/// Kills the child processes when the test ends, however it ends.
+struct Children(Vec<Child>);
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+fn find_in_path(program: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH")?
+        .to_str()?
+        .split(':')
+        .map(|d| Path::new(d).join(program))
+        .find(|p| p.is_file())
+}
+
+/// Starts Xvfb on a display number nobody uses; returns it and the display.
+fn start_xvfb(xvfb: &Path) -> (Child, u32) {
+    for n in 90..250u32 {
+        if Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            || Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        {
+            continue;
+        }
+        let mut child = Command::new(xvfb)
+            .args([
+                &format!(":{n}"),
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start Xvfb");
+        let deadline = Instant::now() + Duration::from_secs(15);
+        while Instant::now() < deadline {
+            if let Ok(Some(_)) = child.try_wait() {
+                break; // lost a race for this display: try the next one
+            }
+            if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                && RustConnection::connect(Some(&format!(":{n}"))).is_ok()
+            {
+                return (child, n);
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    panic!("could not start Xvfb on any display from :90 to :249");
+}
+
+/// The viewer's stderr lines, as they come, and all of them for failure messages.
+struct Log {
+    rx: mpsc::Receiver<String>,
+    all: Arc<Mutex<Vec<String>>>,
+}
+
+impl Log {
+    fn new(stderr: std::process::ChildStderr) -> Self {
+        let (tx, rx) = mpsc::channel();
+        let all = Arc::new(Mutex::new(Vec::new()));
+        let keep = all.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                keep.lock().unwrap().push(line.clone());
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        Log { rx, all }
+    }
+
+    fn dump(&self) -> String {
+        self.all.lock().unwrap().join("\n")
+    }
+
+    /// Waits for a line for which `want` holds, failing after `limit`.
+    fn wait_for(&self, what: &str, limit: Duration, want: impl Fn(&str) -> bool) -> String {
+        let deadline = Instant::now() + limit;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.rx.recv_timeout(left) {
+                Ok(line) if want(&line) => return line,
+                Ok(_) => {}
+                Err(_) => panic!(
+                    "timed out after {limit:?} waiting for {what}; the viewer said:\n{}",
+                    self.dump()
+                ),
+            }
+        }
+    }
+
+    /// Waits for a full-resolution picture of a request after `after`; returns its id.
+    fn wait_for_full_frame(&self, after: u64, size: &str) -> u64 {
+        let line = self.wait_for(
+            &format!("a {size} picture of a request after {after}"),
+            Duration::from_secs(90),
+            |l| frame_request(l).is_some_and(|r| r > after) && l.contains(&format!("size={size} ")),
+        );
+        frame_request(&line).unwrap()
+    }
+}
+
+fn frame_request(line: &str) -> Option<u64> {
+    let rest = line.strip_prefix("marcher-view: frame request=")?;
+    rest.split(' ').next()?.parse().ok()
+}
+
+/// The window of process `pid` among the root's children.
+fn find_window(conn: &RustConnection, root: Window, pid: u32) -> Option<Window> {
+    let pid_atom = conn.intern_atom(false, b"_NET_WM_PID").ok()?.reply().ok()?.atom;
+    let tree = conn.query_tree(root).ok()?.reply().ok()?;
+    tree.children.into_iter().find(|&w| {
+        conn.get_property(false, w, pid_atom, AtomEnum::CARDINAL, 0, 1)
+            .ok()
+            .and_then(|c| c.reply().ok())
+            .and_then(|r| r.value32().and_then(|mut v| v.next()))
+            == Some(pid)
+            && conn
+                .get_window_attributes(w)
+                .ok()
+                .and_then(|c| c.reply().ok())
+                .is_some_and(|a| a.map_state == x11rb::protocol::xproto::MapState::VIEWABLE)
+    })
+}
+
+/// An RGB screenshot of the window.
+struct Shot {
+    width: usize,
+    height: usize,
+    rgb: Vec<[u8; 3]>,
+}
+
+impl Shot {
+    fn take(conn: &RustConnection, w: Window) -> Shot {
+        let g = conn.get_geometry(w).unwrap().reply().unwrap();
+        let img = conn
+            .get_image(ImageFormat::Z_PIXMAP, w, 0, 0, g.width, g.height, !0)
+            .unwrap()
+            .reply()
+            .unwrap();
+        assert_eq!(img.depth, 24, "a 24-bit screen");
+        let rgb = img.data.chunks_exact(4).map(|p| [p[2], p[1], p[0]]).collect();
+        Shot {
+            width: g.width as usize,
+            height: g.height as usize,
+            rgb,
+        }
+    }
+
+    /// The pixels of the picture area: right of the side panel, between the bars.
+    fn picture(&self) -> Vec<[u8; 3]> {
+        let (x0, x1) = (360, self.width.saturating_sub(10));
+        let (y0, y1) = (40, self.height.saturating_sub(40));
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .map(|(x, y)| self.rgb[y * self.width + x])
+            .collect()
+    }
+
+    fn save(&self, path: &Path) {
+        let film = marcher_render::Film {
+            width: self.width as u32,
+            height: self.height as u32,
+            color: self
+                .rgb
+                .iter()
+                .map(|p| p.map(|c| c as f32 / 255.0))
+                .collect(),
+            aovs: None,
+        };
+        marcher_render::write_png(path, &film, marcher_core::scene::Encoding::Linear, 8, None)
+            .unwrap();
+    }
+}
+
+/// Mean absolute difference per channel between two pictures.
+fn difference(a: &[[u8; 3]], b: &[[u8; 3]]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let sum: u64 = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|i| p[i].abs_diff(q[i]) as u64).sum::<u64>())
+        .sum();
+    sum as f64 / (3 * a.len().max(1)) as f64
+}
+
+fn keycode(conn: &RustConnection, keysym: u32) -> u8 {
+    let setup = conn.setup();
+    let (min, max) = (setup.min_keycode, setup.max_keycode);
+    let map = conn
+        .get_keyboard_mapping(min, max - min + 1)
+        .unwrap()
+        .reply()
+        .unwrap();
+    let per = map.keysyms_per_keycode as usize;
+    let i = map
+        .keysyms
+        .chunks(per)
+        .position(|syms| syms.contains(&keysym))
+        .unwrap_or_else(|| panic!("no keycode for keysym {keysym:#x}"));
+    min + i as u8
+}
+
+fn key(conn: &RustConnection, root: Window, code: u8, hold: Duration) {
+    conn.xtest_fake_input(2, code, 0, root, 0, 0, 0).unwrap(); // KeyPress
+    conn.flush().unwrap();
+    std::thread::sleep(hold);
+    conn.xtest_fake_input(3, code, 0, root, 0, 0, 0).unwrap(); // KeyRelease
+    conn.flush().unwrap();
+}
+
+fn pointer_to(conn: &RustConnection, root: Window, x: i16, y: i16) {
+    conn.xtest_fake_input(6, 0, 0, root, x, y, 0).unwrap(); // MotionNotify, absolute
+    conn.flush().unwrap();
+}
+
+#[test]
+fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
+    let Some(xvfb) = find_in_path("Xvfb") else {
+        if std::env::var_os("MARCHER_SKIP_VIEW_TEST").is_some_and(|v| v == "1") {
+            eprintln!("skipped: Xvfb not installed and MARCHER_SKIP_VIEW_TEST=1");
+            return;
+        }
+        panic!(
+            "the viewer's end-to-end test needs Xvfb: apt-get install xvfb libgl1-mesa-dri \
+             libegl1 libxkbcommon-x11-0 (scripts/test does this when run as root), or set \
+             MARCHER_SKIP_VIEW_TEST=1 to skip it"
+        );
+    };
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-e2e");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let scene = out.join("small.toml");
+    std::fs::write(
+        &scene,
+        "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n",
+    )
+    .unwrap();
+
+    let (xvfb, display) = start_xvfb(&xvfb);
+    let mut children = Children(vec![xvfb]);
+    let display = format!(":{display}");
+    let mut viewer = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["view", scene.to_str().unwrap()])
+        .env("DISPLAY", &display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("LIBGL_ALWAYS_SOFTWARE", "1")
+        .env("MARCHER_VIEW_LOG", "1")
+        .current_dir(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start marcher view");
+    let pid = viewer.id();
+    let log = Log::new(viewer.stderr.take().unwrap());
+    children.0.push(viewer);
+
+    let first = log.wait_for_full_frame(0, "320x240");
+    let (conn, screen) = RustConnection::connect(Some(&display)).expect("connect to Xvfb");
+    let root = conn.setup().roots[screen].root;
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let window = loop {
+        if let Some(w) = find_window(&conn, root, pid) {
+            break w;
+        }
+        assert!(Instant::now() < deadline, "no window of the viewer:\n{}", log.dump());
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    std::thread::sleep(Duration::from_millis(700)); // let the picture reach the screen
+    let shot1 = Shot::take(&conn, window);
+    shot1.save(&out.join("1-start.png"));
+    let pic1 = shot1.picture();
+    let background = pic1[0];
+    let differs = pic1
+        .iter()
+        .filter(|p| (0..3).any(|i| p[i].abs_diff(background[i]) > 40))
+        .count() as f64
+        / pic1.len() as f64;
+    let mut colours: Vec<[u8; 3]> = pic1.clone();
+    colours.sort();
+    colours.dedup();
+    assert!(
+        (0.03..0.97).contains(&differs) && colours.len() > 50,
+        "no fractal in the window: {:.1} % of the picture differs from its corner, {} colours (see {})",
+        100.0 * differs,
+        colours.len(),
+        out.join("1-start.png").display()
+    );
+
+    // A drag across the picture orbits the camera.
+    let centre = conn
+        .translate_coordinates(window, root, (shot1.width / 2 + 170) as i16, (shot1.height / 2) as i16)
+        .unwrap()
+        .reply()
+        .unwrap();
+    let (cx, cy) = (centre.dst_x, centre.dst_y);
+    conn.set_input_focus(InputFocus::PARENT, window, x11rb::CURRENT_TIME)
+        .unwrap();
+    pointer_to(&conn, root, cx - 60, cy);
+    std::thread::sleep(Duration::from_millis(100));
+    conn.xtest_fake_input(4, 1, 0, root, 0, 0, 0).unwrap(); // ButtonPress 1
+    conn.flush().unwrap();
+    for step in 1..=12 {
+        std::thread::sleep(Duration::from_millis(30));
+        pointer_to(&conn, root, cx - 60 + step * 10, cy + step * 2);
+    }
+    conn.xtest_fake_input(5, 1, 0, root, 0, 0, 0).unwrap(); // ButtonRelease 1
+    conn.flush().unwrap();
+    let dragged = log.wait_for_full_frame(first, "320x240");
+    std::thread::sleep(Duration::from_millis(700));
+    let shot2 = Shot::take(&conn, window);
+    shot2.save(&out.join("2-dragged.png"));
+    let moved = difference(&pic1, &shot2.picture());
+    assert!(
+        moved > 2.0,
+        "the drag did not change the picture (mean difference {moved:.2}); see {}",
+        out.join("2-dragged.png").display()
+    );
+
+    // R resets the camera: the first view again.
+    key(&conn, root, keycode(&conn, 0x72), Duration::from_millis(60));
+    let reset = log.wait_for_full_frame(dragged, "320x240");
+    std::thread::sleep(Duration::from_millis(700));
+    let shot3 = Shot::take(&conn, window);
+    shot3.save(&out.join("3-reset.png"));
+    let back = difference(&pic1, &shot3.picture());
+    assert!(
+        back < moved / 3.0,
+        "R did not bring the first view back (difference {back:.2} vs {moved:.2} after the drag)"
+    );
+
+    // W flies forward: a change that is not saved.
+    key(&conn, root, keycode(&conn, 0x77), Duration::from_millis(250));
+    log.wait_for_full_frame(reset, "320x240");
+
+    // Closing asks about the unsaved change; N quits without saving.
+    let protocols = conn.intern_atom(false, b"WM_PROTOCOLS").unwrap().reply().unwrap().atom;
+    let delete = conn.intern_atom(false, b"WM_DELETE_WINDOW").unwrap().reply().unwrap().atom;
+    let event = ClientMessageEvent::new(32, window, protocols, [delete, 0, 0, 0, 0]);
+    conn.send_event(false, window, EventMask::NO_EVENT, event).unwrap();
+    conn.flush().unwrap();
+    log.wait_for("the unsaved-changes question", Duration::from_secs(20), |l| {
+        l.contains("unsaved changes: asking before closing")
+    });
+    std::thread::sleep(Duration::from_millis(500));
+    let viewer = children.0.last_mut().unwrap();
+    assert!(
+        viewer.try_wait().unwrap().is_none(),
+        "the viewer quit with unsaved changes without asking:\n{}",
+        log.dump()
+    );
+    key(&conn, root, keycode(&conn, 0x6e), Duration::from_millis(60));
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = viewer.try_wait().unwrap() {
+            break s;
+        }
+        assert!(Instant::now() < deadline, "the viewer did not exit after N:\n{}", log.dump());
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "exit status {status}:\n{}", log.dump());
+    assert!(log.dump().contains("marcher-view: closing"));
+    assert_eq!(
+        std::fs::read_to_string(&scene).unwrap(),
+        "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n",
+        "N must not save"
+    );
+}
+
+#[test]
+fn view_without_a_display_fails_at_once_with_a_message() {
+    let out = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["view"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("no X11 display"), "{err}");
+}
+
+#[test]
+fn view_of_a_bad_scene_names_the_line_and_field() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[march]\nmax_steps = 0\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["view", bad.to_str().unwrap()])
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.toml:2:") && err.contains("march.max_steps"), "{err}");
+}
