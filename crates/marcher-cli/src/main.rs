@@ -49,6 +49,12 @@ struct ViewArgs {
     /// The scene: TOML, the seed's configuration file (its WindowSize sizes the picture), or
     /// a PNG that Marcher rendered. Default: scenes/julia.toml.
     scene: Option<PathBuf>,
+    /// Picture width in pixels (overrides the scene).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Picture height in pixels (overrides the scene).
+    #[arg(long)]
+    height: Option<u32>,
     /// Fly a fixed camera path, print the frames per second of the preview, and quit.
     #[arg(long)]
     bench: bool,
@@ -311,6 +317,17 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         }
         None => (marcher_core::Scene::default(), false, Vec::new()),
     };
+    let mut scene = scene;
+    scene.image.width = args.width.unwrap_or(scene.image.width);
+    scene.image.height = args.height.unwrap_or(scene.image.height);
+    if let Err(v) = marcher_scene::validate(&scene) {
+        let field = match v.field.as_str() {
+            "image.width" if args.width.is_some() => "--width",
+            "image.height" if args.height.is_some() => "--height",
+            f => f,
+        };
+        return Err(bad_input(format!("{field}: {}", v.message)));
+    }
     if std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty()) {
         return Err(runtime(
             "view: no X11 display (DISPLAY is not set); `marcher render` writes the picture to a file instead",

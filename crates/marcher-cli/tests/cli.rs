@@ -521,6 +521,7 @@ fn window_1_renders_to_the_file_and_says_so() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(
         err.contains("Window: 1")
+            && err.contains("`marcher view ")
             && err.contains("Configuration.txt:3: warning: unknown key `Fancy`"),
         "{err}"
     );

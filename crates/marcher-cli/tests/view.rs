@@ -25,7 +25,8 @@ struct Children(Vec<Child>);
 
 impl Drop for Children {
     fn drop(&mut self) {
-        for c in &mut self.0 {
+        // The viewer first, then its server.
+        for c in self.0.iter_mut().rev() {
             let _ = c.kill();
             let _ = c.wait();
         }
@@ -42,6 +43,9 @@ fn find_in_path(program: &str) -> Option<PathBuf> {
 
 /// Starts Xvfb on a display number nobody uses; returns it and the display.
 fn start_xvfb(xvfb: &Path) -> (Child, u32) {
+    // One start at a time in this process, so two tests never race for a number.
+    static STARTING: Mutex<()> = Mutex::new(());
+    let _one = STARTING.lock().unwrap_or_else(|e| e.into_inner());
     for n in 90..250u32 {
         if Path::new(&format!("/tmp/.X{n}-lock")).exists()
             || Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
@@ -69,7 +73,12 @@ fn start_xvfb(xvfb: &Path) -> (Child, u32) {
             if Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
                 && RustConnection::connect(Some(&format!(":{n}"))).is_ok()
             {
-                return (child, n);
+                // Still ours: another process's server would have made this one exit.
+                std::thread::sleep(Duration::from_millis(100));
+                if let Ok(None) = child.try_wait() {
+                    return (child, n);
+                }
+                break;
             }
             std::thread::sleep(Duration::from_millis(50));
         }
@@ -122,11 +131,11 @@ impl Log {
     }
 
     /// Waits for a full-resolution picture of a request after `after`; returns its id.
-    fn wait_for_full_frame(&self, after: u64, size: &str) -> u64 {
+    fn wait_for_full_frame(&self, after: u64) -> u64 {
         let line = self.wait_for(
-            &format!("a {size} picture of a request after {after}"),
+            &format!("a full-resolution picture of a request after {after}"),
             Duration::from_secs(90),
-            |l| frame_request(l).is_some_and(|r| r > after) && l.contains(&format!("size={size} ")),
+            |l| frame_request(l).is_some_and(|r| r > after) && l.contains(" scale=1 "),
         );
         frame_request(&line).unwrap()
     }
@@ -246,58 +255,116 @@ fn pointer_to(conn: &RustConnection, root: Window, x: i16, y: i16) {
     conn.flush().unwrap();
 }
 
+/// A viewer running on its own Xvfb server.
+struct Session {
+    children: Children,
+    log: Log,
+    display: String,
+    pid: u32,
+}
+
+impl Session {
+    /// Starts Xvfb, then `marcher view ARGS` on it in `dir`; `None` when Xvfb is missing
+    /// and the test may be skipped.
+    fn start(dir: &Path, args: &[&str]) -> Option<Session> {
+        let Some(xvfb) = find_in_path("Xvfb") else {
+            if std::env::var_os("MARCHER_SKIP_VIEW_TEST").is_some_and(|v| v == "1") {
+                eprintln!("skipped: Xvfb not installed and MARCHER_SKIP_VIEW_TEST=1");
+                return None;
+            }
+            panic!(
+                "the viewer's end-to-end test needs Xvfb: apt-get install xvfb libgl1-mesa-dri \
+                 libegl1 libxkbcommon-x11-0 (scripts/test does this when run as root), or set \
+                 MARCHER_SKIP_VIEW_TEST=1 to skip it"
+            );
+        };
+        let (xvfb, display) = start_xvfb(&xvfb);
+        let mut children = Children(vec![xvfb]);
+        let display = format!(":{display}");
+        let mut viewer = Command::new(env!("CARGO_BIN_EXE_marcher"))
+            .arg("view")
+            .args(args)
+            .env("DISPLAY", &display)
+            .env_remove("WAYLAND_DISPLAY")
+            .env("LIBGL_ALWAYS_SOFTWARE", "1")
+            .env("MARCHER_VIEW_LOG", "1")
+            .current_dir(dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("start marcher view");
+        let pid = viewer.id();
+        let log = Log::new(viewer.stderr.take().unwrap());
+        children.0.push(viewer);
+        Some(Session {
+            children,
+            log,
+            display,
+            pid,
+        })
+    }
+
+    fn viewer(&mut self) -> &mut Child {
+        self.children.0.last_mut().unwrap()
+    }
+
+    /// Connects to the server and finds the viewer's window.
+    fn window(&self) -> (RustConnection, Window, Window) {
+        let (conn, screen) = RustConnection::connect(Some(&self.display)).expect("connect to Xvfb");
+        let root = conn.setup().roots[screen].root;
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let window = loop {
+            if let Some(w) = find_window(&conn, root, self.pid) {
+                break w;
+            }
+            assert!(Instant::now() < deadline, "no window of the viewer:\n{}", self.log.dump());
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        (conn, root, window)
+    }
+
+    /// Waits for the viewer to exit; its status.
+    fn wait_exit(&mut self, limit: Duration) -> std::process::ExitStatus {
+        let deadline = Instant::now() + limit;
+        loop {
+            if let Some(s) = self.viewer().try_wait().unwrap() {
+                return s;
+            }
+            assert!(Instant::now() < deadline, "the viewer did not exit:\n{}", self.log.dump());
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+/// Asks the window to close, as a window manager's close button does.
+fn close_window(conn: &RustConnection, window: Window) {
+    let protocols = conn.intern_atom(false, b"WM_PROTOCOLS").unwrap().reply().unwrap().atom;
+    let delete = conn.intern_atom(false, b"WM_DELETE_WINDOW").unwrap().reply().unwrap().atom;
+    let event = ClientMessageEvent::new(32, window, protocols, [delete, 0, 0, 0, 0]);
+    conn.send_event(false, window, EventMask::NO_EVENT, event).unwrap();
+    conn.flush().unwrap();
+}
+
+const SMALL: &str = "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n";
+
 #[test]
 fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
-    let Some(xvfb) = find_in_path("Xvfb") else {
-        if std::env::var_os("MARCHER_SKIP_VIEW_TEST").is_some_and(|v| v == "1") {
-            eprintln!("skipped: Xvfb not installed and MARCHER_SKIP_VIEW_TEST=1");
-            return;
-        }
-        panic!(
-            "the viewer's end-to-end test needs Xvfb: apt-get install xvfb libgl1-mesa-dri \
-             libegl1 libxkbcommon-x11-0 (scripts/test does this when run as root), or set \
-             MARCHER_SKIP_VIEW_TEST=1 to skip it"
-        );
-    };
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-e2e");
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).unwrap();
     let scene = out.join("small.toml");
-    std::fs::write(
-        &scene,
-        "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n",
-    )
-    .unwrap();
-
-    let (xvfb, display) = start_xvfb(&xvfb);
-    let mut children = Children(vec![xvfb]);
-    let display = format!(":{display}");
-    let mut viewer = Command::new(env!("CARGO_BIN_EXE_marcher"))
-        .args(["view", scene.to_str().unwrap()])
-        .env("DISPLAY", &display)
-        .env_remove("WAYLAND_DISPLAY")
-        .env("LIBGL_ALWAYS_SOFTWARE", "1")
-        .env("MARCHER_VIEW_LOG", "1")
-        .current_dir(&out)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start marcher view");
-    let pid = viewer.id();
-    let log = Log::new(viewer.stderr.take().unwrap());
-    children.0.push(viewer);
-
-    let first = log.wait_for_full_frame(0, "320x240");
-    let (conn, screen) = RustConnection::connect(Some(&display)).expect("connect to Xvfb");
-    let root = conn.setup().roots[screen].root;
-    let deadline = Instant::now() + Duration::from_secs(10);
-    let window = loop {
-        if let Some(w) = find_window(&conn, root, pid) {
-            break w;
-        }
-        assert!(Instant::now() < deadline, "no window of the viewer:\n{}", log.dump());
-        std::thread::sleep(Duration::from_millis(100));
+    std::fs::write(&scene, SMALL).unwrap();
+    let Some(mut session) = Session::start(&out, &[scene.to_str().unwrap()]) else {
+        return;
     };
+    let log = &session.log;
+    let first = log.wait_for_full_frame(0);
+    assert!(
+        log.dump().contains(" scale=1 size=320x240 "),
+        "the window fits the scene's picture size:\n{}",
+        log.dump()
+    );
+    let (conn, root, window) = session.window();
     std::thread::sleep(Duration::from_millis(700)); // let the picture reach the screen
     let shot1 = Shot::take(&conn, window);
     shot1.save(&out.join("1-start.png"));
@@ -338,7 +405,7 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     }
     conn.xtest_fake_input(5, 1, 0, root, 0, 0, 0).unwrap(); // ButtonRelease 1
     conn.flush().unwrap();
-    let dragged = log.wait_for_full_frame(first, "320x240");
+    let dragged = log.wait_for_full_frame(first);
     std::thread::sleep(Duration::from_millis(700));
     let shot2 = Shot::take(&conn, window);
     shot2.save(&out.join("2-dragged.png"));
@@ -351,7 +418,7 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
 
     // R resets the camera: the first view again.
     key(&conn, root, keycode(&conn, 0x72), Duration::from_millis(60));
-    let reset = log.wait_for_full_frame(dragged, "320x240");
+    let reset = log.wait_for_full_frame(dragged);
     std::thread::sleep(Duration::from_millis(700));
     let shot3 = Shot::take(&conn, window);
     shot3.save(&out.join("3-reset.png"));
@@ -363,40 +430,25 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
 
     // W flies forward: a change that is not saved.
     key(&conn, root, keycode(&conn, 0x77), Duration::from_millis(250));
-    log.wait_for_full_frame(reset, "320x240");
+    log.wait_for_full_frame(reset);
 
     // Closing asks about the unsaved change; N quits without saving.
-    let protocols = conn.intern_atom(false, b"WM_PROTOCOLS").unwrap().reply().unwrap().atom;
-    let delete = conn.intern_atom(false, b"WM_DELETE_WINDOW").unwrap().reply().unwrap().atom;
-    let event = ClientMessageEvent::new(32, window, protocols, [delete, 0, 0, 0, 0]);
-    conn.send_event(false, window, EventMask::NO_EVENT, event).unwrap();
-    conn.flush().unwrap();
+    close_window(&conn, window);
     log.wait_for("the unsaved-changes question", Duration::from_secs(20), |l| {
         l.contains("unsaved changes: asking before closing")
     });
     std::thread::sleep(Duration::from_millis(500));
-    let viewer = children.0.last_mut().unwrap();
     assert!(
-        viewer.try_wait().unwrap().is_none(),
+        session.viewer().try_wait().unwrap().is_none(),
         "the viewer quit with unsaved changes without asking:\n{}",
-        log.dump()
+        session.log.dump()
     );
     key(&conn, root, keycode(&conn, 0x6e), Duration::from_millis(60));
-    let deadline = Instant::now() + Duration::from_secs(20);
-    let status = loop {
-        if let Some(s) = viewer.try_wait().unwrap() {
-            break s;
-        }
-        assert!(Instant::now() < deadline, "the viewer did not exit after N:\n{}", log.dump());
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert!(status.success(), "exit status {status}:\n{}", log.dump());
-    assert!(log.dump().contains("marcher-view: closing"));
-    assert_eq!(
-        std::fs::read_to_string(&scene).unwrap(),
-        "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n",
-        "N must not save"
-    );
+    let status = session.wait_exit(Duration::from_secs(20));
+    let log = session.log.dump();
+    assert!(status.success(), "exit status {status}:\n{log}");
+    assert!(log.contains("marcher-view: closing"), "{log}");
+    assert_eq!(std::fs::read_to_string(&scene).unwrap(), SMALL, "N must not save");
 }
 
 #[test]
@@ -426,4 +478,37 @@ fn view_of_a_bad_scene_names_the_line_and_field() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("bad.toml:2:") && err.contains("march.max_steps"), "{err}");
+}
+
+#[test]
+fn the_seeds_window_size_sizes_the_picture_and_an_unchanged_scene_closes_at_once() {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-legacy");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("Configuration.txt"), "Window: 1\nWindowSize: 200 150\n").unwrap();
+    let Some(mut session) = Session::start(&out, &["Configuration.txt"]) else {
+        return;
+    };
+    session.log.wait_for(
+        "a full-resolution 200×150 picture",
+        Duration::from_secs(90),
+        |l| l.contains(" scale=1 size=200x150 "),
+    );
+    let (conn, _, window) = session.window();
+    close_window(&conn, window);
+    let status = session.wait_exit(Duration::from_secs(20));
+    assert!(status.success(), "exit status {status}:\n{}", session.log.dump());
+    assert!(!session.log.dump().contains("unsaved"), "nothing was changed");
+}
+
+#[test]
+fn view_size_flags_are_checked() {
+    let out = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["view", "--width", "0"])
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--width: must be between 1 and"), "{err}");
 }

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 /// Width of the side panel, in points.
 pub const PANEL_WIDTH: f32 = 330.0;
 /// Height of the menu bar and the status line together, in points.
-pub const BARS_HEIGHT: f32 = 52.0;
+pub const BARS_HEIGHT: f32 = 64.0;
 
 /// Radians of orbit per point of drag.
 const ORBIT_PER_POINT: f64 = 0.008;
@@ -316,10 +316,11 @@ impl ViewerApp {
         }
         log_line(self.log, || {
             format!(
-                "frame request={} pass={}/{} size={}x{} samples={} render_ms={:.1} latency_ms={:.1}",
+                "frame request={} pass={}/{} scale={} size={}x{} samples={} render_ms={:.1} latency_ms={:.1}",
                 frame.request,
                 frame.index + 1,
                 frame.passes,
+                frame.pass.scale,
                 frame.width,
                 frame.height,
                 frame.pass.samples * frame.pass.samples,

@@ -23,6 +23,11 @@ pub struct ViewSettings {
     pub max_samples: u32,
 }
 
+/// Text for the window's fonts, which have no arrows: `z ← z² + c` reads `z := z² + c`.
+pub fn displayable(text: &str) -> String {
+    text.replace('←', ":=")
+}
+
 /// Whether a float parameter's slider should be logarithmic.
 fn logarithmic(min: f64, max: f64) -> bool {
     min > 0.0 && max / min >= 1000.0
@@ -85,9 +90,9 @@ pub fn params_grid(ui: &mut Ui, id: &str, fractal: &mut Fractal) -> (usize, Opti
             let Some(value) = fractal.get(info.name) else {
                 continue;
             };
-            ui.label(info.name).on_hover_text(info.doc.trim());
+            ui.label(info.name).on_hover_text(displayable(info.doc.trim()));
             let r = ui.scope(|ui| param_widget(ui, info, &value));
-            r.response.on_hover_text(info.doc.trim());
+            r.response.on_hover_text(displayable(info.doc.trim()));
             if let Some(new) = r.inner
                 && let Err(e) = fractal.set(info.name, &new)
             {
@@ -113,7 +118,7 @@ pub fn formula_selector(ui: &mut Ui, id: &str, fractal: &mut Fractal, allow_comb
                 }
                 let r = ui
                     .selectable_label(f.tag == current, f.tag)
-                    .on_hover_text(f.summary);
+                    .on_hover_text(displayable(f.summary));
                 if r.clicked()
                     && f.tag != current
                     && let Some(new) = Fractal::from_tag(f.tag)
@@ -216,7 +221,7 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
                 ui.label("formula");
                 formula_selector(ui, "formula", &mut scene.fractal, true);
             });
-            ui.label(egui::RichText::new(scene.fractal.info().summary).weak());
+            ui.label(egui::RichText::new(displayable(scene.fractal.info().summary)).weak());
             if let Fractal::Combine(c) = &scene.fractal {
                 let (new, e) = combination(ui, c);
                 if let Some(new) = new {
@@ -519,6 +524,27 @@ mod tests {
             let mut settings = ViewSettings { max_samples: 3 };
             run(|ui| assert_eq!(scene_panel(ui, &mut scene, &mut settings), None));
             assert_eq!(scene, before, "drawing the panel changed the scene");
+        }
+    }
+
+    #[test]
+    fn every_character_of_the_formula_texts_is_in_the_windows_fonts() {
+        let ctx = egui::Context::default();
+        ctx.run_ui(egui::RawInput::default(), |_| {})
+            .drop_without_applying_deltas();
+        let texts = FORMULAS
+            .iter()
+            .flat_map(|f| std::iter::once(f.summary).chain(f.params.iter().map(|p| p.doc)));
+        for text in texts {
+            let shown = displayable(text);
+            ctx.fonts_mut(|fonts| {
+                for c in shown.chars().filter(|c| !c.is_whitespace()) {
+                    assert!(
+                        fonts.has_glyph(&egui::FontId::proportional(14.0), c),
+                        "no glyph for {c:?} in {shown:?}"
+                    );
+                }
+            });
         }
     }
 
