@@ -148,7 +148,12 @@ fn frame_request(line: &str) -> Option<u64> {
 
 /// The window of process `pid` among the root's children.
 fn find_window(conn: &RustConnection, root: Window, pid: u32) -> Option<Window> {
-    let pid_atom = conn.intern_atom(false, b"_NET_WM_PID").ok()?.reply().ok()?.atom;
+    let pid_atom = conn
+        .intern_atom(false, b"_NET_WM_PID")
+        .ok()?
+        .reply()
+        .ok()?
+        .atom;
     let tree = conn.query_tree(root).ok()?.reply().ok()?;
     tree.children.into_iter().find(|&w| {
         conn.get_property(false, w, pid_atom, AtomEnum::CARDINAL, 0, 1)
@@ -180,7 +185,11 @@ impl Shot {
             .reply()
             .unwrap();
         assert_eq!(img.depth, 24, "a 24-bit screen");
-        let rgb = img.data.chunks_exact(4).map(|p| [p[2], p[1], p[0]]).collect();
+        let rgb = img
+            .data
+            .chunks_exact(4)
+            .map(|p| [p[2], p[1], p[0]])
+            .collect();
         Shot {
             width: g.width as usize,
             height: g.height as usize,
@@ -317,7 +326,11 @@ impl Session {
             if let Some(w) = find_window(&conn, root, self.pid) {
                 break w;
             }
-            assert!(Instant::now() < deadline, "no window of the viewer:\n{}", self.log.dump());
+            assert!(
+                Instant::now() < deadline,
+                "no window of the viewer:\n{}",
+                self.log.dump()
+            );
             std::thread::sleep(Duration::from_millis(100));
         };
         (conn, root, window)
@@ -330,7 +343,11 @@ impl Session {
             if let Some(s) = self.viewer().try_wait().unwrap() {
                 return s;
             }
-            assert!(Instant::now() < deadline, "the viewer did not exit:\n{}", self.log.dump());
+            assert!(
+                Instant::now() < deadline,
+                "the viewer did not exit:\n{}",
+                self.log.dump()
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
     }
@@ -338,14 +355,26 @@ impl Session {
 
 /// Asks the window to close, as a window manager's close button does.
 fn close_window(conn: &RustConnection, window: Window) {
-    let protocols = conn.intern_atom(false, b"WM_PROTOCOLS").unwrap().reply().unwrap().atom;
-    let delete = conn.intern_atom(false, b"WM_DELETE_WINDOW").unwrap().reply().unwrap().atom;
+    let protocols = conn
+        .intern_atom(false, b"WM_PROTOCOLS")
+        .unwrap()
+        .reply()
+        .unwrap()
+        .atom;
+    let delete = conn
+        .intern_atom(false, b"WM_DELETE_WINDOW")
+        .unwrap()
+        .reply()
+        .unwrap()
+        .atom;
     let event = ClientMessageEvent::new(32, window, protocols, [delete, 0, 0, 0, 0]);
-    conn.send_event(false, window, EventMask::NO_EVENT, event).unwrap();
+    conn.send_event(false, window, EventMask::NO_EVENT, event)
+        .unwrap();
     conn.flush().unwrap();
 }
 
-const SMALL: &str = "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n";
+const SMALL: &str =
+    "version = 1\n[image]\nwidth = 320\nheight = 240\n[fractal]\ntype = \"quat_julia\"\n";
 
 #[test]
 fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
@@ -388,7 +417,12 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
 
     // A drag across the picture orbits the camera.
     let centre = conn
-        .translate_coordinates(window, root, (shot1.width / 2 + 170) as i16, (shot1.height / 2) as i16)
+        .translate_coordinates(
+            window,
+            root,
+            (shot1.width / 2 + 170) as i16,
+            (shot1.height / 2) as i16,
+        )
         .unwrap()
         .reply()
         .unwrap();
@@ -429,14 +463,21 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     );
 
     // W flies forward: a change that is not saved.
-    key(&conn, root, keycode(&conn, 0x77), Duration::from_millis(250));
+    key(
+        &conn,
+        root,
+        keycode(&conn, 0x77),
+        Duration::from_millis(250),
+    );
     log.wait_for_full_frame(reset);
 
     // Closing asks about the unsaved change; N quits without saving.
     close_window(&conn, window);
-    log.wait_for("the unsaved-changes question", Duration::from_secs(20), |l| {
-        l.contains("unsaved changes: asking before closing")
-    });
+    log.wait_for(
+        "the unsaved-changes question",
+        Duration::from_secs(20),
+        |l| l.contains("unsaved changes: asking before closing"),
+    );
     std::thread::sleep(Duration::from_millis(500));
     assert!(
         session.viewer().try_wait().unwrap().is_none(),
@@ -448,7 +489,11 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     let log = session.log.dump();
     assert!(status.success(), "exit status {status}:\n{log}");
     assert!(log.contains("marcher-view: closing"), "{log}");
-    assert_eq!(std::fs::read_to_string(&scene).unwrap(), SMALL, "N must not save");
+    assert_eq!(
+        std::fs::read_to_string(&scene).unwrap(),
+        SMALL,
+        "N must not save"
+    );
 }
 
 #[test]
@@ -477,7 +522,10 @@ fn view_of_a_bad_scene_names_the_line_and_field() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("bad.toml:2:") && err.contains("march.max_steps"), "{err}");
+    assert!(
+        err.contains("bad.toml:2:") && err.contains("march.max_steps"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -485,7 +533,11 @@ fn the_seeds_window_size_sizes_the_picture_and_an_unchanged_scene_closes_at_once
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-legacy");
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("Configuration.txt"), "Window: 1\nWindowSize: 200 150\n").unwrap();
+    std::fs::write(
+        out.join("Configuration.txt"),
+        "Window: 1\nWindowSize: 200 150\n",
+    )
+    .unwrap();
     let Some(mut session) = Session::start(&out, &["Configuration.txt"]) else {
         return;
     };
@@ -497,8 +549,15 @@ fn the_seeds_window_size_sizes_the_picture_and_an_unchanged_scene_closes_at_once
     let (conn, _, window) = session.window();
     close_window(&conn, window);
     let status = session.wait_exit(Duration::from_secs(20));
-    assert!(status.success(), "exit status {status}:\n{}", session.log.dump());
-    assert!(!session.log.dump().contains("unsaved"), "nothing was changed");
+    assert!(
+        status.success(),
+        "exit status {status}:\n{}",
+        session.log.dump()
+    );
+    assert!(
+        !session.log.dump().contains("unsaved"),
+        "nothing was changed"
+    );
 }
 
 #[test]

@@ -10,7 +10,9 @@ mod film;
 mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
-pub use encode::{encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png};
+pub use encode::{
+    encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png,
+};
 pub use film::{Aovs, Film};
 pub use simd::Lanes;
 

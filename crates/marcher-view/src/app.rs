@@ -27,7 +27,8 @@ const FLY_SPEED: f64 = 0.6;
 const OPEN_EXTENSIONS: &[&str] = &["toml", "txt", "png"];
 
 const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
-const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
+const REDO: KeyboardShortcut =
+    KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
 const REDO_Y: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
 const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
 const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
@@ -107,7 +108,10 @@ impl ViewerApp {
         let ctx = cc.egui_ctx.clone();
         let previewer = Previewer::new(move || ctx.request_repaint());
         let scenes_dir = files::scenes_dir();
-        let presets = scenes_dir.as_deref().map(files::presets).unwrap_or_default();
+        let presets = scenes_dir
+            .as_deref()
+            .map(files::presets)
+            .unwrap_or_default();
         let start_dir = opts
             .path
             .as_deref()
@@ -361,9 +365,8 @@ impl ViewerApp {
             return;
         }
         let (fwd, right, up, reset, dt, fast) = ctx.input(|i| {
-            let axis = |plus: Key, minus: Key| {
-                (i.key_down(plus) as i32 - i.key_down(minus) as i32) as f64
-            };
+            let axis =
+                |plus: Key, minus: Key| (i.key_down(plus) as i32 - i.key_down(minus) as i32) as f64;
             (
                 axis(Key::W, Key::S),
                 axis(Key::D, Key::A),
@@ -424,21 +427,23 @@ impl ViewerApp {
                     self.dialog = Some(Dialog::Open);
                 }
                 ui.menu_button("Presets", |ui| {
-                    egui::ScrollArea::vertical().max_height(480.0).show(ui, |ui| {
-                        let mut chosen = None;
-                        for p in &self.presets {
-                            if ui.button(p.display().to_string()).clicked() {
-                                chosen = Some(p.clone());
+                    egui::ScrollArea::vertical()
+                        .max_height(480.0)
+                        .show(ui, |ui| {
+                            let mut chosen = None;
+                            for p in &self.presets {
+                                if ui.button(p.display().to_string()).clicked() {
+                                    chosen = Some(p.clone());
+                                }
                             }
-                        }
-                        if let (Some(p), Some(dir)) = (chosen, &self.scenes_dir) {
-                            let path = dir.join(p);
-                            self.open(path, true);
-                        }
-                        if self.presets.is_empty() {
-                            ui.label("no scenes/ folder found");
-                        }
-                    });
+                            if let (Some(p), Some(dir)) = (chosen, &self.scenes_dir) {
+                                let path = dir.join(p);
+                                self.open(path, true);
+                            }
+                            if self.presets.is_empty() {
+                                ui.label("no scenes/ folder found");
+                            }
+                        });
                 });
                 ui.separator();
                 if ui.button("Save  (Ctrl+S)").clicked() {
@@ -467,7 +472,10 @@ impl ViewerApp {
                     self.history.undo(&mut self.scene);
                 }
                 if ui
-                    .add_enabled(self.history.can_redo(), egui::Button::new("Redo  (Ctrl+Shift+Z)"))
+                    .add_enabled(
+                        self.history.can_redo(),
+                        egui::Button::new("Redo  (Ctrl+Shift+Z)"),
+                    )
                     .clicked()
                 {
                     self.history.redo(&mut self.scene);
@@ -532,7 +540,10 @@ impl ViewerApp {
         let aspect = self.scene.image.width as f32 / self.scene.image.height.max(1) as f32;
         let (w, h) = if self.bench.is_some() {
             // The bench renders the scene's own size, whatever the window.
-            (self.scene.image.width as f32 / ppp, self.scene.image.height as f32 / ppp)
+            (
+                self.scene.image.width as f32 / ppp,
+                self.scene.image.height as f32 / ppp,
+            )
         } else {
             let w = avail.width().min(avail.height() * aspect).max(1.0);
             (w, (w / aspect).max(1.0))
@@ -659,10 +670,11 @@ impl ViewerApp {
                         }
                         self.browser.show(ui, &["png"]);
                         ui.horizontal(|ui| {
-                            ui.radio_value(&mut self.export_at_view_size, true, format!(
-                                "window size ({}×{})",
-                                self.view_size.0, self.view_size.1
-                            ));
+                            ui.radio_value(
+                                &mut self.export_at_view_size,
+                                true,
+                                format!("window size ({}×{})", self.view_size.0, self.view_size.1),
+                            );
                             ui.radio_value(&mut self.export_at_view_size, false, "size");
                             ui.add_enabled(
                                 !self.export_at_view_size,
@@ -711,7 +723,9 @@ impl ViewerApp {
                 }
                 egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
                     ui.heading("Unsaved changes");
-                    ui.label(format!("The scene has changes that are not saved. Save them before {what}?"));
+                    ui.label(format!(
+                        "The scene has changes that are not saved. Save them before {what}?"
+                    ));
                     ui.horizontal(|ui| {
                         if ui.button("Save  (Enter)").clicked() {
                             choice = Some(true);
@@ -750,9 +764,10 @@ impl ViewerApp {
         };
         self.export = None;
         match outcome {
-            Outcome::Written { path, time } => {
-                self.say(format!("exported {} in {:.1} s", path.display(), time.as_secs_f64()), false)
-            }
+            Outcome::Written { path, time } => self.say(
+                format!("exported {} in {:.1} s", path.display(), time.as_secs_f64()),
+                false,
+            ),
             Outcome::Cancelled => self.say("export cancelled", false),
             Outcome::Failed(e) => self.say(e, true),
         }
@@ -784,7 +799,10 @@ impl ViewerApp {
                     b.preview_size.get_or_insert((f.width, f.height));
                 }
                 if i + 1 >= bench::FRAMES {
-                    let secs = b.path_started.map(|t| t.elapsed().as_secs_f64()).unwrap_or(0.0);
+                    let secs = b
+                        .path_started
+                        .map(|t| t.elapsed().as_secs_f64())
+                        .unwrap_or(0.0);
                     let fps = (bench::FRAMES - 1) as f64 / secs.max(1e-9);
                     let (pw, ph) = b.preview_size.unwrap_or((f.width, f.height));
                     let (w, h) = (self.scene.image.width, self.scene.image.height);
@@ -850,7 +868,8 @@ impl eframe::App for ViewerApp {
                 .default_size(PANEL_WIDTH)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
-                        if let Some(e) = panel::scene_panel(ui, &mut self.scene, &mut self.settings) {
+                        if let Some(e) = panel::scene_panel(ui, &mut self.scene, &mut self.settings)
+                        {
                             self.say(e, true);
                         }
                     });

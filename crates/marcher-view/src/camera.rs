@@ -134,8 +134,16 @@ mod tests {
         let mut c = cam();
         let d0 = distance(&c);
         for i in 0..200 {
-            orbit(&mut c, 0.13 * (i as f64).sin(), 0.07 * (i as f64 * 0.3).cos());
-            assert!(close(distance(&c), d0, 1e-12), "step {i}: {} vs {d0}", distance(&c));
+            orbit(
+                &mut c,
+                0.13 * (i as f64).sin(),
+                0.07 * (i as f64 * 0.3).cos(),
+            );
+            assert!(
+                close(distance(&c), d0, 1e-12),
+                "step {i}: {} vs {d0}",
+                distance(&c)
+            );
             assert_eq!(c.target, cam().target);
         }
     }
@@ -149,7 +157,10 @@ mod tests {
                 orbit(&mut c, 0.0, dir * 0.05);
                 let (f, r, up) = frame(&c);
                 let angle = f.dot(world_up(&c)).abs().acos();
-                assert!(angle >= POLE_MARGIN * 0.999, "view direction reached the pole");
+                assert!(
+                    angle >= POLE_MARGIN * 0.999,
+                    "view direction reached the pole"
+                );
                 assert!(r.dot(right) > 0.99, "the image's right vector jumped");
                 assert!(up.dot(world_up(&c)) > 0.0, "the image is upside down");
                 right = r;
@@ -189,7 +200,10 @@ mod tests {
         assert!(close(distance(&c), distance(&cam()), 1e-12));
         let moved = v(c.eye) - eye0;
         assert!(moved.dot(f0).abs() < 1e-12, "pan moved along the view");
-        assert!(moved.dot(r0) < 0.0 && moved.dot(u0) < 0.0, "drag right/up moves the scene with the mouse");
+        assert!(
+            moved.dot(r0) < 0.0 && moved.dot(u0) < 0.0,
+            "drag right/up moves the scene with the mouse"
+        );
         // A drag of the whole image height moves by the image plane's height at the target.
         let mut c = CameraSpec::default();
         pan(&mut c, 0.0, 480.0, 480.0);
@@ -209,7 +223,10 @@ mod tests {
             zoom(&mut c, 0.1);
         }
         assert!(close(distance(&c), MIN_DISTANCE, 1e-9));
-        assert!((frame(&c).0 - f0).length() < 1e-9, "never zooms through the target");
+        assert!(
+            (frame(&c).0 - f0).length() < 1e-9,
+            "never zooms through the target"
+        );
         zoom(&mut c, f64::NAN);
         zoom(&mut c, 0.0);
         assert!(close(distance(&c), MIN_DISTANCE, 1e-9));

@@ -96,9 +96,10 @@ impl Export {
                                     path,
                                     time: started.elapsed(),
                                 },
-                                Err(e) => {
-                                    Outcome::Failed(format!("{}: cannot write: {e}", path.display()))
-                                }
+                                Err(e) => Outcome::Failed(format!(
+                                    "{}: cannot write: {e}",
+                                    path.display()
+                                )),
                             }
                         }
                     };
@@ -190,7 +191,8 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         let film = marcher_render::render(&scene, &RenderOptions::default()).unwrap();
         let toml = marcher_scene::to_toml_string(&scene);
-        let expected = marcher_render::png_bytes(&film, scene.output.encoding, 8, Some(&toml)).unwrap();
+        let expected =
+            marcher_render::png_bytes(&film, scene.output.encoding, 8, Some(&toml)).unwrap();
         assert_eq!(bytes, expected, "the export is `marcher render`'s file");
         std::fs::remove_dir_all(d).unwrap();
     }
@@ -214,7 +216,10 @@ mod tests {
         };
         assert_eq!(outcome, Outcome::Cancelled);
         assert!(!path.exists());
-        assert!(std::fs::read_dir(&d).unwrap().next().is_none(), "no temporary left");
+        assert!(
+            std::fs::read_dir(&d).unwrap().next().is_none(),
+            "no temporary left"
+        );
         std::fs::remove_dir_all(d).unwrap();
     }
 

@@ -284,7 +284,10 @@ mod tests {
         let p = out.join("bad.toml");
         std::fs::write(&p, "[camera]\nfov_y_deg = 500\n").unwrap();
         let e = open(&p).unwrap_err();
-        assert!(e.contains("bad.toml:2:") && e.contains("camera.fov_y_deg"), "{e}");
+        assert!(
+            e.contains("bad.toml:2:") && e.contains("camera.fov_y_deg"),
+            "{e}"
+        );
         let e = open(&out.join("missing.toml")).unwrap_err();
         assert!(e.contains("missing.toml"), "{e}");
         let e = save_toml(&Scene::default(), &out.join("no/such/dir/x.toml")).unwrap_err();

@@ -36,7 +36,7 @@ fn logarithmic(min: f64, max: f64) -> bool {
 /// A widget for one parameter of the metadata; returns the new value if it was changed.
 pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option<ParamValue> {
     let (min, max) = (info.min, info.max);
-    let new = match (info.kind, value) {
+    match (info.kind, value) {
         (ParamKind::Float, ParamValue::Float(v)) => {
             let mut x = *v;
             let r = ui.add(
@@ -57,7 +57,9 @@ pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option
         }
         (ParamKind::Bool, ParamValue::Bool(v)) => {
             let mut b = *v;
-            ui.checkbox(&mut b, "").changed().then_some(ParamValue::Bool(b))
+            ui.checkbox(&mut b, "")
+                .changed()
+                .then_some(ParamValue::Bool(b))
         }
         (ParamKind::Vector(_), ParamValue::Vector(xs)) => {
             let mut xs = xs.clone();
@@ -66,7 +68,12 @@ pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option
             ui.horizontal(|ui| {
                 for x in &mut xs {
                     changed |= ui
-                        .add(DragValue::new(x).range(min..=max).speed(speed).max_decimals(4))
+                        .add(
+                            DragValue::new(x)
+                                .range(min..=max)
+                                .speed(speed)
+                                .max_decimals(4),
+                        )
                         .changed();
                 }
             });
@@ -76,8 +83,7 @@ pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option
             ui.label("(unsupported value)");
             None
         }
-    };
-    new
+    }
 }
 
 /// The grid of a fractal's parameters; returns how many rows it drew (one per parameter)
@@ -85,23 +91,27 @@ pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option
 pub fn params_grid(ui: &mut Ui, id: &str, fractal: &mut Fractal) -> (usize, Option<String>) {
     let mut rows = 0;
     let mut error = None;
-    egui::Grid::new(id).num_columns(2).striped(true).show(ui, |ui| {
-        for info in fractal.params() {
-            let Some(value) = fractal.get(info.name) else {
-                continue;
-            };
-            ui.label(info.name).on_hover_text(displayable(info.doc.trim()));
-            let r = ui.scope(|ui| param_widget(ui, info, &value));
-            r.response.on_hover_text(displayable(info.doc.trim()));
-            if let Some(new) = r.inner
-                && let Err(e) = fractal.set(info.name, &new)
-            {
-                error = Some(format!("{}: {e}", info.name));
+    egui::Grid::new(id)
+        .num_columns(2)
+        .striped(true)
+        .show(ui, |ui| {
+            for info in fractal.params() {
+                let Some(value) = fractal.get(info.name) else {
+                    continue;
+                };
+                ui.label(info.name)
+                    .on_hover_text(displayable(info.doc.trim()));
+                let r = ui.scope(|ui| param_widget(ui, info, &value));
+                r.response.on_hover_text(displayable(info.doc.trim()));
+                if let Some(new) = r.inner
+                    && let Err(e) = fractal.set(info.name, &new)
+                {
+                    error = Some(format!("{}: {e}", info.name));
+                }
+                rows += 1;
+                ui.end_row();
             }
-            rows += 1;
-            ui.end_row();
-        }
-    });
+        });
     (rows, error)
 }
 
@@ -152,7 +162,12 @@ fn colour(ui: &mut Ui, label: &str, c: &mut [f64; 3]) {
             *c = rgb.map(|x| x as f64);
         }
         for x in c.iter_mut() {
-            ui.add(DragValue::new(x).speed(0.005).range(0.0..=1e6).max_decimals(3));
+            ui.add(
+                DragValue::new(x)
+                    .speed(0.005)
+                    .range(0.0..=1e6)
+                    .max_decimals(3),
+            );
         }
     });
     ui.end_row();
@@ -288,12 +303,16 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
         let l = &mut scene.lighting;
         ui.checkbox(&mut l.shadows, "shadows");
         egui::Grid::new("lighting").num_columns(2).show(ui, |ui| {
-            ui.label("attenuation").on_hover_text(
-                "Fraction of light kept per unit distance, per channel (1 = none)",
-            );
+            ui.label("attenuation")
+                .on_hover_text("Fraction of light kept per unit distance, per channel (1 = none)");
             ui.horizontal(|ui| {
                 for x in &mut l.attenuation {
-                    ui.add(DragValue::new(x).speed(0.002).range(0.0..=1.0).max_decimals(3));
+                    ui.add(
+                        DragValue::new(x)
+                            .speed(0.002)
+                            .range(0.0..=1.0)
+                            .max_decimals(3),
+                    );
                 }
             });
             ui.end_row();
@@ -359,7 +378,11 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
         egui::Grid::new("clip").num_columns(2).show(ui, |ui| {
             vec3(ui, "clip normal", &mut scene.clip.normal, 0.01, (-1e6, 1e6));
             ui.label("clip offset");
-            ui.add(DragValue::new(&mut scene.clip.offset).speed(0.005).range(-1e4..=1e4));
+            ui.add(
+                DragValue::new(&mut scene.clip.offset)
+                    .speed(0.005)
+                    .range(-1e4..=1e4),
+            );
             ui.end_row();
         });
     });
@@ -418,49 +441,53 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
 }
 
 fn light_editor(ui: &mut Ui, i: usize, light: &mut Light) {
-    egui::Grid::new(("light-grid", i)).num_columns(2).show(ui, |ui| {
-        ui.label("type");
-        let before = light.kind;
-        ComboBox::from_id_salt(("light-kind", i))
-            .selected_text(format!("{:?}", light.kind))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut light.kind, LightKind::Directional, "Directional");
-                ui.selectable_value(&mut light.kind, LightKind::Point, "Point");
-            });
-        ui.end_row();
-        if light.kind != before {
-            // Each kind has its own placement field; the other one must be absent.
-            light.direction = None;
-            light.position = None;
-            light.radius = 0.0;
-        }
-        match light.kind {
-            LightKind::Directional => {
-                // Drawing must not change the scene: the default is written only on edit.
-                let mut d = light.direction.unwrap_or(Light::DEFAULT_DIRECTION);
-                vec3(ui, "direction", &mut d, 0.01, (-1e3, 1e3));
-                if d != light.direction.unwrap_or(Light::DEFAULT_DIRECTION) {
-                    light.direction = Some(d);
-                }
-                ui.label("radius °").on_hover_text("Angular radius: soft shadows");
-                ui.add(Slider::new(&mut light.radius, 0.0..=45.0));
+    egui::Grid::new(("light-grid", i))
+        .num_columns(2)
+        .show(ui, |ui| {
+            ui.label("type");
+            let before = light.kind;
+            ComboBox::from_id_salt(("light-kind", i))
+                .selected_text(format!("{:?}", light.kind))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut light.kind, LightKind::Directional, "Directional");
+                    ui.selectable_value(&mut light.kind, LightKind::Point, "Point");
+                });
+            ui.end_row();
+            if light.kind != before {
+                // Each kind has its own placement field; the other one must be absent.
+                light.direction = None;
+                light.position = None;
+                light.radius = 0.0;
             }
-            LightKind::Point => {
-                let mut p = light.position.unwrap_or(Light::DEFAULT_POSITION);
-                vec3(ui, "position", &mut p, 0.01, (-1e4, 1e4));
-                if p != light.position.unwrap_or(Light::DEFAULT_POSITION) {
-                    light.position = Some(p);
+            match light.kind {
+                LightKind::Directional => {
+                    // Drawing must not change the scene: the default is written only on edit.
+                    let mut d = light.direction.unwrap_or(Light::DEFAULT_DIRECTION);
+                    vec3(ui, "direction", &mut d, 0.01, (-1e3, 1e3));
+                    if d != light.direction.unwrap_or(Light::DEFAULT_DIRECTION) {
+                        light.direction = Some(d);
+                    }
+                    ui.label("radius °")
+                        .on_hover_text("Angular radius: soft shadows");
+                    ui.add(Slider::new(&mut light.radius, 0.0..=45.0));
                 }
-                ui.label("radius").on_hover_text("Sphere light radius: soft shadows");
-                ui.add(Slider::new(&mut light.radius, 0.0..=10.0));
+                LightKind::Point => {
+                    let mut p = light.position.unwrap_or(Light::DEFAULT_POSITION);
+                    vec3(ui, "position", &mut p, 0.01, (-1e4, 1e4));
+                    if p != light.position.unwrap_or(Light::DEFAULT_POSITION) {
+                        light.position = Some(p);
+                    }
+                    ui.label("radius")
+                        .on_hover_text("Sphere light radius: soft shadows");
+                    ui.add(Slider::new(&mut light.radius, 0.0..=10.0));
+                }
             }
-        }
-        ui.end_row();
-        colour(ui, "colour", &mut light.color);
-        ui.label("intensity");
-        ui.add(Slider::new(&mut light.intensity, 0.0..=100.0).logarithmic(true));
-        ui.end_row();
-    });
+            ui.end_row();
+            colour(ui, "colour", &mut light.color);
+            ui.label("intensity");
+            ui.add(Slider::new(&mut light.intensity, 0.0..=100.0).logarithmic(true));
+            ui.end_row();
+        });
 }
 
 #[cfg(test)]
@@ -496,7 +523,9 @@ mod tests {
                 ParamKind::Float => ParamValue::Float(info.min.max(0.0).min(info.max)),
                 ParamKind::Int => ParamValue::Int(info.min as i64),
                 ParamKind::Bool => ParamValue::Bool(true),
-                ParamKind::Vector(n) => ParamValue::Vector(vec![info.min.max(0.0).min(info.max); n]),
+                ParamKind::Vector(n) => {
+                    ParamValue::Vector(vec![info.min.max(0.0).min(info.max); n])
+                }
             };
             run(|ui| assert_eq!(param_widget(ui, info, &value), None, "{}", info.name));
         }

@@ -49,7 +49,10 @@ pub struct Pass {
 impl Pass {
     /// The film size of this pass for a display of `width`×`height`.
     pub fn size(&self, width: u32, height: u32) -> (u32, u32) {
-        (width.div_ceil(self.scale).max(1), height.div_ceil(self.scale).max(1))
+        (
+            width.div_ceil(self.scale).max(1),
+            height.div_ceil(self.scale).max(1),
+        )
     }
 }
 
@@ -79,7 +82,11 @@ pub fn coarse_scale(seconds_per_ray: Option<f64>, width: u32, height: u32) -> u3
     COARSE_SCALES
         .into_iter()
         .find(|&s| {
-            let (w, h) = Pass { scale: s, samples: 1 }.size(width, height);
+            let (w, h) = Pass {
+                scale: s,
+                samples: 1,
+            }
+            .size(width, height);
             cost * w as f64 * h as f64 <= budget
         })
         .unwrap_or(*COARSE_SCALES.last().expect("not empty"))
@@ -412,15 +419,47 @@ mod tests {
         assert_eq!(
             p,
             [
-                Pass { scale: 4, samples: 1 },
-                Pass { scale: 1, samples: 1 },
-                Pass { scale: 1, samples: 2 },
-                Pass { scale: 1, samples: 3 },
+                Pass {
+                    scale: 4,
+                    samples: 1
+                },
+                Pass {
+                    scale: 1,
+                    samples: 1
+                },
+                Pass {
+                    scale: 1,
+                    samples: 2
+                },
+                Pass {
+                    scale: 1,
+                    samples: 3
+                },
             ]
         );
-        assert_eq!(plan(1, 1), [Pass { scale: 1, samples: 1 }]);
-        assert_eq!(Pass { scale: 3, samples: 1 }.size(640, 480), (214, 160));
-        assert_eq!(Pass { scale: 32, samples: 1 }.size(5, 5), (1, 1));
+        assert_eq!(
+            plan(1, 1),
+            [Pass {
+                scale: 1,
+                samples: 1
+            }]
+        );
+        assert_eq!(
+            Pass {
+                scale: 3,
+                samples: 1
+            }
+            .size(640, 480),
+            (214, 160)
+        );
+        assert_eq!(
+            Pass {
+                scale: 32,
+                samples: 1
+            }
+            .size(5, 5),
+            (1, 1)
+        );
     }
 
     #[test]
@@ -450,9 +489,16 @@ mod tests {
         full.image.height = 72;
         full.image.samples = 2;
         let film = marcher_render::render(&full, &RenderOptions::default()).unwrap();
-        assert_eq!(last.rgba, frame_bytes(&film, &full), "not the engine's picture");
+        assert_eq!(
+            last.rgba,
+            frame_bytes(&film, &full),
+            "not the engine's picture"
+        );
         assert!(last.depth.iter().any(|d| d.is_finite()), "depth of hits");
-        assert!(last.depth_at(0.5, 0.5).is_some(), "the Julia set is in the middle");
+        assert!(
+            last.depth_at(0.5, 0.5).is_some(),
+            "the Julia set is in the middle"
+        );
         assert!(last.depth_at(0.01, 0.01).is_none(), "the corner misses");
         assert!(last.depth_at(1.5, 0.5).is_none());
     }
@@ -493,6 +539,10 @@ mod tests {
         std::thread::sleep(Duration::from_millis(50));
         let t = Instant::now();
         drop(p);
-        assert!(t.elapsed() < Duration::from_secs(5), "took {:?}", t.elapsed());
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "took {:?}",
+            t.elapsed()
+        );
     }
 }
