@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 /// Width of the side panel, in points.
 pub const PANEL_WIDTH: f32 = 330.0;
 /// Height of the menu bar and the status line together, in points.
-pub const BARS_HEIGHT: f32 = 64.0;
+pub const BARS_HEIGHT: f32 = 68.0;
 
 /// Radians of orbit per point of drag.
 const ORBIT_PER_POINT: f64 = 0.008;

@@ -45,7 +45,7 @@ pub enum ViewError {
 
 /// The window's inner size for a picture of `width`×`height` pixels beside the panel.
 pub fn window_size(width: u32, height: u32, bench: bool) -> [f32; 2] {
-    let panel = if bench { 0.0 } else { app::PANEL_WIDTH + 16.0 };
+    let panel = if bench { 0.0 } else { app::PANEL_WIDTH + 24.0 };
     let w = (width as f32).clamp(160.0, 3840.0) + panel;
     let h = (height as f32).clamp(120.0, 2160.0) + app::BARS_HEIGHT;
     [w, h]
