@@ -2,7 +2,8 @@
 //! waits for its first full-resolution picture, screenshots the window and checks the
 //! fractal is there, drags the mouse and checks the picture changed, resets the camera with
 //! R, flies with W, asks the window to close (the viewer must ask about the unsaved
-//! change), answers N, and expects a clean exit.
+//! change), cancels with Esc, saves with Ctrl+S, flies again, closes, answers N, and
+//! expects a clean exit with the file as saved.
 //!
 //! Needs `Xvfb` (and Mesa for OpenGL); `scripts/test` installs both when run as root.
 //! Without Xvfb the test fails and says so, unless `MARCHER_SKIP_VIEW_TEST=1`.
@@ -266,7 +267,7 @@ fn pointer_to(conn: &RustConnection, root: Window, x: i16, y: i16) {
 
 /// A viewer running on its own Xvfb server.
 struct Session {
-    children: Children,
+    children: std::cell::RefCell<Children>,
     log: Log,
     display: String,
     pid: u32,
@@ -306,15 +307,17 @@ impl Session {
         let log = Log::new(viewer.stderr.take().unwrap());
         children.0.push(viewer);
         Some(Session {
-            children,
+            children: std::cell::RefCell::new(children),
             log,
             display,
             pid,
         })
     }
 
-    fn viewer(&mut self) -> &mut Child {
-        self.children.0.last_mut().unwrap()
+    /// Whether the viewer is still running.
+    fn running(&self) -> bool {
+        let mut children = self.children.borrow_mut();
+        children.0.last_mut().unwrap().try_wait().unwrap().is_none()
     }
 
     /// Connects to the server and finds the viewer's window.
@@ -337,10 +340,11 @@ impl Session {
     }
 
     /// Waits for the viewer to exit; its status.
-    fn wait_exit(&mut self, limit: Duration) -> std::process::ExitStatus {
+    fn wait_exit(&self, limit: Duration) -> std::process::ExitStatus {
         let deadline = Instant::now() + limit;
         loop {
-            if let Some(s) = self.viewer().try_wait().unwrap() {
+            let status = self.children.borrow_mut().0.last_mut().unwrap().try_wait();
+            if let Some(s) = status.unwrap() {
                 return s;
             }
             assert!(
@@ -383,7 +387,7 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     std::fs::create_dir_all(&out).unwrap();
     let scene = out.join("small.toml");
     std::fs::write(&scene, SMALL).unwrap();
-    let Some(mut session) = Session::start(&out, &[scene.to_str().unwrap()]) else {
+    let Some(session) = Session::start(&out, &[scene.to_str().unwrap()]) else {
         return;
     };
     let log = &session.log;
@@ -462,28 +466,65 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
         "R did not bring the first view back (difference {back:.2} vs {moved:.2} after the drag)"
     );
 
-    // W flies forward: a change that is not saved.
+    // W flies forward: a change that is not saved; closing asks about it, Esc cancels.
     key(
         &conn,
         root,
         keycode(&conn, 0x77),
         Duration::from_millis(250),
     );
-    log.wait_for_full_frame(reset);
-
-    // Closing asks about the unsaved change; N quits without saving.
+    let flown = log.wait_for_full_frame(reset);
     close_window(&conn, window);
     log.wait_for(
         "the unsaved-changes question",
         Duration::from_secs(20),
         |l| l.contains("unsaved changes: asking before closing"),
     );
+    std::thread::sleep(Duration::from_millis(300));
+    key(
+        &conn,
+        root,
+        keycode(&conn, 0xff1b),
+        Duration::from_millis(60),
+    );
     std::thread::sleep(Duration::from_millis(500));
     assert!(
-        session.viewer().try_wait().unwrap().is_none(),
+        session.running(),
         "the viewer quit with unsaved changes without asking:\n{}",
         session.log.dump()
     );
+
+    // Ctrl+S saves the flown camera to the scene's file.
+    let ctrl = keycode(&conn, 0xffe3);
+    conn.xtest_fake_input(2, ctrl, 0, root, 0, 0, 0).unwrap();
+    key(&conn, root, keycode(&conn, 0x73), Duration::from_millis(60));
+    conn.xtest_fake_input(3, ctrl, 0, root, 0, 0, 0).unwrap();
+    conn.flush().unwrap();
+    log.wait_for("the save", Duration::from_secs(20), |l| {
+        l.contains("message: saved ") && l.ends_with("small.toml")
+    });
+    let saved = std::fs::read_to_string(&scene).unwrap();
+    assert!(saved.contains("[camera]") && saved != SMALL, "{saved}");
+    assert!(
+        !saved.contains("eye = [0.0, 0.0, 3.0]"),
+        "the saved camera is not the flown one:\n{saved}"
+    );
+
+    // Another flight, then close: asked again, N quits without saving.
+    key(
+        &conn,
+        root,
+        keycode(&conn, 0x77),
+        Duration::from_millis(250),
+    );
+    log.wait_for_full_frame(flown);
+    close_window(&conn, window);
+    log.wait_for(
+        "the second unsaved-changes question",
+        Duration::from_secs(20),
+        |l| l.contains("unsaved changes: asking before closing"),
+    );
+    std::thread::sleep(Duration::from_millis(300));
     key(&conn, root, keycode(&conn, 0x6e), Duration::from_millis(60));
     let status = session.wait_exit(Duration::from_secs(20));
     let log = session.log.dump();
@@ -491,7 +532,7 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     assert!(log.contains("marcher-view: closing"), "{log}");
     assert_eq!(
         std::fs::read_to_string(&scene).unwrap(),
-        SMALL,
+        saved,
         "N must not save"
     );
 }
@@ -538,7 +579,7 @@ fn the_seeds_window_size_sizes_the_picture_and_an_unchanged_scene_closes_at_once
         "Window: 1\nWindowSize: 200 150\n",
     )
     .unwrap();
-    let Some(mut session) = Session::start(&out, &["Configuration.txt"]) else {
+    let Some(session) = Session::start(&out, &["Configuration.txt"]) else {
         return;
     };
     session.log.wait_for(

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 /// Width of the side panel, in points.
 pub const PANEL_WIDTH: f32 = 330.0;
 /// Height of the menu bar and the status line together, in points.
-pub const BARS_HEIGHT: f32 = 68.0;
+pub const BARS_HEIGHT: f32 = 64.0;
 
 /// Radians of orbit per point of drag.
 const ORBIT_PER_POINT: f64 = 0.008;
@@ -95,6 +95,10 @@ pub(crate) struct ViewerApp {
     log: bool,
     quitting: bool,
     window_title: String,
+    /// Frames left in which the window is resized so the picture gets the scene's size.
+    fit_frames: u32,
+    /// The central area's size, in points.
+    available: Vec2,
 }
 
 fn log_line(enabled: bool, line: impl FnOnce() -> String) {
@@ -157,6 +161,8 @@ impl ViewerApp {
             log: opts.log,
             quitting: false,
             window_title: String::new(),
+            fit_frames: if opts.bench { 0 } else { 4 },
+            available: Vec2::ZERO,
         };
         for w in opts.warnings {
             app.say(w, false);
@@ -536,6 +542,7 @@ impl ViewerApp {
     /// The picture and the mouse camera controls.
     fn picture(&mut self, ui: &mut egui::Ui) {
         let avail = ui.available_rect_before_wrap();
+        self.available = avail.size();
         let ppp = ui.ctx().pixels_per_point();
         let aspect = self.scene.image.width as f32 / self.scene.image.height.max(1) as f32;
         let (w, h) = if self.bench.is_some() {
@@ -773,6 +780,25 @@ impl ViewerApp {
         }
     }
 
+    /// In the first frames, resizes the window so the picture area is the scene's image
+    /// size (the seed's WindowSize): the panels' sizes are known only once drawn.
+    fn fit_window(&mut self, ctx: &egui::Context) {
+        if self.fit_frames == 0 {
+            return;
+        }
+        self.fit_frames -= 1;
+        let ppp = ctx.pixels_per_point();
+        let [w, h] = crate::picture_size(self.scene.image.width, self.scene.image.height);
+        let want = Vec2::new(w, h) / ppp;
+        let Some(inner) = ctx.input(|i| i.viewport().inner_rect) else {
+            return;
+        };
+        let delta = want - self.available;
+        if delta.x.abs() >= 0.5 || delta.y.abs() >= 0.5 {
+            ctx.send_viewport_cmd(egui::ViewportCommand::InnerSize(inner.size() + delta));
+        }
+    }
+
     fn bench_step(&mut self, ctx: &egui::Context) {
         let Some(b) = &mut self.bench else {
             return;
@@ -879,6 +905,7 @@ impl eframe::App for ViewerApp {
             .frame(egui::Frame::NONE.fill(Color32::from_gray(20)))
             .show(ui, |ui| self.picture(ui));
         self.dialogs(&ctx);
+        self.fit_window(&ctx);
 
         self.bench_step(&ctx);
         let settled = !ctx.input(|i| i.pointer.any_down());

@@ -43,12 +43,21 @@ pub enum ViewError {
     Window(String),
 }
 
-/// The window's inner size for a picture of `width`×`height` pixels beside the panel.
+/// The size the picture area opens at for a scene image of `width`×`height` pixels,
+/// kept between 160×120 and 3840×2160.
+pub fn picture_size(width: u32, height: u32) -> [f32; 2] {
+    [
+        (width as f32).clamp(160.0, 3840.0),
+        (height as f32).clamp(120.0, 2160.0),
+    ]
+}
+
+/// The window's first inner size for a picture of `width`×`height` pixels beside the
+/// panel (corrected once the panels are drawn).
 pub fn window_size(width: u32, height: u32, bench: bool) -> [f32; 2] {
-    let panel = if bench { 0.0 } else { app::PANEL_WIDTH + 24.0 };
-    let w = (width as f32).clamp(160.0, 3840.0) + panel;
-    let h = (height as f32).clamp(120.0, 2160.0) + app::BARS_HEIGHT;
-    [w, h]
+    let panel = if bench { 0.0 } else { app::PANEL_WIDTH + 16.0 };
+    let [w, h] = picture_size(width, height);
+    [w + panel, h + app::BARS_HEIGHT]
 }
 
 /// Opens the window and runs until it is closed.
