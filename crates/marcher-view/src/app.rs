@@ -371,8 +371,15 @@ impl ViewerApp {
             return;
         }
         let (fwd, right, up, reset, dt, fast) = ctx.input(|i| {
-            let axis =
-                |plus: Key, minus: Key| (i.key_down(plus) as i32 - i.key_down(minus) as i32) as f64;
+            // Ctrl+Q, Ctrl+S… are shortcuts, not flight.
+            let free = !i.modifiers.command && !i.modifiers.alt;
+            let axis = |plus: Key, minus: Key| {
+                if free {
+                    (i.key_down(plus) as i32 - i.key_down(minus) as i32) as f64
+                } else {
+                    0.0
+                }
+            };
             (
                 axis(Key::W, Key::S),
                 axis(Key::D, Key::A),
@@ -396,10 +403,12 @@ impl ViewerApp {
         if self.dialog.is_some() {
             return;
         }
+        // A text field being edited keeps its own undo.
+        let editing = ctx.text_edit_focused();
         let (undo, redo, save, open, export, quit) = ctx.input_mut(|i| {
             (
-                i.consume_shortcut(&UNDO),
-                i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_Y),
+                !editing && i.consume_shortcut(&UNDO),
+                !editing && (i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_Y)),
                 i.consume_shortcut(&SAVE),
                 i.consume_shortcut(&OPEN),
                 i.consume_shortcut(&EXPORT),

@@ -126,7 +126,10 @@ impl Frame {
     /// The depth at a point of the displayed image, given as fractions (0..1) of its width
     /// and height; `None` outside or where the ray missed.
     pub fn depth_at(&self, fx: f32, fy: f32) -> Option<f32> {
-        if !(0.0..1.0).contains(&fx) || !(0.0..1.0).contains(&fy) {
+        if !(0.0..1.0).contains(&fx)
+            || !(0.0..1.0).contains(&fy)
+            || self.depth.len() != self.width as usize * self.height as usize
+        {
             return None;
         }
         let x = ((fx * self.width as f32) as u32).min(self.width - 1);
