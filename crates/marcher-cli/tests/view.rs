@@ -2,7 +2,8 @@
 //! waits for its first full-resolution picture, screenshots the window and checks the
 //! fractal is there, drags the mouse and checks the picture changed, resets the camera with
 //! R, flies with W, asks the window to close (the viewer must ask about the unsaved
-//! change), cancels with Esc, saves with Ctrl+S, flies again, closes, answers N, and
+//! change), cancels with Esc, saves with Ctrl+S, copies the scene with Ctrl+Shift+C and
+//! pastes it back over X11, flies again, closes, answers N, and
 //! expects a clean exit with the file as saved.
 //!
 //! Needs `Xvfb` (and Mesa for OpenGL); `scripts/test` installs both when run as root.
@@ -357,6 +358,61 @@ impl Session {
     }
 }
 
+/// The CLIPBOARD selection as UTF-8 text, asked for as any X11 client pastes.
+fn clipboard_text(conn: &RustConnection, root: Window) -> String {
+    use x11rb::protocol::Event;
+    use x11rb::protocol::xproto::{CreateWindowAux, WindowClass};
+    let atom = |name: &[u8]| conn.intern_atom(false, name).unwrap().reply().unwrap().atom;
+    let (clipboard, utf8, property) = (
+        atom(b"CLIPBOARD"),
+        atom(b"UTF8_STRING"),
+        atom(b"MARCHER_TEST_PASTE"),
+    );
+    let me = conn.generate_id().unwrap();
+    conn.create_window(
+        0,
+        me,
+        root,
+        0,
+        0,
+        1,
+        1,
+        0,
+        WindowClass::INPUT_ONLY,
+        0,
+        &CreateWindowAux::new(),
+    )
+    .unwrap();
+    conn.convert_selection(me, clipboard, utf8, property, x11rb::CURRENT_TIME)
+        .unwrap();
+    conn.flush().unwrap();
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        assert!(
+            Instant::now() < deadline,
+            "no answer from the clipboard's owner"
+        );
+        match conn.poll_for_event().unwrap() {
+            Some(Event::SelectionNotify(e)) if e.requestor == me => {
+                assert_ne!(
+                    e.property,
+                    x11rb::NONE,
+                    "the clipboard's owner refused the text"
+                );
+                break;
+            }
+            Some(_) => {}
+            None => std::thread::sleep(Duration::from_millis(20)),
+        }
+    }
+    let reply = conn
+        .get_property(false, me, property, AtomEnum::ANY, 0, u32::MAX / 4)
+        .unwrap()
+        .reply()
+        .unwrap();
+    String::from_utf8(reply.value).expect("UTF-8 text")
+}
+
 /// Asks the window to close, as a window manager's close button does.
 fn close_window(conn: &RustConnection, window: Window) {
     let protocols = conn
@@ -508,6 +564,23 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     assert!(
         !saved.contains("eye = [0.0, 0.0, 3.0]"),
         "the saved camera is not the flown one:\n{saved}"
+    );
+
+    // Ctrl+Shift+C puts the scene's TOML, the very text just saved, on the clipboard.
+    let shift = keycode(&conn, 0xffe1);
+    conn.xtest_fake_input(2, ctrl, 0, root, 0, 0, 0).unwrap();
+    conn.xtest_fake_input(2, shift, 0, root, 0, 0, 0).unwrap();
+    key(&conn, root, keycode(&conn, 0x63), Duration::from_millis(60));
+    conn.xtest_fake_input(3, shift, 0, root, 0, 0, 0).unwrap();
+    conn.xtest_fake_input(3, ctrl, 0, root, 0, 0, 0).unwrap();
+    conn.flush().unwrap();
+    log.wait_for("the copy", Duration::from_secs(20), |l| {
+        l.contains("message: scene TOML copied to the clipboard")
+    });
+    assert_eq!(
+        clipboard_text(&conn, root),
+        saved,
+        "the clipboard holds the scene"
     );
 
     // Another flight, then close: asked again, N quits without saving.

@@ -34,6 +34,8 @@ const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S)
 const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
 const EXPORT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
 const QUIT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Q);
+const COPY: KeyboardShortcut =
+    KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::C);
 
 /// What waits for the answer about unsaved changes.
 #[derive(Clone, Debug)]
@@ -405,7 +407,7 @@ impl ViewerApp {
         }
         // A text field being edited keeps its own undo.
         let editing = ctx.text_edit_focused();
-        let (undo, redo, save, open, export, quit) = ctx.input_mut(|i| {
+        let (undo, redo, save, open, export, quit, copy) = ctx.input_mut(|i| {
             (
                 !editing && i.consume_shortcut(&UNDO),
                 !editing && (i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_Y)),
@@ -413,8 +415,12 @@ impl ViewerApp {
                 i.consume_shortcut(&OPEN),
                 i.consume_shortcut(&EXPORT),
                 i.consume_shortcut(&QUIT),
+                i.consume_shortcut(&COPY),
             )
         });
+        if copy {
+            self.copy_toml();
+        }
         if undo {
             self.history.undo(&mut self.scene);
         }
@@ -471,7 +477,7 @@ impl ViewerApp {
                 if ui.button("Export PNG…  (Ctrl+E)").clicked() {
                     self.dialog = Some(Dialog::Export);
                 }
-                if ui.button("Copy scene TOML").clicked() {
+                if ui.button("Copy scene TOML  (Ctrl+Shift+C)").clicked() {
                     self.copy_toml();
                 }
                 ui.separator();
