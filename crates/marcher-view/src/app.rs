@@ -111,7 +111,11 @@ fn log_line(enabled: bool, line: impl FnOnce() -> String) {
 
 impl ViewerApp {
     pub(crate) fn new(cc: &eframe::CreationContext<'_>, opts: ViewOptions) -> Self {
-        let ctx = cc.egui_ctx.clone();
+        Self::with_context(cc.egui_ctx.clone(), opts)
+    }
+
+    /// The app drawing into `ctx` (a window's, or a headless one in tests).
+    fn with_context(ctx: egui::Context, opts: ViewOptions) -> Self {
         let previewer = Previewer::new(move || ctx.request_repaint());
         let scenes_dir = files::scenes_dir();
         let presets = scenes_dir
@@ -407,10 +411,11 @@ impl ViewerApp {
         }
         // A text field being edited keeps its own undo.
         let editing = ctx.text_edit_focused();
-        let (undo, redo, save, open, export, quit, copy) = ctx.input_mut(|i| {
+        // Redo first: Ctrl+Z also matches Ctrl+Shift+Z (extra Shift is ignored).
+        let (redo, undo, save, open, export, quit, copy) = ctx.input_mut(|i| {
             (
-                !editing && i.consume_shortcut(&UNDO),
                 !editing && (i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_Y)),
+                !editing && i.consume_shortcut(&UNDO),
                 i.consume_shortcut(&SAVE),
                 i.consume_shortcut(&OPEN),
                 i.consume_shortcut(&EXPORT),
@@ -871,6 +876,13 @@ impl ViewerApp {
 
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frame(ui);
+    }
+}
+
+impl ViewerApp {
+    /// One frame of the window.
+    fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.take_frames(&ctx);
         self.export_done();
@@ -938,5 +950,276 @@ impl eframe::App for ViewerApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.window_title = title;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egui::{Event, RawInput};
+
+    #[derive(Debug)]
+    struct Dropped(PathBuf);
+
+    impl egui::DroppedFile for Dropped {
+        fn path(&self) -> &Path {
+            &self.0
+        }
+        fn bytes(&self) -> Result<Vec<u8>, String> {
+            std::fs::read(&self.0).map_err(|e| e.to_string())
+        }
+    }
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("marcher-app-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn small_scene() -> Scene {
+        let mut s = Scene::default();
+        s.image.width = 96;
+        s.image.height = 72;
+        s
+    }
+
+    /// A viewer on a headless egui context.
+    struct Harness {
+        ctx: egui::Context,
+        app: ViewerApp,
+    }
+
+    impl Harness {
+        fn new(scene: Scene, path: Option<PathBuf>) -> Self {
+            let ctx = egui::Context::default();
+            let app = ViewerApp::with_context(
+                ctx.clone(),
+                ViewOptions {
+                    scene,
+                    path_is_toml: path.is_some(),
+                    path,
+                    warnings: Vec::new(),
+                    bench: false,
+                    log: false,
+                },
+            );
+            Harness { ctx, app }
+        }
+
+        fn frame_with(&mut self, events: Vec<Event>, dropped: Vec<PathBuf>) {
+            let input = RawInput {
+                screen_rect: Some(Rect::from_min_size(Pos2::ZERO, Vec2::new(900.0, 600.0))),
+                events,
+                dropped_files: dropped
+                    .into_iter()
+                    .map(|p| std::sync::Arc::new(Dropped(p)) as egui::DroppedFileHandle)
+                    .collect(),
+                ..RawInput::default()
+            };
+            let app = &mut self.app;
+            self.ctx
+                .run_ui(input, |ui| app.frame(ui))
+                .drop_without_applying_deltas();
+        }
+
+        fn frame(&mut self) {
+            self.frame_with(Vec::new(), Vec::new());
+        }
+
+        fn key(&mut self, key: Key, modifiers: Modifiers) {
+            let ev = |pressed| Event::Key {
+                key,
+                physical_key: None,
+                pressed,
+                repeat: false,
+                modifiers,
+            };
+            self.frame_with(vec![ev(true)], Vec::new());
+            self.frame_with(vec![ev(false)], Vec::new());
+        }
+
+        /// Runs frames until `done` holds, for at most a minute.
+        fn until(&mut self, what: &str, done: impl Fn(&ViewerApp) -> bool) {
+            let deadline = Instant::now() + Duration::from_secs(60);
+            while !done(&self.app) {
+                assert!(Instant::now() < deadline, "timed out waiting for {what}");
+                std::thread::sleep(Duration::from_millis(10));
+                self.frame();
+            }
+        }
+    }
+
+    #[test]
+    fn the_picture_arrives_and_the_mouse_reads_its_depth() {
+        let mut h = Harness::new(small_scene(), None);
+        h.until("a full-resolution picture", |a| {
+            a.shown.as_ref().is_some_and(|s| s.frame.pass.scale == 1)
+        });
+        let centre = Pos2::new(338.0 + (900.0 - 338.0) / 2.0, 300.0);
+        h.frame_with(vec![Event::PointerMoved(centre)], Vec::new());
+        h.frame();
+        assert!(
+            h.app.hover_depth.is_some_and(|d| d > 0.5 && d < 3.0),
+            "{:?}",
+            h.app.hover_depth
+        );
+        assert!(!h.app.dirty(), "looking is no change");
+    }
+
+    #[test]
+    fn a_dropped_file_opens_and_over_unsaved_changes_asks_first() {
+        let d = tmp("drop");
+        let path = d.join("sphere.toml");
+        std::fs::write(&path, "[fractal]\ntype = \"sphere\"\n").unwrap();
+        let mut h = Harness::new(small_scene(), None);
+        h.frame();
+        h.frame_with(Vec::new(), vec![path.clone()]);
+        assert_eq!(h.app.scene.fractal.tag(), "sphere");
+        assert_eq!(h.app.path.as_deref(), Some(path.as_path()));
+        assert!(!h.app.dirty());
+
+        h.app.scene.material.exponent = 3.0;
+        h.frame();
+        let other = d.join("julia.toml");
+        std::fs::write(&other, "[fractal]\ntype = \"quat_julia\"\n").unwrap();
+        h.frame_with(Vec::new(), vec![other.clone()]);
+        assert!(matches!(
+            h.app.dialog,
+            Some(Dialog::Unsaved(Pending::Open(_)))
+        ));
+        assert_eq!(
+            h.app.scene.fractal.tag(),
+            "sphere",
+            "nothing replaced before the answer"
+        );
+        h.key(Key::N, Modifiers::NONE);
+        assert_eq!(h.app.scene.fractal.tag(), "quat_julia");
+        assert!(h.app.dialog.is_none());
+
+        let bad = d.join("bad.toml");
+        std::fs::write(&bad, "[fractal]\ntype = \"nope\"\n").unwrap();
+        h.frame_with(Vec::new(), vec![bad]);
+        let (m, error) = h.app.message.clone().unwrap();
+        assert!(error && m.contains("bad.toml:2:"), "{m}");
+        assert_eq!(
+            h.app.scene.fractal.tag(),
+            "quat_julia",
+            "a bad file changes nothing"
+        );
+        std::fs::remove_dir_all(d).unwrap();
+    }
+
+    #[test]
+    fn ctrl_z_undoes_a_parameter_change_and_ctrl_shift_z_redoes_it() {
+        let mut h = Harness::new(small_scene(), None);
+        h.frame();
+        h.app.scene.march.max_steps = 77;
+        h.frame();
+        h.key(Key::Z, Modifiers::COMMAND);
+        assert_eq!(
+            h.app.scene.march.max_steps,
+            marcher_core::scene::MarchSpec::default().max_steps
+        );
+        h.key(Key::Z, Modifiers::COMMAND | Modifiers::SHIFT);
+        assert_eq!(h.app.scene.march.max_steps, 77);
+        h.key(Key::Z, Modifiers::COMMAND);
+        h.key(Key::Y, Modifiers::COMMAND);
+        assert_eq!(h.app.scene.march.max_steps, 77);
+    }
+
+    #[test]
+    fn keys_fly_and_reset_the_camera_but_not_with_ctrl() {
+        let mut h = Harness::new(small_scene(), None);
+        h.frame();
+        let home = h.app.scene.camera.clone();
+        h.frame_with(
+            vec![Event::Key {
+                key: Key::W,
+                physical_key: None,
+                pressed: true,
+                repeat: false,
+                modifiers: Modifiers::NONE,
+            }],
+            Vec::new(),
+        );
+        for _ in 0..5 {
+            h.frame();
+        }
+        assert!(
+            h.app.scene.camera.eye[2] < home.eye[2],
+            "W flies towards the target"
+        );
+        assert!(h.app.dirty(), "a moved camera is an unsaved change");
+        h.frame_with(
+            vec![Event::Key {
+                key: Key::W,
+                physical_key: None,
+                pressed: false,
+                repeat: false,
+                modifiers: Modifiers::NONE,
+            }],
+            Vec::new(),
+        );
+        h.key(Key::R, Modifiers::NONE);
+        assert_eq!(h.app.scene.camera, home);
+        h.key(Key::S, Modifiers::COMMAND);
+        assert_eq!(h.app.scene.camera, home, "Ctrl+S does not fly backwards");
+    }
+
+    #[test]
+    fn a_scene_the_engine_refuses_is_reported_and_not_rendered() {
+        let mut h = Harness::new(small_scene(), None);
+        h.frame();
+        let before = h.app.request_id;
+        h.app.scene.camera.up = [0.0, 0.0, 1.0]; // parallel to the view
+        h.frame();
+        let e = h.app.scene_error.clone().expect("an error");
+        assert!(e.contains("camera.up"), "{e}");
+        assert_eq!(h.app.request_id, before, "nothing was sent to the engine");
+        h.app.scene.camera.up = [0.0, 1.0, 0.0];
+        h.frame();
+        assert!(h.app.scene_error.is_none());
+    }
+
+    #[test]
+    fn saving_asks_for_a_toml_name_unless_the_scene_came_from_one() {
+        let d = tmp("save");
+        let dir = files::scenes_dir().unwrap();
+        let mut h = Harness::new(small_scene(), None);
+        h.app
+            .open(dir.join("legacy/Configuration_3_julia.txt"), false);
+        assert!(!h.app.save(), "a seed configuration is not overwritten");
+        assert!(matches!(h.app.dialog, Some(Dialog::SaveAs)));
+        assert_eq!(h.app.browser.name, "Configuration_3_julia.toml");
+        assert!(h.app.save_as(d.join("mine.toml")));
+        assert!(!h.app.dirty());
+        h.app.scene.material.exponent = 9.0;
+        assert!(h.app.dirty());
+        assert!(h.app.save(), "now it saves in place");
+        let again = files::open(&d.join("mine.toml")).unwrap();
+        assert_eq!(again.scene, h.app.scene);
+        std::fs::remove_dir_all(d).unwrap();
+    }
+
+    #[test]
+    fn export_from_the_window_writes_the_png_and_reports_it() {
+        let d = tmp("export");
+        let mut h = Harness::new(small_scene(), None);
+        h.frame();
+        h.app.browser.go(d.clone());
+        h.app.browser.name = "out.png".into();
+        h.app.export_size = (48, 36);
+        h.app.start_export(&h.ctx.clone());
+        assert!(h.app.export.is_some());
+        h.until("the export", |a| a.export.is_none());
+        let (m, error) = h.app.message.clone().unwrap();
+        assert!(!error && m.contains("exported"), "{m}");
+        let written = files::open(&d.join("out.png")).unwrap();
+        assert_eq!(
+            (written.scene.image.width, written.scene.image.height),
+            (48, 36)
+        );
+        std::fs::remove_dir_all(d).unwrap();
     }
 }
