@@ -537,6 +537,7 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
         |l| l.contains("unsaved changes: asking before closing"),
     );
     std::thread::sleep(Duration::from_millis(300));
+    Shot::take(&conn, window).save(&out.join("4-unsaved-question.png"));
     key(
         &conn,
         root,
