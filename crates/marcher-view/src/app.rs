@@ -82,6 +82,7 @@ pub(crate) struct ViewerApp {
     shown: Option<Shown>,
     frame_times: VecDeque<Instant>,
     hover_depth: Option<f32>,
+    hover_point: Option<[f64; 2]>,
     message: Option<(String, bool)>,
     scene_error: Option<String>,
     dialog: Option<Dialog>,
@@ -145,6 +146,7 @@ impl ViewerApp {
             shown: None,
             frame_times: VecDeque::new(),
             hover_depth: None,
+            hover_point: None,
             message: None,
             scene_error: None,
             dialog: None,
@@ -398,7 +400,7 @@ impl ViewerApp {
         if reset {
             self.scene.camera = self.home.clone();
         }
-        if fwd != 0.0 || right != 0.0 || up != 0.0 {
+        if (fwd != 0.0 || right != 0.0 || up != 0.0) && self.scene.fractal.plane().is_none() {
             let step = FLY_SPEED * dt * if fast { 4.0 } else { 1.0 };
             camera::fly(&mut self.scene.camera, fwd * step, right * step, up * step);
             ctx.request_repaint();
@@ -540,11 +542,17 @@ impl ViewerApp {
                 ui.label(format!("refining {:.0} %", 100.0 * done));
             }
             ui.separator();
-            match self.hover_depth {
-                Some(d) => ui.label(format!("distance {d:.5}")),
-                None => ui.label("distance —"),
+            if let Some([x, y]) = self.hover_point {
+                let sign = if y < 0.0 { '-' } else { '+' };
+                ui.label(format!("point {x:.6} {sign} {:.6}i", y.abs()))
+                    .on_hover_text("The point of the complex plane under the mouse");
+            } else {
+                match self.hover_depth {
+                    Some(d) => ui.label(format!("distance {d:.5}")),
+                    None => ui.label("distance —"),
+                }
+                .on_hover_text("Distance from the eye to the surface under the mouse");
             }
-            .on_hover_text("Distance from the eye to the surface under the mouse");
             if let Some(e) = &self.scene_error {
                 ui.separator();
                 ui.colored_label(ui.visuals().error_fg_color, e);
@@ -594,6 +602,29 @@ impl ViewerApp {
             return;
         }
         let d = response.drag_delta();
+        if self.scene.fractal.plane().is_some() {
+            // The complex plane: any drag pans, the wheel zooms; the camera plays no part.
+            if d != Vec2::ZERO {
+                camera::plane_pan(&mut self.scene.fractal, d.x as f64, d.y as f64, w as f64);
+            }
+            if response.hovered() {
+                let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+                if scroll != 0.0 {
+                    camera::plane_zoom(&mut self.scene.fractal, (-scroll as f64 * 0.002).exp());
+                }
+            }
+            self.hover_point = response.hover_pos().and_then(|p| {
+                camera::plane_point(
+                    &self.scene.fractal,
+                    ((p.x - rect.left()) / rect.width()) as f64,
+                    ((p.y - rect.top()) / rect.height()) as f64,
+                    aspect as f64,
+                )
+            });
+            self.hover_depth = None;
+            return;
+        }
+        self.hover_point = None;
         if response.dragged_by(egui::PointerButton::Primary) && d != Vec2::ZERO {
             camera::orbit(
                 &mut self.scene.camera,

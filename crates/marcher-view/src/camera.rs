@@ -6,6 +6,8 @@
 //! so the image's right vector never jumps and the view never flips over the top.
 
 use glam::DVec3;
+use marcher_core::Fractal;
+use marcher_core::params::ParamValue;
 use marcher_core::scene::CameraSpec;
 
 /// Closest the view direction comes to the up vector (or its opposite), in radians.
@@ -111,6 +113,57 @@ pub fn fly(cam: &mut CameraSpec, forward: f64, right: f64, up: f64) {
     let shift = (f * forward + r * right + world_up(cam) * up) * d;
     cam.eye = (v(cam.eye) + shift).to_array();
     cam.target = (v(cam.target) + shift).to_array();
+}
+
+/// Formulas of the complex plane ignore the camera: their view is the parameters `center`
+/// and `view_width`. Pans the view by a drag of (`dx`, `dy`) pixels (x right, y down) in a
+/// picture `view_width_px` pixels wide, so the plane follows the mouse; `false` for a
+/// formula without those parameters.
+pub fn plane_pan(fractal: &mut Fractal, dx: f64, dy: f64, view_width_px: f64) -> bool {
+    let (Some(ParamValue::Vector(c)), Some(ParamValue::Float(w))) =
+        (fractal.get("center"), fractal.get("view_width"))
+    else {
+        return false;
+    };
+    if c.len() != 2 || view_width_px <= 0.0 {
+        return false;
+    }
+    let per_pixel = w / view_width_px;
+    let info = fractal.params().iter().find(|p| p.name == "center");
+    let (lo, hi) = info.map_or((f64::MIN, f64::MAX), |p| (p.min, p.max));
+    let moved = vec![
+        (c[0] - dx * per_pixel).clamp(lo, hi),
+        (c[1] + dy * per_pixel).clamp(lo, hi),
+    ];
+    fractal.set("center", &ParamValue::Vector(moved)).is_ok()
+}
+
+/// Zooms a formula of the complex plane: the view's width times `factor`, within the
+/// parameter's range; `false` for a formula without `view_width`.
+pub fn plane_zoom(fractal: &mut Fractal, factor: f64) -> bool {
+    let Some(ParamValue::Float(w)) = fractal.get("view_width") else {
+        return false;
+    };
+    if !(factor.is_finite() && factor > 0.0) {
+        return false;
+    }
+    let info = fractal.params().iter().find(|p| p.name == "view_width");
+    let (lo, hi) = info.map_or((f64::MIN_POSITIVE, f64::MAX), |p| (p.min, p.max));
+    fractal
+        .set("view_width", &ParamValue::Float((w * factor).clamp(lo, hi)))
+        .is_ok()
+}
+
+/// The point of the complex plane at fractions (`fx`, `fy`) of a picture `aspect` times as
+/// wide as tall, for a formula with `center` and `view_width`.
+pub fn plane_point(fractal: &Fractal, fx: f64, fy: f64, aspect: f64) -> Option<[f64; 2]> {
+    let view = fractal.plane()?;
+    let w = view.width as f64;
+    let h = w / aspect.max(1e-9);
+    Some([
+        view.center[0] as f64 + (fx - 0.5) * w,
+        view.center[1] as f64 - (fy - 0.5) * h,
+    ])
 }
 
 #[cfg(test)]
@@ -248,5 +301,30 @@ mod tests {
         fly(&mut c, 0.0, 0.0, 0.25);
         assert!(close(c.eye[1] - cam().eye[1], 0.25 * d0, 1e-12));
         assert!((frame(&c).0 - f0).length() < 1e-12);
+    }
+
+    #[test]
+    fn the_complex_plane_pans_with_the_mouse_and_zooms_within_its_range() {
+        let mut f = Fractal::from_tag("mandelbrot2d").unwrap();
+        let before = f.plane().unwrap();
+        let point = plane_point(&f, 0.75, 0.25, 4.0 / 3.0).unwrap();
+        // Drag the point at (0.75, 0.25) of a 400-pixel-wide picture to the centre.
+        assert!(plane_pan(&mut f, -100.0, 75.0, 400.0));
+        let after = f.plane().unwrap();
+        assert!(
+            (after.center[0] as f64 - point[0]).abs() < 1e-6,
+            "{after:?} vs {point:?}"
+        );
+        assert!((after.center[1] as f64 - point[1]).abs() < 1e-6);
+        assert!(plane_zoom(&mut f, 0.5));
+        assert!((f.plane().unwrap().width - 0.5 * before.width).abs() < 1e-6);
+        for _ in 0..100 {
+            plane_zoom(&mut f, 1e-3);
+        }
+        assert!(f.plane().unwrap().width > 0.0, "stops at the range");
+        let mut julia3d = Fractal::default();
+        assert!(!plane_pan(&mut julia3d, 1.0, 1.0, 100.0));
+        assert!(!plane_zoom(&mut julia3d, 0.5));
+        assert!(plane_point(&julia3d, 0.5, 0.5, 1.0).is_none());
     }
 }
