@@ -275,9 +275,28 @@ impl ViewerApp {
         }
     }
 
+    /// Opens the export dialog, suggesting a PNG named after the scene.
+    fn open_export_dialog(&mut self) {
+        if !self.browser.name.to_ascii_lowercase().ends_with(".png") {
+            let stem = self
+                .path
+                .as_deref()
+                .and_then(Path::file_stem)
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "marcher".into());
+            self.browser.name = format!("{stem}.png");
+        }
+        self.dialog = Some(Dialog::Export);
+    }
+
     fn start_export(&mut self, ctx: &egui::Context) {
         let Some(path) = self.browser.chosen() else {
             return self.say("export: give the PNG a file name", true);
+        };
+        let path = if path.extension().is_none() {
+            path.with_extension("png")
+        } else {
+            path
         };
         let mut scene = self.scene.clone();
         let (w, h) = if self.export_at_view_size {
@@ -441,7 +460,7 @@ impl ViewerApp {
             self.dialog = Some(Dialog::Open);
         }
         if export {
-            self.dialog = Some(Dialog::Export);
+            self.open_export_dialog();
         }
         if quit {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -482,7 +501,7 @@ impl ViewerApp {
                     self.dialog = Some(Dialog::SaveAs);
                 }
                 if ui.button("Export PNG…  (Ctrl+E)").clicked() {
-                    self.dialog = Some(Dialog::Export);
+                    self.open_export_dialog();
                 }
                 if ui.button("Copy scene TOML  (Ctrl+Shift+C)").clicked() {
                     self.copy_toml();
@@ -722,9 +741,6 @@ impl ViewerApp {
                                 e.cancel();
                             }
                             return;
-                        }
-                        if self.browser.name.is_empty() || !self.browser.name.ends_with(".png") {
-                            self.browser.name = "marcher.png".into();
                         }
                         self.browser.show(ui, &["png"]);
                         ui.horizontal(|ui| {
@@ -1238,8 +1254,11 @@ mod tests {
         let d = tmp("export");
         let mut h = Harness::new(small_scene(), None);
         h.frame();
+        h.key(Key::E, Modifiers::COMMAND);
+        assert!(matches!(h.app.dialog, Some(Dialog::Export)));
+        assert_eq!(h.app.browser.name, "marcher.png", "a PNG name is suggested");
         h.app.browser.go(d.clone());
-        h.app.browser.name = "out.png".into();
+        h.app.browser.name = "out".into();
         h.app.export_size = (48, 36);
         h.app.start_export(&h.ctx.clone());
         assert!(h.app.export.is_some());
