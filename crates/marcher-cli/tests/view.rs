@@ -225,6 +225,38 @@ impl Shot {
     }
 }
 
+/// Screenshots the window until `done` says yes (or ten seconds pass); the last shot and
+/// what `done` measured on it.
+fn shot_until<T>(
+    conn: &RustConnection,
+    window: Window,
+    done: impl Fn(&Shot) -> (bool, T),
+) -> (Shot, T) {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        std::thread::sleep(Duration::from_millis(200));
+        let shot = Shot::take(conn, window);
+        let (ok, measure) = done(&shot);
+        if ok || Instant::now() > deadline {
+            return (shot, measure);
+        }
+    }
+}
+
+/// The share of the picture that differs from its corner pixel, and its number of colours.
+fn fractal_measure(pic: &[[u8; 3]]) -> (f64, usize) {
+    let background = pic[0];
+    let differs = pic
+        .iter()
+        .filter(|p| (0..3).any(|i| p[i].abs_diff(background[i]) > 40))
+        .count() as f64
+        / pic.len().max(1) as f64;
+    let mut colours = pic.to_vec();
+    colours.sort();
+    colours.dedup();
+    (differs, colours.len())
+}
+
 /// Mean absolute difference per channel between two pictures.
 fn difference(a: &[[u8; 3]], b: &[[u8; 3]]) -> f64 {
     assert_eq!(a.len(), b.len());
@@ -454,24 +486,17 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
         log.dump()
     );
     let (conn, root, window) = session.window();
-    std::thread::sleep(Duration::from_millis(700)); // let the picture reach the screen
-    let shot1 = Shot::take(&conn, window);
+    // The picture reaches the screen a moment after it is logged: look until it is there.
+    let (shot1, (differs, colours)) = shot_until(&conn, window, |s| {
+        let f = fractal_measure(&s.picture());
+        ((0.03..0.97).contains(&f.0) && f.1 > 50, f)
+    });
     shot1.save(&out.join("1-start.png"));
     let pic1 = shot1.picture();
-    let background = pic1[0];
-    let differs = pic1
-        .iter()
-        .filter(|p| (0..3).any(|i| p[i].abs_diff(background[i]) > 40))
-        .count() as f64
-        / pic1.len() as f64;
-    let mut colours: Vec<[u8; 3]> = pic1.clone();
-    colours.sort();
-    colours.dedup();
     assert!(
-        (0.03..0.97).contains(&differs) && colours.len() > 50,
-        "no fractal in the window: {:.1} % of the picture differs from its corner, {} colours (see {})",
+        (0.03..0.97).contains(&differs) && colours > 50,
+        "no fractal in the window: {:.1} % of the picture differs from its corner, {colours} colours (see {})",
         100.0 * differs,
-        colours.len(),
         out.join("1-start.png").display()
     );
 
@@ -500,10 +525,11 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     conn.xtest_fake_input(5, 1, 0, root, 0, 0, 0).unwrap(); // ButtonRelease 1
     conn.flush().unwrap();
     let dragged = log.wait_for_full_frame(first);
-    std::thread::sleep(Duration::from_millis(700));
-    let shot2 = Shot::take(&conn, window);
+    let (shot2, moved) = shot_until(&conn, window, |s| {
+        let d = difference(&pic1, &s.picture());
+        (d > 2.0, d)
+    });
     shot2.save(&out.join("2-dragged.png"));
-    let moved = difference(&pic1, &shot2.picture());
     assert!(
         moved > 2.0,
         "the drag did not change the picture (mean difference {moved:.2}); see {}",
@@ -513,10 +539,11 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
     // R resets the camera: the first view again.
     key(&conn, root, keycode(&conn, 0x72), Duration::from_millis(60));
     let reset = log.wait_for_full_frame(dragged);
-    std::thread::sleep(Duration::from_millis(700));
-    let shot3 = Shot::take(&conn, window);
+    let (shot3, back) = shot_until(&conn, window, |s| {
+        let d = difference(&pic1, &s.picture());
+        (d < moved / 3.0, d)
+    });
     shot3.save(&out.join("3-reset.png"));
-    let back = difference(&pic1, &shot3.picture());
     assert!(
         back < moved / 3.0,
         "R did not bring the first view back (difference {back:.2} vs {moved:.2} after the drag)"
