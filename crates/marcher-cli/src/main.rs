@@ -328,7 +328,8 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         };
         return Err(bad_input(format!("{field}: {}", v.message)));
     }
-    if std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty()) {
+    let display = std::env::var("DISPLAY").unwrap_or_default();
+    if display.is_empty() {
         return Err(runtime(
             "view: no X11 display (DISPLAY is not set); `marcher render` writes the picture to a file instead",
         ));
@@ -341,7 +342,7 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         bench: args.bench,
         log: std::env::var_os("MARCHER_VIEW_LOG").is_some_and(|v| v == "1"),
     })
-    .map_err(runtime)
+    .map_err(|e| runtime(format!("view: on display {display}: {e}")))
 }
 
 /// Fails early (before rendering) when the output's folder does not exist.

@@ -652,6 +652,22 @@ fn view_without_a_display_fails_at_once_with_a_message() {
 }
 
 #[test]
+fn view_on_a_display_nobody_serves_fails_at_once_with_a_message() {
+    let out = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["view"])
+        .env("DISPLAY", ":4093")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("view: on display :4093: cannot open the window"),
+        "{err}"
+    );
+}
+
+#[test]
 fn view_of_a_bad_scene_names_the_line_and_field() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-bad");
     std::fs::create_dir_all(&dir).unwrap();
