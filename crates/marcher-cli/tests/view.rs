@@ -22,8 +22,10 @@ use x11rb::protocol::xproto::{
 use x11rb::protocol::xtest::ConnectionExt as _;
 use x11rb::rust_connection::RustConnection;
 
-/// Kills the child processes when the test ends, however it ends.
-struct Children(Vec<Child>);
+/// Kills the child processes when the test ends, however it ends; then removes the
+/// killed server's lock and socket files, which only a server that exits by itself
+/// removes.
+struct Children(Vec<Child>, u32);
 
 impl Drop for Children {
     fn drop(&mut self) {
@@ -32,6 +34,9 @@ impl Drop for Children {
             let _ = c.kill();
             let _ = c.wait();
         }
+        let n = self.1;
+        let _ = std::fs::remove_file(format!("/tmp/.X{n}-lock"));
+        let _ = std::fs::remove_file(format!("/tmp/.X11-unix/X{n}"));
     }
 }
 
@@ -49,9 +54,10 @@ fn start_xvfb(xvfb: &Path) -> (Child, u32) {
     static STARTING: Mutex<()> = Mutex::new(());
     let _one = STARTING.lock().unwrap_or_else(|e| e.into_inner());
     for n in 90..250u32 {
-        if Path::new(&format!("/tmp/.X{n}-lock")).exists()
-            || Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-        {
+        // A display is taken while its lock names a live process (a stale lock is one
+        // Xvfb replaces by itself).
+        let lock = std::fs::read_to_string(format!("/tmp/.X{n}-lock")).ok();
+        if lock.is_some_and(|pid| Path::new(&format!("/proc/{}", pid.trim())).exists()) {
             continue;
         }
         let mut child = Command::new(xvfb)
@@ -322,7 +328,7 @@ impl Session {
             );
         };
         let (xvfb, display) = start_xvfb(&xvfb);
-        let mut children = Children(vec![xvfb]);
+        let mut children = Children(vec![xvfb], display);
         let display = format!(":{display}");
         let mut viewer = Command::new(env!("CARGO_BIN_EXE_marcher"))
             .arg("view")
