@@ -16,6 +16,13 @@ pub fn linear_to_srgb(v: f32) -> f32 {
     }
 }
 
+/// The 8-bit value a linear colour channel becomes in a PNG of `encoding` (what the viewer
+/// shows is these same bytes).
+#[inline]
+pub fn encode_u8(v: f32, encoding: Encoding) -> u8 {
+    (encode_value(v, encoding) * 255.0).round() as u8
+}
+
 fn encode_value(v: f32, encoding: Encoding) -> f32 {
     let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
     match encoding {
@@ -128,11 +135,11 @@ fn encode_png<W: Write>(
         for pixels in film.color.chunks(film.width.max(1) as usize) {
             row.clear();
             for &v in pixels.iter().flatten() {
-                let e = encode_value(v, encoding);
                 if sixteen {
+                    let e = encode_value(v, encoding);
                     row.extend_from_slice(&((e * 65535.0).round() as u16).to_be_bytes());
                 } else {
-                    row.push((e * 255.0).round() as u8);
+                    row.push(encode_u8(v, encoding));
                 }
             }
             stream.write_all(&row)?;
