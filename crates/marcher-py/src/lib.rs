@@ -247,13 +247,25 @@ fn render_cancellable(
 fn render<'py>(
     py: Python<'py>,
     scene: &PyScene,
-    width: Option<u32>,
-    height: Option<u32>,
-    samples: Option<u32>,
-    threads: Option<usize>,
+    width: Option<i64>,
+    height: Option<i64>,
+    samples: Option<i64>,
+    threads: Option<i64>,
     aovs: bool,
-    region: Option<(u32, u32, u32, u32)>,
+    region: Option<(i64, i64, i64, i64)>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let width = width.map(|v| whole("width", v)).transpose()?;
+    let height = height.map(|v| whole("height", v)).transpose()?;
+    let samples = samples.map(|v| whole("samples", v)).transpose()?;
+    let region = match region {
+        Some((x, y, w, h)) => Some((
+            whole("region", x)?,
+            whole("region", y)?,
+            whole("region", w)?,
+            whole("region", h)?,
+        )),
+        None => None,
+    };
     let mut s = scene.inner.clone();
     s.image.width = width.unwrap_or(s.image.width);
     s.image.height = height.unwrap_or(s.image.height);
@@ -276,6 +288,7 @@ fn render<'py>(
             "threads: must be between 1 and 1024, got {t}"
         )));
     }
+    let threads = threads.map(|t| t as usize);
     let region = region.map(|(x, y, width, height)| Region {
         x,
         y,
@@ -284,6 +297,16 @@ fn render<'py>(
     });
     let film = render_cancellable(py, &s, threads, aovs, region)?;
     film_to_numpy(py, film)
+}
+
+/// `v` as a pixel count or coordinate, or an error naming the argument.
+fn whole(name: &str, v: i64) -> PyResult<u32> {
+    u32::try_from(v).map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name}: must be a whole number from 0 to {}, got {v}",
+            u32::MAX
+        ))
+    })
 }
 
 fn film_to_numpy<'py>(py: Python<'py>, film: Film) -> PyResult<Bound<'py, PyAny>> {
@@ -432,7 +455,7 @@ fn py_to_value(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     }
     if v.is_instance_of::<PyInt>() {
         return v.extract::<i64>().map(toml::Value::Integer).map_err(|_| {
-            PyValueError::new_err(format!("{DICT_NAME}: {path}: integer out of range"))
+            SceneError::new_err(format!("{DICT_NAME}: {path}: integer out of range"))
         });
     }
     if v.is_instance_of::<PyFloat>() {

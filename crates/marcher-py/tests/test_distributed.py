@@ -84,12 +84,16 @@ def test_frames_resume_rendering_only_what_is_missing(client, julia, tmp_path):
     assert len({b for _, b in before.values()}) == 4
     for i in (1, 3):
         first.paths[i].unlink()
+    # What a worker killed while writing frame 1 leaves behind.
+    stale = tmp_path / ".frame_00001.png.4242.tmp"
+    stale.write_bytes(b"half a PNG")
     again = md.render_frames(small, sweep, 4, tmp_path, client, progress=False)
     assert again.rendered == [1, 3] and again.skipped == [0, 2]
     for i, p in enumerate(again.paths):
         if i in (0, 2):
             assert p.stat().st_mtime_ns == before[p][0], "a frame on disk was rendered again"
         assert p.read_bytes() == before[p][1]
+    assert not stale.exists()
     assert not [f for f in os.listdir(tmp_path) if not f.startswith("frame_")]
     # Each frame is the scene of its point of the sweep, rendered as `marcher.render` would.
     mid = md.sweep_scene(small, sweep, 1 / 3)
@@ -110,6 +114,23 @@ def test_sweeps_interpolate_fields_and_orbit_the_camera(julia):
         md.sweep_scene(julia, {"fractal.nonsense": (0, 1)}, 0.5)
     with pytest.raises(marcher.SceneError, match="camera.fov_y_deg"):
         md.sweep_scene(julia, {"camera.fov_y_deg": (30, 500)}, 1.0)
+    # The orbit turns the swept eye, whatever the order the sweep names them in.
+    a = md.sweep_scene(julia, {"camera.orbit": (0, 90), "camera.eye": ([0, 0, 3], [0, 0, 5])}, 1.0)
+    b = md.sweep_scene(julia, {"camera.eye": ([0, 0, 3], [0, 0, 5]), "camera.orbit": (0, 90)}, 1.0)
+    assert a == b
+    # Whole-number fields round half up.
+    assert md.sweep_scene(julia, {"image.width": (100, 101)}, 0.5).width == 101
+
+
+def test_bad_sweeps_and_patterns_write_nothing(julia, tmp_path):
+    with pytest.raises(marcher.SceneError, match="bogus"):
+        md.render_frames(julia, {"fractal.bogus": (0, 1)}, 2, tmp_path / "never", progress=False)
+    assert not (tmp_path / "never").exists()
+    with pytest.raises(ValueError, match="pattern"):
+        md.render_frames(julia, {}, 2, tmp_path / "never", pattern="same.png", progress=False)
+    assert not (tmp_path / "never").exists()
+    with pytest.raises(marcher.SceneError, match="^width: "):
+        md.render_tiles(julia, width=0, progress=False)
 
 
 def run_module(*args, cwd):
@@ -154,11 +175,13 @@ def test_a_real_scheduler_and_worker_started_from_the_shell(tmp_path, julia_path
     dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
     procs = [subprocess.Popen([*dask, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    elsewhere = tmp_path / "workers-run-here"
+    elsewhere.mkdir()
     try:
         procs.append(subprocess.Popen(
             [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
              "--nworkers", "2", "--dashboard-address", ":0"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path))
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=elsewhere))
         with distributed.Client(address, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)
         r = run_module("tiles", julia_path, "-o", tmp_path / "poster.png", "--width", "120", "--height", "90",
@@ -170,6 +193,12 @@ def test_a_real_scheduler_and_worker_started_from_the_shell(tmp_path, julia_path
         small = marcher.Scene.from_dict(d)
         marcher.save_png(tmp_path / "local.png", marcher.render(small), small)
         assert (tmp_path / "poster.png").read_bytes() == (tmp_path / "local.png").read_bytes()
+        # Frames named relative to this process land here, not where the workers run.
+        r = run_module("frames", julia_path, "--frames", "2", "--width", "32", "--height", "24",
+                       "--orbit", "10", "-o", "frames", "--scheduler", address, "--quiet", cwd=tmp_path)
+        assert r.returncode == 0, r.stderr
+        assert sorted(os.listdir(tmp_path / "frames")) == ["frame_00000.png", "frame_00001.png"]
+        assert not (elsewhere / "frames").exists()
     finally:
         for p in reversed(procs):
             p.terminate()

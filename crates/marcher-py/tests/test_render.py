@@ -62,6 +62,8 @@ def test_save_png_without_a_scene_writes_plain_srgb(tmp_path):
         marcher.Scene.load(tmp_path / "red.png")
     with pytest.raises(ValueError, match=r"shape \(height, width, 3\)"):
         marcher.save_png(tmp_path / "bad.png", np.zeros((4, 5, 4), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"shape \(height, width, 3\)"):
+        marcher.save_png(tmp_path / "bad.png", np.zeros((4, 5)))
     with pytest.raises(OSError, match="cannot write"):
         marcher.save_png(tmp_path / "no" / "such" / "dir.png", im)
 
@@ -102,6 +104,12 @@ def test_bad_arguments_are_clear_errors(julia):
         marcher.render(julia, width=0)
     with pytest.raises(ValueError, match="limit"):
         marcher.render(julia, width=65535, height=65535)
+    with pytest.raises(ValueError, match="threads: must be between 1 and 1024, got -1"):
+        marcher.render(julia, width=8, height=8, threads=-1)
+    with pytest.raises(ValueError, match="width: must be a whole number"):
+        marcher.render(julia, width=-1)
+    with pytest.raises(ValueError, match="region: must be a whole number"):
+        marcher.render(julia, width=8, height=8, region=(-1, 0, 2, 2))
 
 
 def test_the_gil_is_released_while_rendering(julia):
@@ -134,11 +142,15 @@ def test_ctrl_c_cancels_a_render_promptly(julia_path):
         assert p.stdout.readline().strip() == "started"
         time.sleep(0.5)
         p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=20)
+        sent = time.monotonic()
+        _, err = p.communicate(timeout=60)
+        stopped_after = time.monotonic() - sent
     finally:
         p.kill()
     assert p.returncode != 0
     assert "KeyboardInterrupt" in err
+    # The render itself would take many minutes; it stops at its next row.
+    assert stopped_after < 5, f"{stopped_after:.1f} s after Ctrl-C"
 
 
 def test_repr_png_shows_the_scene(julia):

@@ -30,7 +30,10 @@ def save_png(
     writes it; without, 8-bit sRGB."""
     if isinstance(image, dict):
         image = image["color"]
-    _marcher.save_png(path, np.ascontiguousarray(image, dtype=np.float32), scene)
+    image = np.ascontiguousarray(image, dtype=np.float32)
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise ValueError(f"image: expected shape (height, width, 3), got {image.shape}")
+    _marcher.save_png(path, image, scene)
 
 
 __all__ = ["Scene", "SceneError", "__version__", "fractals", "render", "save_png"]

@@ -85,8 +85,9 @@ def render_tiles(
         }
         report = _reporter(progress, "tiles", len(regions))
         for done, (fut, part) in enumerate(as_completed(futures, with_results=True), 1):
-            x, y, w, h = futures[fut]
+            x, y, w, h = futures.pop(fut)
             out[y : y + h, x : x + w] = part
+            fut.release()  # the workers need not keep a tile already copied
             report(done)
     return out
 
@@ -122,7 +123,9 @@ def render_frames(
 ) -> FramesResult:
     """Renders an animation of ``frames`` frames, one Dask task per frame, into
     ``out_dir`` (created if missing). ``sweep`` maps scene fields to ``(start, end)``;
-    each moves linearly from start (first frame) to end (last frame). Fields are dotted
+    each moves linearly from start (first frame) to end (last frame, so a full turn of
+    ``camera.orbit`` (0, 360) shows its first view twice: use 360·(frames−1)/frames for a
+    seamless loop); whole-number fields round half up. Fields are dotted
     paths of the TOML schema with list indices (``fractal.c[0]``, ``camera.fov_y_deg``,
     ``light[0].position``); ``camera.orbit`` turns the eye about the target around the
     up axis by that many degrees. Each frame is written atomically with its scene
@@ -130,18 +133,24 @@ def render_frames(
     stopped. Tasks lost with a worker are rerun by Dask."""
     if frames < 1:
         raise ValueError(f"frames: must be at least 1, got {frames}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    # Absolute, so workers started in other folders write where this process looks.
+    out = Path(out_dir).resolve()
     paths = [out / pattern.format(i) for i in range(frames)]
+    if len(set(paths)) != frames:
+        raise ValueError(f"pattern: {pattern!r} gives several frames one file name; use {{}} for the number")
+    # Every frame's scene is built (and checked) before anything is written or sent out.
+    scenes = {i: sweep_scene(scene, sweep, _t(i, frames)) for i in range(frames)}
+    out.mkdir(parents=True, exist_ok=True)
     result = FramesResult(paths=paths)
     todo = []
     for i, p in enumerate(paths):
+        # A worker killed while writing leaves only its temporary sibling: remove it.
+        for stale in out.glob(f".{glob_escape(p.name)}.*.tmp"):
+            stale.unlink(missing_ok=True)
         if p.exists():
             result.skipped.append(i)
         else:
             todo.append(i)
-    # Every frame's scene is built (and checked) before any work is sent out.
-    scenes = {i: sweep_scene(scene, sweep, _t(i, frames)) for i in todo}
     if todo:
         with _client(client) as c:
             from distributed import as_completed
@@ -159,6 +168,11 @@ def render_frames(
                 report(done)
     result.rendered.sort()
     return result
+
+
+def glob_escape(name: str) -> str:
+    """`name` with the characters glob treats specially matched literally."""
+    return re.sub(r"([*?\[])", r"[\1]", name)
 
 
 def _t(i: int, frames: int) -> float:
@@ -204,6 +218,7 @@ def _orbit(d: dict[str, Any], degrees: float) -> None:
 def sweep_scene(scene: Scene, sweep: Mapping[str, SweepRange], t: float) -> Scene:
     """The scene at ``t`` (0 at the sweep's start, 1 at its end)."""
     d = scene.to_dict()
+    orbit = None
     for path, rng in sweep.items():
         try:
             start, end = rng
@@ -211,7 +226,7 @@ def sweep_scene(scene: Scene, sweep: Mapping[str, SweepRange], t: float) -> Scen
             raise SceneError(f"sweep: {path}: expected (start, end), got {rng!r}") from None
         value = _lerp(start, end, t, path)
         if path == "camera.orbit":
-            _orbit(d, float(value))
+            orbit = float(value)  # turned last, from the swept eye and target
             continue
         keys = _parse_path(path)
         node: Any = d
@@ -226,8 +241,10 @@ def sweep_scene(scene: Scene, sweep: Mapping[str, SweepRange], t: float) -> Scen
         except (KeyError, IndexError, TypeError):
             raise SceneError(f"sweep: {path}: the scene has no field {last!r} there") from None
         if isinstance(old, int) and not isinstance(old, bool) and not isinstance(value, list):
-            value = round(value)
+            value = math.floor(value + 0.5)
         node[last] = value
+    if orbit is not None:
+        _orbit(d, orbit)
     return Scene.from_dict(d)
 
 
@@ -238,7 +255,11 @@ def _with_image(scene: Scene, width: int | None, height: int | None, samples: in
     for key, value in (("width", width), ("height", height), ("samples", samples)):
         if value is not None:
             d["image"][key] = value
-    return Scene.from_dict(d)
+    try:
+        return Scene.from_dict(d)
+    except SceneError as e:
+        # Name the argument, as `marcher.render` does, not the dict it went through.
+        raise SceneError(str(e).replace("scene dict: image.", "", 1)) from None
 
 
 @contextlib.contextmanager
@@ -248,13 +269,17 @@ def _client(client: Any) -> Iterator[Any]:
     from distributed import Client, LocalCluster
 
     if client is None:
-        workers = os.cpu_count() or 1
+        # The cores this process may use (affinity, not the host's count).
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
         with LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster, Client(cluster) as c:
             yield c
     elif isinstance(client, str):
         with Client(client) as c:
+            yield c
+    elif not hasattr(client, "submit") and hasattr(client, "scheduler_address"):
+        with Client(client) as c:  # a cluster object, such as a LocalCluster
             yield c
     else:
         yield client
@@ -330,6 +355,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             sweep = dict(_parse_sweep(s) for s in args.sweep)
             if args.orbit is not None:
+                if "camera.orbit" in sweep:
+                    raise SceneError("--orbit and --sweep camera.orbit=…: give the turn once")
                 sweep["camera.orbit"] = (0.0, args.orbit)
             r = render_frames(scene, sweep, args.frames, args.output, args.scheduler, progress=progress)
             if progress:
