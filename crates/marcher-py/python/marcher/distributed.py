@@ -141,12 +141,15 @@ def render_frames(
     # Every frame's scene is built (and checked) before anything is written or sent out.
     scenes = {i: sweep_scene(scene, sweep, _t(i, frames)) for i in range(frames)}
     out.mkdir(parents=True, exist_ok=True)
+    # A worker killed while writing leaves only its temporary sibling `.NAME.PID.tmp`.
+    names = {p.name for p in paths}
+    for entry in out.iterdir():
+        n = entry.name
+        if n.startswith(".") and n.endswith(".tmp") and n[1:].rsplit(".", 2)[0] in names:
+            entry.unlink(missing_ok=True)
     result = FramesResult(paths=paths)
     todo = []
     for i, p in enumerate(paths):
-        # A worker killed while writing leaves only its temporary sibling: remove it.
-        for stale in out.glob(f".{glob_escape(p.name)}.*.tmp"):
-            stale.unlink(missing_ok=True)
         if p.exists():
             result.skipped.append(i)
         else:
@@ -168,11 +171,6 @@ def render_frames(
                 report(done)
     result.rendered.sort()
     return result
-
-
-def glob_escape(name: str) -> str:
-    """`name` with the characters glob treats specially matched literally."""
-    return re.sub(r"([*?\[])", r"[\1]", name)
 
 
 def _t(i: int, frames: int) -> float:
