@@ -8,10 +8,10 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use marcher_core::fractal::{FORMULAS, Fractal, Orbit};
-use marcher_core::lane::{Real, V3};
+use marcher_core::lane::V3;
 use marcher_core::quat::Quat;
 use marcher_core::sample::cube_points;
-use marcher_core::simd::{Lanes, Pack, fma_peak_probe};
+use marcher_core::simd::{Width, de_batch, fma_peak_probe};
 use std::hint::black_box;
 
 /// Points per measured batch (a multiple of every lane width).
@@ -44,32 +44,18 @@ fn near_surface(f: &Fractal) -> Vec<glam::Vec3> {
     pts
 }
 
-fn packed<T: Real>(pts: &[glam::Vec3]) -> Vec<V3<T>> {
-    pts.chunks(T::LANES)
-        .map(|c| {
-            V3::new(
-                T::from_lanes(|k| c[k].x),
-                T::from_lanes(|k| c[k].y),
-                T::from_lanes(|k| c[k].z),
-            )
-        })
-        .collect()
-}
-
-fn bench_width<T: Lanes>(
+fn bench_width(
     group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
     f: &Fractal,
-    pts: &[glam::Vec3],
+    pts: &[[f32; 3]],
+    width: Width,
 ) {
-    let points = packed::<T>(pts);
-    group.bench_with_input(BenchmarkId::new(name, T::LANES), &points, |b, points| {
+    let mut out = vec![0.0; pts.len()];
+    group.bench_with_input(BenchmarkId::new(name, width.count()), pts, |b, pts| {
         b.iter(|| {
-            let mut s = T::splat(0.0);
-            for &p in points {
-                s += T::fractal_de(f, black_box(p));
-            }
-            s
+            de_batch(f, black_box(pts), &mut out, width);
+            out[0]
         })
     });
 }
@@ -92,10 +78,10 @@ fn de(c: &mut Criterion) {
             info.tag,
             count.0 as f64 / pts.len() as f64
         );
-        bench_width::<f32>(&mut group, info.tag, &f, &pts);
-        bench_width::<Pack<4>>(&mut group, info.tag, &f, &pts);
-        bench_width::<Pack<8>>(&mut group, info.tag, &f, &pts);
-        bench_width::<Pack<16>>(&mut group, info.tag, &f, &pts);
+        let pts: Vec<[f32; 3]> = pts.iter().map(|p| p.to_array()).collect();
+        for width in [Width::Scalar, Width::X4, Width::X8, Width::X16] {
+            bench_width(&mut group, info.tag, &f, &pts, width);
+        }
     }
     group.finish();
 }

@@ -10,6 +10,8 @@ use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Su
 
 /// A per-lane boolean: `bool` for scalar lanes, a bit mask for packets.
 pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// Number of lanes.
+    const LANES: usize;
     /// A mask with every lane set to `value`.
     fn splat(value: bool) -> Self;
     /// True when at least one lane is set.
@@ -21,6 +23,7 @@ pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output
 }
 
 impl Mask for bool {
+    const LANES: usize = 1;
     #[inline(always)]
     fn splat(value: bool) -> Self {
         value
@@ -77,11 +80,13 @@ pub trait Real:
     fn abs(self) -> Self;
     /// Largest integer not above the value, per lane (floor(-0.5) = -1).
     fn floor(self) -> Self;
-    /// Lane-wise minimum.
+    /// Lane-wise minimum, `self < other ? self : other` (so `other` where either is NaN,
+    /// as x86's min instructions do).
     fn min(self, other: Self) -> Self;
-    /// Lane-wise maximum.
+    /// Lane-wise maximum, `self > other ? self : other` (so `other` where either is NaN).
     fn max(self, other: Self) -> Self;
-    /// `self * a + b`, fused where the hardware allows it.
+    /// `self * a + b`. For f32 lanes, scalar and packet, it is fused (rounded once), so
+    /// every path gives the same bits and the multiply-add is one instruction.
     fn mul_add(self, a: Self, b: Self) -> Self;
     /// Lane-wise `self < other`.
     fn lt(self, other: Self) -> Self::Mask;
@@ -142,6 +147,29 @@ impl Ln for f64 {
     }
 }
 
+trait MulAdd {
+    fn lane_mul_add(self, a: Self, b: Self) -> Self;
+}
+
+impl MulAdd for f32 {
+    /// Fused, rounded once, as the packets' vector FMA instructions do: one instruction
+    /// where the code is compiled with FMA (the engine's entry points, see `simd`), else
+    /// the C library's correctly rounded `fmaf`, which gives the same bits.
+    #[inline(always)]
+    fn lane_mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
+    }
+}
+
+impl MulAdd for f64 {
+    /// Unfused: f64 lanes have no packet counterpart to agree with, and the plane formulas
+    /// that use them run outside the FMA entry points, where `f64::mul_add` is a call.
+    #[inline(always)]
+    fn lane_mul_add(self, a: Self, b: Self) -> Self {
+        self * a + b
+    }
+}
+
 macro_rules! impl_real_for_float {
     ($t:ty) => {
         impl Real for $t {
@@ -181,17 +209,15 @@ macro_rules! impl_real_for_float {
             }
             #[inline(always)]
             fn min(self, other: Self) -> Self {
-                <$t>::min(self, other)
+                if self < other { self } else { other }
             }
             #[inline(always)]
             fn max(self, other: Self) -> Self {
-                <$t>::max(self, other)
+                if self > other { self } else { other }
             }
             #[inline(always)]
             fn mul_add(self, a: Self, b: Self) -> Self {
-                // A plain multiply-add: `f32::mul_add` is a libm call without FMA hardware,
-                // and the scalar reference must round like the packets do.
-                self * a + b
+                MulAdd::lane_mul_add(self, a, b)
             }
             #[inline(always)]
             fn lt(self, other: Self) -> bool {

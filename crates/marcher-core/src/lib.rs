@@ -17,5 +17,5 @@ pub mod shade;
 pub mod simd;
 
 pub use fractal::{FORMULAS, Fractal};
-pub use pixel::{Kernel, PixelValue};
+pub use pixel::{Kernel, PixelValue, Tile};
 pub use scene::Scene;

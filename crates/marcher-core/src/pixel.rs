@@ -2,8 +2,8 @@
 //! pixel's coordinates. Everything the kernel needs is prepared once in [`Kernel::new`];
 //! [`Kernel::pixels`] allocates nothing.
 //!
-//! One source serves every lane width: [`Kernel::pixels`] traces `T::LANES` neighbouring
-//! pixels of a row at once — marching, refinement, normals and shadow rays over lanes with
+//! One source serves every lane width: [`Kernel::pixels`] traces a tile of `T::LANES`
+//! neighbouring pixels at once — marching, refinement, normals and shadow rays over lanes with
 //! masks — and shades each lane in scalar code. With `T = f32` it is the scalar reference;
 //! with `simd::Pack<N>` the SIMD engine; both give the same bits (tested).
 
@@ -46,6 +46,35 @@ struct PreparedLight {
     radiance: Vec3,
     /// Scene units for point lights, radians for directional ones.
     radius: f32,
+}
+
+/// A rectangle of pixels traced together: `w`×`h` pixels from (`x0`, `y0`), laid over the
+/// lanes `cols` to a row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    /// Left column.
+    pub x0: u32,
+    /// Top row.
+    pub y0: u32,
+    /// Lanes per row of the lane grid.
+    pub cols: u32,
+    /// Pixels across (at most `cols`).
+    pub w: u32,
+    /// Pixels down.
+    pub h: u32,
+}
+
+impl Tile {
+    /// The single pixel (`x`, `y`).
+    pub fn single(x: u32, y: u32) -> Tile {
+        Tile {
+            x0: x,
+            y0: y,
+            cols: 1,
+            w: 1,
+            h: 1,
+        }
+    }
 }
 
 /// A scene prepared for rendering at its image size.
@@ -193,21 +222,50 @@ impl Kernel {
     }
 
     /// Pixel (`px`, `py`), counted from the top-left, by the scalar path.
+    #[inline(always)]
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
         let mut out = [PixelValue::default()];
-        self.pixels::<f32>(px, py, &mut out);
+        self.pixels::<f32>(Tile::single(px, py), &mut out);
         out[0]
     }
 
-    /// The pixels (`x0` + k, `y`) for k < `out.len()` ≤ `T::LANES`, traced `T::LANES` at a
-    /// time: each the mean of its N×N samples, its AOVs from the sample nearest its centre.
+    /// The pixels of `tile`, traced `T::LANES` at a time (lane k at column k mod
+    /// `tile.cols`, row k div `tile.cols`): each the mean of its N×N samples, its AOVs
+    /// from the sample nearest its centre. `out` holds the tile's `w`×`h` pixels row by
+    /// row.
     #[inline(always)]
-    pub fn pixels<T: Lanes>(&self, x0: u32, y: u32, out: &mut [PixelValue]) {
-        let count = out.len();
-        assert!(count >= 1 && count <= T::LANES && T::LANES <= MAX_LANES);
+    pub fn pixels<T: Lanes>(&self, tile: Tile, out: &mut [PixelValue]) {
+        let Tile { x0, y0, cols, w, h } = tile;
+        let count = (w * h) as usize;
+        assert!(
+            w >= 1
+                && h >= 1
+                && w <= cols
+                && (cols * h) as usize <= T::LANES
+                && (T::LANES as u32).is_multiple_of(cols),
+            "tile {tile:?} for {} lanes",
+            T::LANES
+        );
+        assert!(out.len() == count && T::LANES <= MAX_LANES);
+        // Lanes past the tile's edge repeat its last column or row; their results are
+        // dropped.
+        let (mut px, mut py) = ([0u32; MAX_LANES], [0u32; MAX_LANES]);
+        let mut slots = [None; MAX_LANES];
+        for r in 0..T::LANES as u32 / cols {
+            for c in 0..cols {
+                let k = (r * cols + c) as usize;
+                (px[k], py[k]) = (x0 + c.min(w - 1), y0 + r.min(h - 1));
+                slots[k] = (c < w && r < h).then_some((r * w + c) as usize);
+            }
+        }
+        let at = |k: usize| (px[k], py[k]);
+        let slot = |k: usize| slots[k];
         if let Some(view) = self.plane {
-            for (k, o) in out.iter_mut().enumerate() {
-                *o = self.plane_pixel(view, x0 + k as u32, y);
+            for k in 0..T::LANES {
+                if let Some(j) = slot(k) {
+                    let (px, py) = at(k);
+                    out[j] = self.plane_pixel(view, px, py);
+                }
             }
             return;
         }
@@ -218,22 +276,29 @@ impl Kernel {
         let mut traced = [PixelValue::default(); MAX_LANES];
         for i in 0..n * n {
             let (dx, dy) = grid_offset(i, n);
-            // Lanes past the end repeat the last pixel; their results are dropped.
-            let px = |k: usize| x0 + k.min(count - 1) as u32;
-            let seed = |k: usize| (y * self.width + px(k)).wrapping_mul(n * n).wrapping_add(i);
-            self.trace_lanes::<T>(|k| px(k) as f32 + dx, y as f32 + dy, seed, &mut traced);
-            for k in 0..count {
+            let seed = |k: usize| {
+                let (px, py) = at(k);
+                (py * self.width + px).wrapping_mul(n * n).wrapping_add(i)
+            };
+            self.trace_lanes::<T>(
+                |k| (at(k).0 as f32 + dx, at(k).1 as f32 + dy),
+                seed,
+                &mut traced,
+            );
+            for k in 0..T::LANES {
                 sum[k] += traced[k].color;
                 if i == middle {
                     aov[k] = traced[k];
                 }
             }
         }
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = PixelValue {
-                color: sum[k] / (n * n) as f32,
-                ..aov[k]
-            };
+        for k in 0..T::LANES {
+            if let Some(j) = slot(k) {
+                out[j] = PixelValue {
+                    color: sum[k] / (n * n) as f32,
+                    ..aov[k]
+                };
+            }
         }
     }
 
@@ -346,12 +411,11 @@ impl Kernel {
         self.camera.direction(x, y)
     }
 
-    /// Traces the `T::LANES` camera rays through image points (`x(k)`, `y`) into `out`.
+    /// Traces the `T::LANES` camera rays through image points `xy(k)` into `out`.
     #[inline(always)]
     fn trace_lanes<T: Lanes>(
         &self,
-        x: impl Fn(usize) -> f32,
-        y: f32,
+        xy: impl Fn(usize) -> (f32, f32),
         seed: impl Fn(usize) -> u32,
         out: &mut [PixelValue; MAX_LANES],
     ) {
@@ -360,7 +424,8 @@ impl Kernel {
         let mut dirs = [Vec3::ZERO; MAX_LANES];
         let (mut near, mut far) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES]);
         for k in 0..lanes {
-            dirs[k] = self.camera.direction(x(k), y);
+            let (x, y) = xy(k);
+            dirs[k] = self.camera.direction(x, y);
             if let Some((t0, t1)) = sphere_interval(eye, dirs[k], self.bound) {
                 (near[k], far[k]) = (t0, t1.min(self.max_distance));
             }
@@ -391,7 +456,8 @@ impl Kernel {
                 let mut normals = [Vec3::ZERO; MAX_LANES];
                 for (k, nk) in normals.iter_mut().enumerate().take(lanes) {
                     if m.hit.lane(k) {
-                        *nk = self.normal_from_depths(x(k), y, lane3(p, k), dirs[k], seed(k));
+                        let (x, y) = xy(k);
+                        *nk = self.normal_from_depths(x, y, lane3(p, k), dirs[k], seed(k));
                     }
                 }
                 V3::new(

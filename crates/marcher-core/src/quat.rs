@@ -72,6 +72,20 @@ impl<T: Real> Quat<T> {
             two_r * self.k,
         )
     }
+    /// q² + c, grouped for a short dependency chain (each part is one or two fused
+    /// multiply-adds deep): (r² + c_r − k²) − (i² + j²) and 2r·(i, j, k) + (c_i, c_j, c_k).
+    #[inline(always)]
+    pub fn square_add(self, c: Self) -> Self {
+        let two_r = self.r + self.r;
+        let a = (-self.k).mul_add(self.k, self.r.mul_add(self.r, c.r));
+        let b = self.i.mul_add(self.i, self.j * self.j);
+        Self::new(
+            a - b,
+            two_r.mul_add(self.i, c.i),
+            two_r.mul_add(self.j, c.j),
+            two_r.mul_add(self.k, c.k),
+        )
+    }
     /// Per lane: `a` where `mask` is set, else `b`.
     #[inline(always)]
     pub fn select(mask: T::Mask, a: Self, b: Self) -> Self {

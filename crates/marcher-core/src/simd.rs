@@ -3,15 +3,17 @@
 //! Every operation is a loop over a fixed-size array of plain IEEE arithmetic, which the
 //! compiler turns into vector instructions of whatever width the enclosing function is
 //! compiled for (see `marcher-render`'s dispatch: 16 lanes under AVX-512, 8 under AVX2,
-//! 4 on SSE and NEON). No fused multiply-add is used, so each lane rounds exactly as the
-//! scalar `f32` path does: packets and the scalar reference give the same bits.
+//! 4 on SSE and NEON). Multiply-adds are fused in every lane as in the scalar `f32` path
+//! ([`Real::mul_add`]), so each lane rounds exactly as the scalar path does: packets and
+//! the scalar reference give the same bits.
 
 use crate::Fractal;
 use crate::lane::{Mask, Real, V3, ln_f32};
+use crate::pixel::{Kernel, PixelValue, Tile};
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
 /// The widest packet any path uses.
-pub const MAX_LANES: usize = 16;
+pub const MAX_LANES: usize = 32;
 
 /// `N` f32 lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +104,7 @@ impl<const N: usize> Not for PackMask<N> {
 }
 
 impl<const N: usize> Mask for PackMask<N> {
+    const LANES: usize = N;
     #[inline(always)]
     fn splat(value: bool) -> Self {
         PackMask([bit(value); N])
@@ -158,15 +161,23 @@ impl<const N: usize> Real for Pack<N> {
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
-        Pack(lanewise!(N, |k| self.0[k].min(o.0[k])))
+        Pack(lanewise!(N, |k| if self.0[k] < o.0[k] {
+            self.0[k]
+        } else {
+            o.0[k]
+        }))
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        Pack(lanewise!(N, |k| self.0[k].max(o.0[k])))
+        Pack(lanewise!(N, |k| if self.0[k] > o.0[k] {
+            self.0[k]
+        } else {
+            o.0[k]
+        }))
     }
     #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
-        self * a + b
+        Pack(lanewise!(N, |k| self.0[k].mul_add(a.0[k], b.0[k])))
     }
     #[inline(always)]
     fn lt(self, o: Self) -> PackMask<N> {
@@ -221,15 +232,30 @@ mod tests {
                 );
                 let packed = f.de(p, &mut ());
                 let inside = f.inside(p);
+                #[cfg(target_arch = "x86_64")]
+                let registers = (
+                    avx::tests::de16(&f, core::array::from_fn(at)),
+                    avx::tests::de8(&f, core::array::from_fn(at)),
+                );
                 for k in 0..16 {
                     let q = V3::<f32>::new(at(k)[0], at(k)[1], at(k)[2]);
-                    assert_eq!(
-                        packed.0[k].to_bits(),
-                        f.de(q, &mut ()).to_bits(),
-                        "{} at {q:?}",
-                        info.tag
-                    );
-                    assert_eq!(inside.lane(k), f.inside(q), "{} inside at {q:?}", info.tag);
+                    let (d, is_in) = (f.de(q, &mut ()), f.inside(q));
+                    let tag = info.tag;
+                    assert_eq!(packed.0[k].to_bits(), d.to_bits(), "{tag} at {q:?}");
+                    assert_eq!(inside.lane(k), is_in, "{tag} inside at {q:?}");
+                    let lanes = <f32 as Lanes>::fractal_de(&f, q);
+                    assert_eq!(lanes.to_bits(), d.to_bits(), "{tag} (FMA entry) at {q:?}");
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        if let Some((d16, in16)) = registers.0 {
+                            assert_eq!(d16[k].to_bits(), d.to_bits(), "{tag} AVX-512 at {q:?}");
+                            assert_eq!(in16[k], is_in, "{tag} AVX-512 inside at {q:?}");
+                        }
+                        if let Some((d8, in8)) = registers.1.filter(|_| k < 8) {
+                            assert_eq!(d8[k].to_bits(), d.to_bits(), "{tag} AVX2 at {q:?}");
+                            assert_eq!(in8[k], is_in, "{tag} AVX2 inside at {q:?}");
+                        }
+                    }
                 }
             }
         }
@@ -247,9 +273,9 @@ mod tests {
 }
 
 /// Lane types the kernel runs on, with the formula evaluation compiled once per width and
-/// instruction set: the formulas are inlined into one function per lane type (with AVX2 or
-/// AVX-512 enabled when the CPU has them), which the kernel calls, rather than into every
-/// call site — that keeps the build fast and the code small.
+/// instruction set: the formulas are inlined into one function per lane type (with FMA,
+/// AVX2 or AVX-512 enabled when the CPU has them), which the kernel calls, rather than into
+/// every call site — that keeps the build fast and the code small.
 pub trait Lanes: Real {
     /// The fractal's distance estimate over these lanes.
     fn fractal_de(f: &Fractal, p: V3<Self>) -> Self;
@@ -285,59 +311,306 @@ baseline_lanes!(Pack<4>, de_4, inside_4);
 baseline_lanes!(Pack<8>, de_8, inside_8);
 baseline_lanes!(Pack<16>, de_16, inside_16);
 
-impl Lanes for f32 {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<f32>) -> f32 {
-        de_f32(f, p)
+/// Lane types whose evaluation has an FMA entry point on x86-64 (the scalar reference and
+/// the 4-lane packets, which run on every CPU): used there when the CPU has FMA.
+macro_rules! fma_dispatched_lanes {
+    ($t:ty, $de:ident, $inside:ident, $de_fma:ident, $inside_fma:ident) => {
+        impl Lanes for $t {
+            #[inline(always)]
+            fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+                #[cfg(target_arch = "x86_64")]
+                if x86::has_fma() {
+                    // SAFETY: the CPU has FMA, checked just above.
+                    return unsafe { x86::$de_fma(f, p) };
+                }
+                $de(f, p)
+            }
+            #[inline(always)]
+            fn fractal_inside(f: &Fractal, p: V3<Self>) -> <Self as Real>::Mask {
+                #[cfg(target_arch = "x86_64")]
+                if x86::has_fma() {
+                    // SAFETY: the CPU has FMA, checked just above.
+                    return unsafe { x86::$inside_fma(f, p) };
+                }
+                $inside(f, p)
+            }
+        }
+    };
+}
+
+fma_dispatched_lanes!(f32, de_f32, inside_f32, de_f32_fma, inside_f32_fma);
+fma_dispatched_lanes!(Pack<4>, de_4, inside_4, de_4_fma, inside_4_fma);
+
+/// The portable 8- and 16-lane packets: what runs where the CPU lacks AVX2 or AVX-512 (the
+/// x86-64 engine then uses its register packets, `avx`).
+macro_rules! portable_lanes {
+    ($t:ty, $de:ident, $inside:ident) => {
+        impl Lanes for $t {
+            #[inline(always)]
+            fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+                $de(f, p)
+            }
+            #[inline(always)]
+            fn fractal_inside(f: &Fractal, p: V3<Self>) -> <Self as Real>::Mask {
+                $inside(f, p)
+            }
+        }
+    };
+}
+
+portable_lanes!(Pack<8>, de_8, inside_8);
+portable_lanes!(Pack<16>, de_16, inside_16);
+
+/// How many rays the engine traces at once. Every width gives the same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Width {
+    /// One ray at a time: the scalar reference.
+    Scalar,
+    /// Packets of 4 (SSE or NEON registers).
+    X4,
+    /// Packets of 8 (one AVX2 register where the CPU has AVX2 and FMA).
+    X8,
+    /// Packets of 16 (one AVX-512 register where the CPU has AVX-512).
+    X16,
+}
+
+impl Width {
+    /// The widest this CPU runs in single registers.
+    pub fn detect() -> Width {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if x86::has_avx512() {
+                return Width::X16;
+            }
+            if x86::has_avx2() {
+                return Width::X8;
+            }
+        }
+        Width::X4
     }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<f32>) -> bool {
-        inside_f32(f, p)
+
+    /// Lanes per packet (1 for the scalar path).
+    pub fn count(self) -> usize {
+        match self {
+            Width::Scalar => 1,
+            Width::X4 => 4,
+            Width::X8 => 8,
+            Width::X16 => 16,
+        }
     }
 }
 
-impl Lanes for Pack<4> {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        de_4(f, p)
+/// The lane grid a packet covers, (columns, rows), for `width` on this CPU: packets of
+/// square-ish tiles, whose rays stay together longer than a row's. On x86-64 the register
+/// widths run two packets in flight (see [`X2`]): 8×4 tiles with AVX-512, 4×4 with AVX2.
+fn shape(width: Width) -> (u32, u32) {
+    #[cfg(target_arch = "x86_64")]
+    match width {
+        Width::X8 if x86::has_avx2() => return (4, 4),
+        Width::X16 if x86::has_avx512() => return (8, 4),
+        _ => {}
     }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<4> {
-        inside_4(f, p)
+    match width {
+        Width::Scalar => (1, 1),
+        Width::X4 => (2, 2),
+        Width::X8 => (4, 2),
+        Width::X16 => (4, 4),
+    }
+}
+
+/// Rows of pixels [`render_band`] renders together for `width` on this CPU.
+pub fn band_rows(width: Width) -> u32 {
+    shape(width).1
+}
+
+/// Renders pixels `x0..x1` of rows `y0..y0 + rows` (at most [`band_rows`]) a tile at a
+/// time, handing each pixel to `set` as (column from `x0`, row from `y0`, value). Each
+/// width runs in a function compiled for the instructions it needs where the CPU has them
+/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably. Every pixel is the same whatever
+/// the band or tile it was traced in.
+pub fn render_band(
+    kernel: &Kernel,
+    y0: u32,
+    rows: u32,
+    xs: (u32, u32),
+    width: Width,
+    set: &mut dyn FnMut(usize, usize, PixelValue),
+) {
+    let (cols, most) = shape(width);
+    assert!(rows >= 1 && rows <= most, "{rows} rows in a band of {most}");
+    let band = Band { y0, rows, xs, cols };
+    #[cfg(target_arch = "x86_64")]
+    match width {
+        // SAFETY (all four): the CPU has what the entry point is compiled for, checked in
+        // the guard.
+        Width::Scalar if x86::has_fma() => {
+            return unsafe { x86::band_scalar_fma(kernel, band, set) };
+        }
+        Width::X4 if x86::has_fma() => return unsafe { x86::band_4_fma(kernel, band, set) },
+        Width::X8 if x86::has_avx2() => return unsafe { avx::band_8(kernel, band, set) },
+        Width::X16 if x86::has_avx512() => return unsafe { avx::band_16(kernel, band, set) },
+        _ => {}
+    }
+    match width {
+        Width::Scalar => render_tiles::<f32>(kernel, band, set),
+        Width::X4 => render_tiles::<Pack<4>>(kernel, band, set),
+        Width::X8 => render_tiles::<Pack<8>>(kernel, band, set),
+        Width::X16 => render_tiles::<Pack<16>>(kernel, band, set),
+    }
+}
+
+/// Rows `y0..y0 + rows`, pixels `xs`, in tiles `cols` wide.
+#[derive(Clone, Copy, Debug)]
+struct Band {
+    y0: u32,
+    rows: u32,
+    xs: (u32, u32),
+    cols: u32,
+}
+
+#[inline(always)]
+fn render_tiles<T: Lanes>(
+    kernel: &Kernel,
+    band: Band,
+    set: &mut dyn FnMut(usize, usize, PixelValue),
+) {
+    let Band {
+        y0,
+        rows,
+        xs: (x0, x1),
+        cols,
+    } = band;
+    let mut values = [PixelValue::default(); MAX_LANES];
+    let mut x = x0;
+    while x < x1 {
+        let w = (x1 - x).min(cols);
+        let tile = Tile {
+            x0: x,
+            y0,
+            cols,
+            w,
+            h: rows,
+        };
+        let out = &mut values[..(w * rows) as usize];
+        kernel.pixels::<T>(tile, out);
+        for (r, line) in out.chunks_exact(w as usize).enumerate() {
+            for (c, v) in line.iter().enumerate() {
+                set((x - x0) as usize + c, r, *v);
+            }
+        }
+        x += cols;
+    }
+}
+
+/// Points to evaluate the distance estimate at, as (x, y, z).
+type DeSource = [[f32; 3]];
+
+/// The fractal's distance estimate at every point of `points` into `out` (the same
+/// length), `width` points at a time: the engine's own evaluation, for measuring it and for
+/// callers who sample the field.
+///
+/// # Panics
+/// If `out` and `points` differ in length.
+pub fn de_batch(f: &Fractal, points: &[[f32; 3]], out: &mut [f32], width: Width) {
+    assert_eq!(points.len(), out.len(), "one output per point");
+    #[cfg(target_arch = "x86_64")]
+    match width {
+        // SAFETY (both): the CPU has what the entry point is compiled for, checked in the
+        // guard.
+        Width::X16 if x86::has_avx512() => return unsafe { avx::de_batch(f, points, out, width) },
+        Width::X8 if x86::has_avx2() => return unsafe { avx::de_batch(f, points, out, width) },
+        _ => {}
+    }
+    match width {
+        Width::Scalar => batch::<f32>(f, points, out),
+        Width::X4 => batch::<Pack<4>>(f, points, out),
+        Width::X8 => batch::<Pack<8>>(f, points, out),
+        Width::X16 => batch::<Pack<16>>(f, points, out),
+    }
+}
+
+#[inline(always)]
+fn batch<T: Lanes>(f: &Fractal, points: &DeSource, out: &mut [f32]) {
+    for (pts, out) in points.chunks(T::LANES).zip(out.chunks_mut(T::LANES)) {
+        // Lanes past the end repeat the last point; their results are dropped.
+        let at = |k: usize, c: usize| pts[k.min(pts.len() - 1)][c];
+        let p = V3::new(
+            T::from_lanes(|k| at(k, 0)),
+            T::from_lanes(|k| at(k, 1)),
+            T::from_lanes(|k| at(k, 2)),
+        );
+        let d = T::fractal_de(f, p);
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = d.lane(k);
+        }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
-mod x86 {
+mod avx;
+
+/// What the x86-64 entry points need of the CPU, and the ones without packet registers.
+#[cfg(target_arch = "x86_64")]
+pub mod x86 {
     use super::*;
 
-    /// Whether the AVX2 path may run (checked once, then a relaxed load).
-    pub(super) fn has_avx2() -> bool {
-        std::arch::is_x86_feature_detected!("avx2")
+    /// Whether fused multiply-add instructions may run (checked once, then a relaxed load).
+    /// Without them the fused multiply-adds are C library calls: the same bits, slowly.
+    pub fn has_fma() -> bool {
+        std::arch::is_x86_feature_detected!("fma")
     }
 
-    /// Whether the AVX-512 path may run.
-    pub(super) fn has_avx512() -> bool {
+    /// Whether the 8-lane registers may run: AVX2 with FMA.
+    pub fn has_avx2() -> bool {
+        std::arch::is_x86_feature_detected!("avx2") && has_fma()
+    }
+
+    /// Whether the 16-lane registers may run: AVX-512 F, VL and DQ, with AVX2 and FMA.
+    pub fn has_avx512() -> bool {
         std::arch::is_x86_feature_detected!("avx512f")
             && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && has_avx2()
     }
 
-    #[inline(never)]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn de_8_avx2(f: &Fractal, p: V3<Pack<8>>) -> Pack<8> {
-        de_body(f, p)
+    macro_rules! fma_lanes {
+        ($t:ty, $de:ident, $inside:ident) => {
+            #[inline(never)]
+            #[target_feature(enable = "fma")]
+            pub(super) fn $de(f: &Fractal, p: V3<$t>) -> $t {
+                de_body(f, p)
+            }
+            #[inline(never)]
+            #[target_feature(enable = "fma")]
+            pub(super) fn $inside(f: &Fractal, p: V3<$t>) -> <$t as Real>::Mask {
+                inside_body(f, p)
+            }
+        };
     }
 
-    #[inline(never)]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn inside_8_avx2(f: &Fractal, p: V3<Pack<8>>) -> PackMask<8> {
-        inside_body(f, p)
+    fma_lanes!(f32, de_f32_fma, inside_f32_fma);
+    fma_lanes!(Pack<4>, de_4_fma, inside_4_fma);
+
+    /// # Safety
+    /// The CPU must have FMA.
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn band_scalar_fma(
+        kernel: &Kernel,
+        band: Band,
+        set: &mut dyn FnMut(usize, usize, PixelValue),
+    ) {
+        render_tiles::<f32>(kernel, band, set)
     }
 
-    #[inline(never)]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
-    pub(super) fn de_16_avx512(f: &Fractal, p: V3<Pack<16>>) -> Pack<16> {
-        de_body(f, p)
+    /// # Safety
+    /// The CPU must have FMA.
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn band_4_fma(
+        kernel: &Kernel,
+        band: Band,
+        set: &mut dyn FnMut(usize, usize, PixelValue),
+    ) {
+        render_tiles::<Pack<4>>(kernel, band, set)
     }
 
     #[inline(never)]
@@ -374,54 +647,6 @@ mod x86 {
         }
         sum
     }
-
-    #[inline(never)]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2")]
-    pub(super) fn inside_16_avx512(f: &Fractal, p: V3<Pack<16>>) -> PackMask<16> {
-        inside_body(f, p)
-    }
-}
-
-impl Lanes for Pack<8> {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        #[cfg(target_arch = "x86_64")]
-        if x86::has_avx2() {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { x86::de_8_avx2(f, p) };
-        }
-        de_8(f, p)
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<8> {
-        #[cfg(target_arch = "x86_64")]
-        if x86::has_avx2() {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { x86::inside_8_avx2(f, p) };
-        }
-        inside_8(f, p)
-    }
-}
-
-impl Lanes for Pack<16> {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        #[cfg(target_arch = "x86_64")]
-        if x86::has_avx512() {
-            // SAFETY: the CPU has AVX-512F and VL, checked just above.
-            return unsafe { x86::de_16_avx512(f, p) };
-        }
-        de_16(f, p)
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> PackMask<16> {
-        #[cfg(target_arch = "x86_64")]
-        if x86::has_avx512() {
-            // SAFETY: the CPU has AVX-512F and VL, checked just above.
-            return unsafe { x86::inside_16_avx512(f, p) };
-        }
-        inside_16(f, p)
-    }
 }
 
 /// Independent multiply-add chains of [`fma_peak_probe`]: enough to cover the latency of
@@ -440,7 +665,7 @@ pub fn fma_peak_probe(rounds: u32) -> (f32, usize) {
             // SAFETY: the CPU has AVX-512F and VL, checked just above.
             return (unsafe { x86::fma_chains_16(rounds) }, 16);
         }
-        if x86::has_avx2() && std::arch::is_x86_feature_detected!("fma") {
+        if x86::has_avx2() {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
             return (unsafe { x86::fma_chains_8(rounds) }, 8);
         }
@@ -461,4 +686,178 @@ fn fma_chains<const N: usize>(rounds: u32) -> f32 {
         }
     }
     acc.iter().flatten().sum()
+}
+
+/// Two packets evaluated side by side: every operation is two independent instructions,
+/// so the processor overlaps their latencies (a distance estimate is one long dependency
+/// chain per packet). Its mask is the two masks; a loop ends when both halves are done.
+#[derive(Clone, Copy, Debug)]
+pub struct X2<P>(pub P, pub P);
+
+/// The mask of [`X2`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct X2Mask<M>(pub M, pub M);
+
+impl<M: Mask> BitAnd for X2Mask<M> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        X2Mask(self.0 & o.0, self.1 & o.1)
+    }
+}
+
+impl<M: Mask> BitOr for X2Mask<M> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        X2Mask(self.0 | o.0, self.1 | o.1)
+    }
+}
+
+impl<M: Mask> Not for X2Mask<M> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        X2Mask(!self.0, !self.1)
+    }
+}
+
+/// Which half lane `k` lies in, and its index there, for halves of `lanes` lanes.
+#[inline(always)]
+fn half(k: usize, lanes: usize) -> (bool, usize) {
+    if k < lanes {
+        (false, k)
+    } else {
+        (true, k - lanes)
+    }
+}
+
+macro_rules! x2_binary {
+    ($tr:ident, $f:ident, $atr:ident, $af:ident) => {
+        impl<P: Real> $tr for X2<P> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                X2(self.0.$f(o.0), self.1.$f(o.1))
+            }
+        }
+        impl<P: Real> $atr for X2<P> {
+            #[inline(always)]
+            fn $af(&mut self, o: Self) {
+                *self = (*self).$f(o);
+            }
+        }
+    };
+}
+
+x2_binary!(Add, add, AddAssign, add_assign);
+x2_binary!(Sub, sub, SubAssign, sub_assign);
+x2_binary!(Mul, mul, MulAssign, mul_assign);
+
+impl<P: Real> Div for X2<P> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        X2(self.0 / o.0, self.1 / o.1)
+    }
+}
+
+impl<P: Real> Neg for X2<P> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        X2(-self.0, -self.1)
+    }
+}
+
+impl<M: Mask> Mask for X2Mask<M> {
+    const LANES: usize = 2 * M::LANES;
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        X2Mask(M::splat(value), M::splat(value))
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        (self.0 | self.1).any()
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        (self.0 & self.1).all()
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> bool {
+        match half(k, M::LANES) {
+            (false, k) => self.0.lane(k),
+            (true, k) => self.1.lane(k),
+        }
+    }
+}
+
+impl<P: Real> Real for X2<P>
+where
+    P::Mask: Send + Sync + core::fmt::Debug,
+{
+    type Mask = X2Mask<P::Mask>;
+    const LANES: usize = 2 * P::LANES;
+
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        X2(P::splat(v), P::splat(v))
+    }
+    #[inline(always)]
+    fn from_lanes(mut f: impl FnMut(usize) -> f32) -> Self {
+        let a = P::from_lanes(&mut f);
+        X2(a, P::from_lanes(|k| f(k + P::LANES)))
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> f32 {
+        match half(k, P::LANES) {
+            (false, k) => self.0.lane(k),
+            (true, k) => self.1.lane(k),
+        }
+    }
+    #[inline(always)]
+    fn splat_f64(v: f64) -> Self {
+        X2(P::splat_f64(v), P::splat_f64(v))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        X2(self.0.sqrt(), self.1.sqrt())
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        X2(self.0.ln(), self.1.ln())
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        X2(self.0.abs(), self.1.abs())
+    }
+    #[inline(always)]
+    fn floor(self) -> Self {
+        X2(self.0.floor(), self.1.floor())
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        X2(self.0.min(o.0), self.1.min(o.1))
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        X2(self.0.max(o.0), self.1.max(o.1))
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        X2(self.0.mul_add(a.0, b.0), self.1.mul_add(a.1, b.1))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Self::Mask {
+        X2Mask(self.0.lt(o.0), self.1.lt(o.1))
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> Self::Mask {
+        X2Mask(self.0.le(o.0), self.1.le(o.1))
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self {
+        X2(P::select(m.0, a.0, b.0), P::select(m.1, a.1, b.1))
+    }
 }

@@ -53,6 +53,13 @@ impl Row<'_> {
     }
 }
 
+/// Consecutive rows rendered together.
+pub(crate) struct Band<'a> {
+    /// The first row's index in the film.
+    pub(crate) y: u32,
+    pub(crate) rows: Vec<Row<'a>>,
+}
+
 impl Film {
     pub(crate) fn new(width: u32, height: u32, aovs: bool) -> Self {
         let n = width as usize * height as usize;
@@ -92,6 +99,25 @@ impl Film {
                 })
                 .collect(),
         }
+    }
+
+    /// The rows grouped into bands: a band starting at row `y` holds `len(y)` rows (at
+    /// least one; fewer at the bottom).
+    pub(crate) fn bands(&mut self, len: impl Fn(u32) -> u32) -> Vec<Band<'_>> {
+        let mut bands: Vec<Band<'_>> = Vec::new();
+        let mut left = 0;
+        for row in self.rows() {
+            if left == 0 {
+                left = len(row.y).max(1);
+                bands.push(Band {
+                    y: row.y,
+                    rows: Vec::with_capacity(left as usize),
+                });
+            }
+            bands.last_mut().expect("a band was started").rows.push(row);
+            left -= 1;
+        }
+        bands
     }
 
     /// Share of pixels whose ray hit the surface (needs AOVs).

@@ -89,7 +89,7 @@ pub struct RenderOptions<'a> {
     pub threads: Option<usize>,
     /// Also keep depth, normal and step-count buffers.
     pub aovs: bool,
-    /// Called from the workers with (rows done, rows in all) as rows complete.
+    /// Called from the workers with (rows done, rows in all) as bands of rows complete.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Set to stop the render early; it then returns [`RenderError::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
@@ -155,17 +155,23 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> 
     let xs = (region.x, region.x + region.width);
     let rows_done = AtomicUsize::new(0);
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let rows = film.rows();
-    let total = rows.len();
+    let total = region.height as usize;
+    // Bands of rows start at multiples of the band height in the whole image, so a region
+    // traces its pixels in the same tiles as the whole image would (either way each pixel
+    // is a function of its coordinates alone; aligned bands keep the tiles whole).
+    let band = simd::band_rows(opts.lanes);
+    let bands = film.bands(|y| band - (region.y + y) % band);
     let work = || {
         use rayon::prelude::*;
-        rows.into_par_iter().for_each(|mut row| {
+        bands.into_par_iter().for_each(|mut b| {
             if cancelled() {
                 return;
             }
-            let y = region.y + row.y;
-            simd::render_row(&kernel, y, xs, opts.lanes, &mut |x, v| row.set(x, v));
-            let done = rows_done.fetch_add(1, Ordering::Relaxed) + 1;
+            let (y0, rows) = (region.y + b.y, b.rows.len() as u32);
+            simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, v| {
+                b.rows[r].set(x, v)
+            });
+            let done = rows_done.fetch_add(rows as usize, Ordering::Relaxed) + rows as usize;
             if let Some(p) = opts.progress {
                 p(done, total);
             }

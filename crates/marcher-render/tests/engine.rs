@@ -4,6 +4,7 @@ mod common;
 
 use marcher_render::{Region, RenderError, RenderOptions};
 use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn small_julia() -> marcher_core::Scene {
     let mut s = common::load("scenes/julia.toml");
@@ -48,12 +49,14 @@ fn a_cancelled_render_returns_cancelled() {
 }
 
 #[test]
-fn progress_reports_every_row() {
+fn progress_counts_every_row() {
     let s = small_julia();
-    let seen = std::sync::atomic::AtomicUsize::new(0);
-    let progress = |_done: usize, total: usize| {
+    let (calls, most) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let progress = |done: usize, total: usize| {
         assert_eq!(total, 48);
-        seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        assert!(done <= total);
+        calls.fetch_add(1, Ordering::Relaxed);
+        most.fetch_max(done, Ordering::Relaxed);
     };
     marcher_render::render(
         &s,
@@ -63,7 +66,9 @@ fn progress_reports_every_row() {
         },
     )
     .unwrap();
-    assert_eq!(seen.into_inner(), 48);
+    // Rows complete a band at a time (at most 8 rows), and every row is counted once.
+    assert_eq!(most.into_inner(), 48);
+    assert!(calls.into_inner() >= 48 / 8);
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //!
 //! The point p = (x, y, z) starts the orbit at z₀ = (x, y, z, w) with w the slice.
 //! DE: ½·ln|zₙ|·|zₙ|/|z′ₙ| with the running derivative |z′ₙ| = 2·|zₙ₋₁|·|z′ₙ₋₁|, |z′₀| = 1
+//! (kept squared, as |z′ₙ|² = 4·|zₙ₋₁|²·|z′ₙ₋₁|², so an iteration needs no square root)
 //! — a lower bound on the distance (Dang, Kauffman & Sandin 2002).
 
 use super::{DeKind, Formula, Orbit, all_lanes};
@@ -41,14 +42,16 @@ impl Formula for QuatJulia {
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
         let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
         let mut r2 = z.norm2();
-        let mut dz = T::splat(1.0);
+        // |z′|², so no square root per iteration: |z′|² ← 4·|z|²·|z′|², with |z| from
+        // before the step (chain rule on z²). Where it overflows (about 64 iterations
+        // deep) the true estimate is below 1e-19, and the result is 0.
+        let mut dz2 = T::splat(1.0);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            // |z′| ← 2·|z|·|z′|, with |z| from before the step (chain rule on z²).
-            let dz_next = T::splat(2.0) * r2.sqrt() * dz;
-            let z_next = z.square() + c;
-            z = Quat::select(alive, z_next, z);
-            dz = T::select(alive, dz_next, dz);
+            dz2 = T::select(alive, T::splat(4.0) * r2 * dz2, dz2);
+            // Escaped lanes keep their z, r2 and |z′|² (an escaped orbit left to run
+            // overflows, and arithmetic on infinities is slow).
+            z = Quat::select(alive, z.square_add(c), z);
             r2 = z.norm2();
             orbit.visit(z, alive);
             alive = alive & r2.le(bail2);
@@ -58,7 +61,7 @@ impl Formula for QuatJulia {
         }
         // Guards keep the bound finite at critical points (z′ = 0 at the origin).
         let r = r2.sqrt().max(T::splat(1e-20));
-        T::splat(0.5) * r * r.ln() / dz.max(T::splat(1e-20))
+        T::splat(0.5) * r * r.ln() / dz2.sqrt().max(T::splat(1e-20))
     }
 
     /// Inside when the orbit stays within R = (1 + √(1 + 4|c|))/2 for every iteration: an
@@ -72,7 +75,7 @@ impl Formula for QuatJulia {
         let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            z = Quat::select(alive, z.square() + c, z);
+            z = Quat::select(alive, z.square_add(c), z);
             alive = alive & z.norm2().le(bail2);
             if !alive.any() {
                 break;

@@ -1,0 +1,635 @@
+//! Packets in native x86-64 vectors: [`F32x16`] in one AVX-512 register with a `k` mask,
+//! [`F32x8`] in one AVX2 register with a lane mask. Each operation is one or a few
+//! instructions, spelled out with intrinsics, so every formula compiles to whole-register
+//! arithmetic (left to itself the compiler vectorises the array packets across a
+//! quaternion's components and shuffles in every iteration).
+//!
+//! Each operation rounds exactly as the scalar `f32` path: IEEE add, subtract, multiply,
+//! divide and square root, fused multiply-add, min/max as `a < b ? a : b`, and the same
+//! sequence of plain operations for [`ln_f32`](crate::lane::ln_f32).
+//!
+//! # Safety
+//!
+//! The types are private to the crate, and values of them are only made inside the entry
+//! points below, which are called only after the CPU was found to have the instructions
+//! (`has_avx512`, `has_avx2`). Every `unsafe` block here relies on that.
+
+use super::{Band, DeSource, Width, X2, X2Mask, de_body, inside_body, render_tiles};
+use crate::Fractal;
+use crate::lane::{Mask, Real, V3};
+use crate::pixel::{Kernel, PixelValue};
+use core::arch::x86_64::*;
+use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+
+/// 16 f32 lanes in an AVX-512 register.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F32x16(__m512);
+
+/// 16 boolean lanes in an AVX-512 mask register.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct M16(__mmask16);
+
+/// 8 f32 lanes in an AVX register.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F32x8(__m256);
+
+/// 8 boolean lanes, each all ones or all zeros, in an AVX register.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M8(__m256);
+
+impl BitAnd for M16 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        M16(self.0 & o.0)
+    }
+}
+
+impl BitOr for M16 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        M16(self.0 | o.0)
+    }
+}
+
+impl Not for M16 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        M16(!self.0)
+    }
+}
+
+impl Mask for M16 {
+    const LANES: usize = 16;
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        M16(if value { !0 } else { 0 })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0 != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0 == !0
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> bool {
+        (self.0 >> k) & 1 != 0
+    }
+}
+
+impl BitAnd for M8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        // SAFETY: see the module's safety note.
+        M8(unsafe { _mm256_and_ps(self.0, o.0) })
+    }
+}
+
+impl BitOr for M8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        // SAFETY: see the module's safety note.
+        M8(unsafe { _mm256_or_ps(self.0, o.0) })
+    }
+}
+
+impl Not for M8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        // SAFETY: see the module's safety note.
+        M8(unsafe { _mm256_xor_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) })
+    }
+}
+
+impl M8 {
+    #[inline(always)]
+    fn bits(self) -> i32 {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm256_movemask_ps(self.0) }
+    }
+}
+
+impl Mask for M8 {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        // SAFETY: see the module's safety note.
+        M8(unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(if value { -1 } else { 0 })) })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.bits() != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.bits() == 0xff
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> bool {
+        (self.bits() >> k) & 1 != 0
+    }
+}
+
+/// The arithmetic both packet types share, from their intrinsics: `$p` names the
+/// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
+macro_rules! packet {
+    (
+        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
+        add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
+        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident, fma = $fma:ident,
+        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
+        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, subi = $subi:ident,
+        srli = $srli:ident, cvt = $cvt:ident, casti = $casti:ident, castf = $castf:ident,
+    ) => {
+        impl Add for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $add(self.0, o.0) })
+            }
+        }
+        impl Sub for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $sub(self.0, o.0) })
+            }
+        }
+        impl Mul for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $mul(self.0, o.0) })
+            }
+        }
+        impl Div for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn div(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $div(self.0, o.0) })
+            }
+        }
+        impl Neg for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $xor(self.0, $set1(-0.0)) })
+            }
+        }
+        impl AddAssign for $t {
+            #[inline(always)]
+            fn add_assign(&mut self, o: Self) {
+                *self = *self + o;
+            }
+        }
+        impl SubAssign for $t {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: Self) {
+                *self = *self - o;
+            }
+        }
+        impl MulAssign for $t {
+            #[inline(always)]
+            fn mul_assign(&mut self, o: Self) {
+                *self = *self * o;
+            }
+        }
+
+        impl $t {
+            #[inline(always)]
+            fn to_array(self) -> [f32; $n] {
+                // SAFETY: a vector of $n f32 lanes has the layout of the array.
+                unsafe { core::mem::transmute::<$v, [f32; $n]>(self.0) }
+            }
+            #[inline(always)]
+            fn int(v: i32) -> $vi {
+                // SAFETY: see the module's safety note.
+                unsafe { $set1i(v) }
+            }
+        }
+
+        impl Real for $t {
+            type Mask = $mask;
+            const LANES: usize = $n;
+
+            #[inline(always)]
+            fn splat(v: f32) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $set1(v) })
+            }
+            #[inline(always)]
+            fn from_lanes(mut f: impl FnMut(usize) -> f32) -> Self {
+                let a: [f32; $n] = core::array::from_fn(|k| f(k));
+                // SAFETY: see the module's safety note; `a` holds $n floats.
+                $t(unsafe { $loadu(a.as_ptr()) })
+            }
+            #[inline(always)]
+            fn lane(self, k: usize) -> f32 {
+                self.to_array()[k]
+            }
+            #[inline(always)]
+            fn splat_f64(v: f64) -> Self {
+                Self::splat(v as f32)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $sqrt(self.0) })
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                // ln_f32 step by step (see lane.rs), with the same plain operations.
+                // SAFETY: see the module's safety note.
+                unsafe {
+                    let bits = $casti(self.0);
+                    let e = $subi($andi($srli::<23>(bits), Self::int(0xff)), Self::int(127));
+                    let m = $t($castf($ori(
+                        $andi(bits, Self::int(0x007f_ffff)),
+                        Self::int(0x3f80_0000),
+                    )));
+                    let big = m.gt(Self::splat(core::f32::consts::SQRT_2));
+                    let m = Self::select(big, Self::splat(0.5) * m, m);
+                    let e = $t($cvt(e)) + Self::select(big, Self::splat(1.0), Self::splat(0.0));
+                    let one = Self::splat(1.0);
+                    let s = (m - one) / (m + one);
+                    let s2 = s * s;
+                    let c = |v: f32| Self::splat(v);
+                    let series = one
+                        + s2 * (c(1.0 / 3.0)
+                            + s2 * (c(1.0 / 5.0) + s2 * (c(1.0 / 7.0) + s2 * c(1.0 / 9.0))));
+                    e * c(core::f32::consts::LN_2) + c(2.0) * s * series
+                }
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $and(self.0, $castf(Self::int(0x7fff_ffff))) })
+            }
+            #[inline(always)]
+            fn floor(self) -> Self {
+                $t(floor(self.0))
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note. `min(a, b)` is `a < b ? a : b`.
+                $t(unsafe { $min(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note. `max(a, b)` is `a > b ? a : b`.
+                $t(unsafe { $max(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $fma(self.0, a.0, b.0) })
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> $mask {
+                self.0.cmp_v::<_CMP_LT_OQ>(o.0)
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> $mask {
+                self.0.cmp_v::<_CMP_LE_OQ>(o.0)
+            }
+            #[inline(always)]
+            fn select(m: $mask, a: Self, b: Self) -> Self {
+                $t(blend(m, a.0, b.0))
+            }
+        }
+    };
+}
+
+packet!(
+    F32x16,
+    M16,
+    16,
+    __m512,
+    __m512i,
+    add = _mm512_add_ps,
+    sub = _mm512_sub_ps,
+    mul = _mm512_mul_ps,
+    div = _mm512_div_ps,
+    sqrt = _mm512_sqrt_ps,
+    min = _mm512_min_ps,
+    max = _mm512_max_ps,
+    fma = _mm512_fmadd_ps,
+    set1 = _mm512_set1_ps,
+    loadu = _mm512_loadu_ps,
+    xor = xor512,
+    and = and512,
+    set1i = _mm512_set1_epi32,
+    andi = _mm512_and_si512,
+    ori = _mm512_or_si512,
+    subi = _mm512_sub_epi32,
+    srli = _mm512_srli_epi32,
+    cvt = _mm512_cvtepi32_ps,
+    casti = _mm512_castps_si512,
+    castf = _mm512_castsi512_ps,
+);
+
+packet!(
+    F32x8,
+    M8,
+    8,
+    __m256,
+    __m256i,
+    add = _mm256_add_ps,
+    sub = _mm256_sub_ps,
+    mul = _mm256_mul_ps,
+    div = _mm256_div_ps,
+    sqrt = _mm256_sqrt_ps,
+    min = _mm256_min_ps,
+    max = _mm256_max_ps,
+    fma = _mm256_fmadd_ps,
+    set1 = _mm256_set1_ps,
+    loadu = _mm256_loadu_ps,
+    xor = _mm256_xor_ps,
+    and = _mm256_and_ps,
+    set1i = _mm256_set1_epi32,
+    andi = _mm256_and_si256,
+    ori = _mm256_or_si256,
+    subi = _mm256_sub_epi32,
+    srli = _mm256_srli_epi32,
+    cvt = _mm256_cvtepi32_ps,
+    casti = _mm256_castps_si256,
+    castf = _mm256_castsi256_ps,
+);
+
+// Float xor and and of 512-bit registers through the integer forms (AVX-512F alone).
+#[inline(always)]
+unsafe fn xor512(a: __m512, b: __m512) -> __m512 {
+    // SAFETY: the caller runs on AVX-512 (the module's safety note).
+    unsafe {
+        _mm512_castsi512_ps(_mm512_xor_si512(
+            _mm512_castps_si512(a),
+            _mm512_castps_si512(b),
+        ))
+    }
+}
+
+#[inline(always)]
+unsafe fn and512(a: __m512, b: __m512) -> __m512 {
+    // SAFETY: the caller runs on AVX-512 (the module's safety note).
+    unsafe {
+        _mm512_castsi512_ps(_mm512_and_si512(
+            _mm512_castps_si512(a),
+            _mm512_castps_si512(b),
+        ))
+    }
+}
+
+/// Width-specific pieces the macro cannot name generically.
+trait Ops: Sized {
+    type M;
+    fn floor_v(self) -> Self;
+    fn cmp_v<const P: i32>(self, o: Self) -> Self::M;
+    fn blend_v(m: Self::M, a: Self, b: Self) -> Self;
+}
+
+impl Ops for __m512 {
+    type M = M16;
+    #[inline(always)]
+    fn floor_v(self) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self) }
+    }
+    #[inline(always)]
+    fn cmp_v<const P: i32>(self, o: Self) -> M16 {
+        // SAFETY: see the module's safety note.
+        M16(unsafe { _mm512_cmp_ps_mask::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn blend_v(m: M16, a: Self, b: Self) -> Self {
+        // SAFETY: see the module's safety note. Set mask bits take the second operand.
+        unsafe { _mm512_mask_blend_ps(m.0, b, a) }
+    }
+}
+
+impl Ops for __m256 {
+    type M = M8;
+    #[inline(always)]
+    fn floor_v(self) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm256_floor_ps(self) }
+    }
+    #[inline(always)]
+    fn cmp_v<const P: i32>(self, o: Self) -> M8 {
+        // SAFETY: see the module's safety note.
+        M8(unsafe { _mm256_cmp_ps::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn blend_v(m: M8, a: Self, b: Self) -> Self {
+        // SAFETY: see the module's safety note. Set mask lanes take the second operand.
+        unsafe { _mm256_blendv_ps(b, a, m.0) }
+    }
+}
+
+#[inline(always)]
+fn floor<V: Ops>(v: V) -> V {
+    v.floor_v()
+}
+
+#[inline(always)]
+fn blend<V: Ops>(m: V::M, a: V, b: V) -> V {
+    V::blend_v(m, a, b)
+}
+
+impl super::Lanes for F32x16 {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { de_16(f, p) }
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> M16 {
+        // SAFETY: see the module's safety note.
+        unsafe { inside_16(f, p) }
+    }
+}
+
+impl super::Lanes for F32x8 {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { de_8(f, p) }
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> M8 {
+        // SAFETY: see the module's safety note.
+        unsafe { inside_8(f, p) }
+    }
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+fn de_16(f: &Fractal, p: V3<F32x16>) -> F32x16 {
+    de_body(f, p)
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+fn inside_16(f: &Fractal, p: V3<F32x16>) -> M16 {
+    inside_body(f, p)
+}
+
+impl super::Lanes for X2<F32x16> {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { de_16x2(f, p) }
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<M16> {
+        // SAFETY: see the module's safety note.
+        unsafe { inside_16x2(f, p) }
+    }
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+fn de_16x2(f: &Fractal, p: V3<X2<F32x16>>) -> X2<F32x16> {
+    de_body(f, p)
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+fn inside_16x2(f: &Fractal, p: V3<X2<F32x16>>) -> X2Mask<M16> {
+    inside_body(f, p)
+}
+
+impl super::Lanes for X2<F32x8> {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { de_8x2(f, p) }
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<M8> {
+        // SAFETY: see the module's safety note.
+        unsafe { inside_8x2(f, p) }
+    }
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx2,fma")]
+fn de_8x2(f: &Fractal, p: V3<X2<F32x8>>) -> X2<F32x8> {
+    de_body(f, p)
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx2,fma")]
+fn inside_8x2(f: &Fractal, p: V3<X2<F32x8>>) -> X2Mask<M8> {
+    inside_body(f, p)
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx2,fma")]
+fn de_8(f: &Fractal, p: V3<F32x8>) -> F32x8 {
+    de_body(f, p)
+}
+
+#[inline(never)]
+#[target_feature(enable = "avx2,fma")]
+fn inside_8(f: &Fractal, p: V3<F32x8>) -> M8 {
+    inside_body(f, p)
+}
+
+/// A band in 8×4 tiles, two AVX-512 packets in flight.
+///
+/// # Safety
+/// The CPU must have AVX-512F, VL and DQ, AVX2 and FMA.
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+pub(super) unsafe fn band_16(
+    kernel: &Kernel,
+    band: Band,
+    set: &mut dyn FnMut(usize, usize, PixelValue),
+) {
+    render_tiles::<X2<F32x16>>(kernel, band, set)
+}
+
+/// A band in 4×4 tiles, two AVX2 packets in flight.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub(super) unsafe fn band_8(
+    kernel: &Kernel,
+    band: Band,
+    set: &mut dyn FnMut(usize, usize, PixelValue),
+) {
+    render_tiles::<X2<F32x8>>(kernel, band, set)
+}
+
+/// The distance estimates at `src`'s points into `out`, 16 or 8 at a time.
+///
+/// # Safety
+/// The CPU must have what `width`'s entry point needs (see [`row_16`], [`row_8`]).
+pub(super) unsafe fn de_batch(f: &Fractal, src: &DeSource, out: &mut [f32], width: Width) {
+    match width {
+        // SAFETY: the caller's contract.
+        Width::X16 => unsafe { batch_16(f, src, out) },
+        // SAFETY: the caller's contract.
+        _ => unsafe { batch_8(f, src, out) },
+    }
+}
+
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+unsafe fn batch_16(f: &Fractal, src: &DeSource, out: &mut [f32]) {
+    super::batch::<F32x16>(f, src, out)
+}
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn batch_8(f: &Fractal, src: &DeSource, out: &mut [f32]) {
+    super::batch::<F32x8>(f, src, out)
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+
+    /// Evaluates formula `f` at 16 points in AVX-512 registers, or `None` without AVX-512.
+    pub(crate) fn de16(f: &Fractal, p: [[f32; 3]; 16]) -> Option<([f32; 16], [bool; 16])> {
+        if !super::super::x86::has_avx512() {
+            return None;
+        }
+        let v = V3::new(
+            F32x16::from_lanes(|k| p[k][0]),
+            F32x16::from_lanes(|k| p[k][1]),
+            F32x16::from_lanes(|k| p[k][2]),
+        );
+        let d = <F32x16 as super::super::Lanes>::fractal_de(f, v);
+        let m = <F32x16 as super::super::Lanes>::fractal_inside(f, v);
+        Some((d.to_array(), core::array::from_fn(|k| m.lane(k))))
+    }
+
+    /// Evaluates formula `f` at 8 points in AVX2 registers, or `None` without AVX2.
+    pub(crate) fn de8(f: &Fractal, p: [[f32; 3]; 8]) -> Option<([f32; 8], [bool; 8])> {
+        if !super::super::x86::has_avx2() {
+            return None;
+        }
+        let v = V3::new(
+            F32x8::from_lanes(|k| p[k][0]),
+            F32x8::from_lanes(|k| p[k][1]),
+            F32x8::from_lanes(|k| p[k][2]),
+        );
+        let d = <F32x8 as super::super::Lanes>::fractal_de(f, v);
+        let m = <F32x8 as super::super::Lanes>::fractal_inside(f, v);
+        Some((d.to_array(), core::array::from_fn(|k| m.lane(k))))
+    }
+}
