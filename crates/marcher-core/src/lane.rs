@@ -114,7 +114,8 @@ pub trait Real:
 
 /// ln x for positive normal `x`, from x = m·2ᵉ with m ∈ [√½, √2) and
 /// ln m = 2·atanh((m − 1)/(m + 1)) by its series to s⁹ (relative error below 1e-7).
-/// Branch-free basic arithmetic only, so it vectorises and rounds the same everywhere.
+/// Branch-free, from basic operations and fused multiply-adds (Horner's rule), so it
+/// vectorises and rounds the same everywhere.
 #[inline(always)]
 pub fn ln_f32(x: f32) -> f32 {
     let bits = x.to_bits();
@@ -125,8 +126,11 @@ pub fn ln_f32(x: f32) -> f32 {
     let e = (e + big as i32) as f32;
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let series = 1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0))));
-    e * core::f32::consts::LN_2 + 2.0 * s * series
+    let series = s2.mul_add(1.0 / 9.0, 1.0 / 7.0);
+    let series = s2.mul_add(series, 1.0 / 5.0);
+    let series = s2.mul_add(series, 1.0 / 3.0);
+    let series = s2.mul_add(series, 1.0);
+    e.mul_add(core::f32::consts::LN_2, (s + s) * series)
 }
 
 trait Ln {

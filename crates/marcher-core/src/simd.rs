@@ -237,6 +237,26 @@ mod tests {
                     avx::tests::de16(&f, core::array::from_fn(at)),
                     avx::tests::de8(&f, core::array::from_fn(at)),
                 );
+                // The engine's pairs of packets: 32 points, the second 16 new ones.
+                #[cfg(target_arch = "x86_64")]
+                for (d, is_in, n) in [
+                    avx::tests::de_x2::<32>(&f, at).map(|(d, m)| (d.to_vec(), m.to_vec(), 32)),
+                    avx::tests::de_x2::<16>(&f, at).map(|(d, m)| (d.to_vec(), m.to_vec(), 16)),
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    for k in 0..n {
+                        let q = V3::<f32>::new(at(k)[0], at(k)[1], at(k)[2]);
+                        let tag = info.tag;
+                        assert_eq!(
+                            d[k].to_bits(),
+                            f.de(q, &mut ()).to_bits(),
+                            "{tag} ×{n} at {q:?}"
+                        );
+                        assert_eq!(is_in[k], f.inside(q), "{tag} ×{n} inside at {q:?}");
+                    }
+                }
                 for k in 0..16 {
                     let q = V3::<f32>::new(at(k)[0], at(k)[1], at(k)[2]);
                     let (d, is_in) = (f.de(q, &mut ()), f.inside(q));

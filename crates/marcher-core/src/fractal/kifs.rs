@@ -93,26 +93,27 @@ struct Map {
     offset: [f32; 3],
 }
 
-/// Per lane: (a, b) swapped where `m` is set.
+/// Per lane: (a, b) ordered so that a ≥ b — swapped where a < b, as a max and a min.
 #[inline(always)]
-fn swap_where<T: Real>(m: T::Mask, a: T, b: T) -> (T, T) {
-    (T::select(m, b, a), T::select(m, a, b))
+fn order<T: Real>(a: T, b: T) -> (T, T) {
+    (a.max(b), a.min(b))
 }
 
 /// Sorts every lane so that x ≥ y ≥ z (Mandelbulber's three conditional swaps).
 #[inline(always)]
 fn sort_descending<T: Real>(mut p: V3<T>) -> V3<T> {
-    (p.x, p.y) = swap_where(p.x.lt(p.y), p.x, p.y);
-    (p.x, p.z) = swap_where(p.x.lt(p.z), p.x, p.z);
-    (p.y, p.z) = swap_where(p.y.lt(p.z), p.y, p.z);
+    (p.x, p.y) = order(p.x, p.y);
+    (p.x, p.z) = order(p.x, p.z);
+    (p.y, p.z) = order(p.y, p.z);
     p
 }
 
-/// Per lane where a + b < 0: (a, b) ← (−b, −a), the reflection across a + b = 0.
+/// Per lane where a + b < 0: (a, b) ← (−b, −a), the reflection across a + b = 0. As
+/// a + b < 0 exactly when a < −b (a rounded sum keeps its sign), that is
+/// (max(a, −b), max(b, −a)): two operations a coordinate, no compare.
 #[inline(always)]
 fn fold_sum<T: Real>(a: T, b: T) -> (T, T) {
-    let m = (a + b).lt(T::splat(0.0));
-    (T::select(m, -b, a), T::select(m, -a, b))
+    (a.max(-b), b.max(-a))
 }
 
 /// The tetrahedral fold, in Mandelbulber2's `sierpinski3d` order.
@@ -142,22 +143,23 @@ impl Map {
         }
     }
 
-    /// One iteration of fold `FOLD`.
+    /// One iteration of fold `FOLD`, with the rotations when `ROTATE` (without, the loop
+    /// has no branch on them and holds fewer registers).
     #[inline(always)]
-    fn step<T: Real, const FOLD: u32>(&self, mut p: V3<T>) -> V3<T> {
-        if let Some(r) = &self.before {
+    fn step<T: Real, const FOLD: u32, const ROTATE: bool>(&self, mut p: V3<T>) -> V3<T> {
+        if ROTATE && let Some(r) = &self.before {
             p = r.apply(p);
         }
         p = match FOLD {
             FOLD_TETRAHEDRAL => fold_tetrahedral(p),
             _ => fold_octahedral(p),
         };
-        if let Some(r) = &self.after {
+        if ROTATE && let Some(r) = &self.after {
             p = r.apply(p);
         }
         let s = T::splat(self.scale);
-        let [ox, oy, oz] = self.offset.map(T::splat);
-        p = V3::new(p.x * s - ox, p.y * s - oy, p.z * s - oz);
+        let [ox, oy, oz] = self.offset.map(|o| T::splat(-o));
+        p = V3::new(p.x.mul_add(s, ox), p.y.mul_add(s, oy), p.z.mul_add(s, oz));
         if FOLD == FOLD_MENGER {
             // Christensen's "if z < −h: z += 2h" as the reflection z ← |z + h| − h: the
             // same up to the sign of z (which the next fold's abs drops), but continuous.
@@ -188,10 +190,24 @@ impl Kifs {
     #[inline(always)]
     fn iterate<T: Real, O: Orbit<T>, const FOLD: u32>(
         &self,
-        mut p: V3<T>,
+        p: V3<T>,
         orbit: &mut O,
     ) -> (V3<T>, T, T::Mask) {
         let map = Map::new(self);
+        if map.before.is_some() || map.after.is_some() {
+            self.iterate_map::<T, O, FOLD, true>(&map, p, orbit)
+        } else {
+            self.iterate_map::<T, O, FOLD, false>(&map, p, orbit)
+        }
+    }
+
+    #[inline(always)]
+    fn iterate_map<T: Real, O: Orbit<T>, const FOLD: u32, const ROTATE: bool>(
+        &self,
+        map: &Map,
+        mut p: V3<T>,
+        orbit: &mut O,
+    ) -> (V3<T>, T, T::Mask) {
         let bail = self.escape_radius.max(self.attractor_radius());
         let bail2 = T::splat(bail * bail);
         let s = T::splat(self.scale);
@@ -199,7 +215,7 @@ impl Kifs {
         let mut dr = T::splat(1.0);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            let q = map.step::<T, FOLD>(p);
+            let q = map.step::<T, FOLD, ROTATE>(p);
             p = V3::select(alive, q, p);
             dr = T::select(alive, dr * s, dr);
             orbit.visit(Quat::new(p.x, p.y, p.z, zero), alive);

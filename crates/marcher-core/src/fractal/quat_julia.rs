@@ -59,9 +59,10 @@ impl Formula for QuatJulia {
                 break;
             }
         }
-        // Guards keep the bound finite at critical points (z′ = 0 at the origin).
-        let r = r2.sqrt().max(T::splat(1e-20));
-        T::splat(0.5) * r * r.ln() / dz2.sqrt().max(T::splat(1e-20))
+        // ½·|z|·ln|z|/|z′| = ¼·ln|z|²·√(|z|²/|z′|²): one square root, and the logarithm
+        // runs beside the division. Guards keep it finite where z or z′ vanish.
+        let (r2, dz2) = (r2.max(T::splat(1e-30)), dz2.max(T::splat(1e-30)));
+        T::splat(0.25) * r2.ln() * (r2 / dz2).sqrt()
     }
 
     /// Inside when the orbit stays within R = (1 + √(1 + 4|c|))/2 for every iteration: an

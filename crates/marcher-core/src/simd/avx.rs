@@ -6,7 +6,7 @@
 //!
 //! Each operation rounds exactly as the scalar `f32` path: IEEE add, subtract, multiply,
 //! divide and square root, fused multiply-add, min/max as `a < b ? a : b`, and the same
-//! sequence of plain operations for [`ln_f32`](crate::lane::ln_f32).
+//! sequence of operations as [`ln_f32`](crate::lane::ln_f32).
 //!
 //! # Safety
 //!
@@ -269,10 +269,11 @@ macro_rules! packet {
                     let s = (m - one) / (m + one);
                     let s2 = s * s;
                     let c = |v: f32| Self::splat(v);
-                    let series = one
-                        + s2 * (c(1.0 / 3.0)
-                            + s2 * (c(1.0 / 5.0) + s2 * (c(1.0 / 7.0) + s2 * c(1.0 / 9.0))));
-                    e * c(core::f32::consts::LN_2) + c(2.0) * s * series
+                    let series = s2.mul_add(c(1.0 / 9.0), c(1.0 / 7.0));
+                    let series = s2.mul_add(series, c(1.0 / 5.0));
+                    let series = s2.mul_add(series, c(1.0 / 3.0));
+                    let series = s2.mul_add(series, one);
+                    e.mul_add(c(core::f32::consts::LN_2), (s + s) * series)
                 }
             }
             #[inline(always)]
@@ -616,6 +617,37 @@ pub(super) mod tests {
         let d = <F32x16 as super::super::Lanes>::fractal_de(f, v);
         let m = <F32x16 as super::super::Lanes>::fractal_inside(f, v);
         Some((d.to_array(), core::array::from_fn(|k| m.lane(k))))
+    }
+
+    /// Evaluates formula `f` at `N` points as the engine does, two register packets in
+    /// flight (`N` = 32: AVX-512, 16: AVX2), or `None` without the instructions.
+    pub(crate) fn de_x2<const N: usize>(
+        f: &Fractal,
+        p: impl Fn(usize) -> [f32; 3],
+    ) -> Option<([f32; N], [bool; N])> {
+        fn eval<P: Real>(f: &Fractal, p: &impl Fn(usize) -> [f32; 3]) -> (Vec<f32>, Vec<bool>)
+        where
+            X2<P>: super::super::Lanes,
+        {
+            let v = V3::new(
+                X2::<P>::from_lanes(|k| p(k)[0]),
+                X2::<P>::from_lanes(|k| p(k)[1]),
+                X2::<P>::from_lanes(|k| p(k)[2]),
+            );
+            let d = <X2<P> as super::super::Lanes>::fractal_de(f, v);
+            let m = <X2<P> as super::super::Lanes>::fractal_inside(f, v);
+            let n = 2 * P::LANES;
+            (
+                (0..n).map(|k| d.lane(k)).collect(),
+                (0..n).map(|k| m.lane(k)).collect(),
+            )
+        }
+        let (d, m) = match N {
+            32 if super::super::x86::has_avx512() => eval::<F32x16>(f, &p),
+            16 if super::super::x86::has_avx2() => eval::<F32x8>(f, &p),
+            _ => return None,
+        };
+        Some((d.try_into().ok()?, m.try_into().ok()?))
     }
 
     /// Evaluates formula `f` at 8 points in AVX2 registers, or `None` without AVX2.
