@@ -259,40 +259,57 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             b.set_position(done as u64);
         }
     };
-    let start = Instant::now();
-    let film = marcher_render::render(
-        &scene,
-        &RenderOptions {
-            threads: args.threads,
-            aovs: args.aovs.is_some(),
-            progress: Some(&progress),
-            cancel: None,
-            lanes: args.lanes.into(),
-            region: None,
-        },
-    )
-    .map_err(|e| match e {
-        RenderError::TooLarge { .. } => bad_input(e),
-        _ => runtime(e),
-    })?;
-    let elapsed = start.elapsed();
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    // One pool for the render and the PNG's quantisation, sized by --threads.
+    let pool = match args.threads {
+        None => None,
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| runtime(format!("could not start {n} threads: {e}")))?,
+        ),
+    };
+    let job = || -> Result<std::time::Duration, Failure> {
+        let start = Instant::now();
+        let film = marcher_render::render(
+            &scene,
+            &RenderOptions {
+                threads: None,
+                aovs: args.aovs.is_some(),
+                progress: Some(&progress),
+                cancel: None,
+                lanes: args.lanes.into(),
+                region: None,
+            },
+        )
+        .map_err(|e| match e {
+            RenderError::TooLarge { .. } => bad_input(e),
+            _ => runtime(e),
+        })?;
+        let elapsed = start.elapsed();
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
 
-    let toml = marcher_scene::to_toml_string(&scene);
-    marcher_render::write_png(
-        &args.output,
-        &film,
-        scene.output.encoding,
-        scene.output.bit_depth,
-        Some(&toml),
-    )
-    .map_err(|e| runtime(format!("{}: cannot write: {e}", args.output.display())))?;
-    if let Some(exr) = &args.aovs {
-        marcher_render::write_exr(exr, &film)
-            .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
-    }
+        let toml = marcher_scene::to_toml_string(&scene);
+        marcher_render::write_png(
+            &args.output,
+            &film,
+            scene.output.encoding,
+            scene.output.bit_depth,
+            Some(&toml),
+        )
+        .map_err(|e| runtime(format!("{}: cannot write: {e}", args.output.display())))?;
+        if let Some(exr) = &args.aovs {
+            marcher_render::write_exr(exr, &film)
+                .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
+        }
+        Ok(elapsed)
+    };
+    let elapsed = match &pool {
+        None => job()?,
+        Some(pool) => pool.install(job)?,
+    };
     if !args.quiet {
         let rays = w as f64 * h as f64 * (n * n) as f64;
         let secs = elapsed.as_secs_f64();

@@ -18,11 +18,24 @@ pub fn linear_to_srgb(v: f32) -> f32 {
 
 /// The 8-bit value a linear colour channel becomes in a PNG of `encoding` (what the viewer
 /// shows is these same bytes).
-#[inline]
+#[inline(always)]
 pub fn encode_u8(v: f32, encoding: Encoding) -> u8 {
-    (encode_value(v, encoding) * 255.0).round() as u8
+    round_half_up(encode_value(v, encoding) * 255.0) as u8
 }
 
+/// `x.round()` for 0 ≤ x < 2²⁴ (half away from zero), from a truncating conversion and an
+/// exact subtraction: no library call, so a row of them vectorises.
+#[inline(always)]
+fn round_half_up(x: f32) -> u32 {
+    debug_assert!((0.0..16_777_216.0).contains(&x), "{x}");
+    // The callers clamp to [0, 1] and scale by at most 65535: `x` is finite, in range.
+    let x = x.clamp(0.0, 16_777_215.0);
+    // SAFETY: `x` is finite and in [0, 2²⁴), where truncation to u32 is defined.
+    let whole = unsafe { x.to_int_unchecked::<u32>() };
+    whole + ((x - whole as f32) >= 0.5) as u32
+}
+
+#[inline(always)]
 fn encode_value(v: f32, encoding: Encoding) -> f32 {
     let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
     match encoding {
@@ -70,7 +83,8 @@ fn io_other(e: impl std::fmt::Display) -> std::io::Error {
 
 /// Encodes the film's colour as an RGB PNG of `bit_depth` 8 or 16 bits with `encoding`,
 /// embedding `scene_toml` (if given) in a `marcher:scene` iTXt chunk. Rows are converted
-/// and compressed as they stream into the file, so no copy of the image is held.
+/// (in parallel on the current rayon pool, up to 64 rows at a time) and compressed as they
+/// stream into the file, so no copy of the image is held.
 pub fn write_png(
     path: &Path,
     film: &Film,
@@ -107,7 +121,7 @@ fn encode_png<W: Write>(
 ) -> std::io::Result<()> {
     let mut enc = png::Encoder::new(w, film.width, film.height);
     enc.set_color(png::ColorType::Rgb);
-    enc.set_compression(png::Compression::Fast);
+    enc.set_compression(png::Compression::Fastest);
     if encoding == Encoding::Srgb {
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     }
@@ -131,22 +145,46 @@ fn encode_png<W: Write>(
         let mut stream = writer
             .stream_writer_with_size(PNG_STREAM_CHUNK)
             .map_err(io_other)?;
-        let mut row = Vec::with_capacity(film.width as usize * 3 * if sixteen { 2 } else { 1 });
-        for pixels in film.color.chunks(film.width.max(1) as usize) {
-            row.clear();
-            for &v in pixels.iter().flatten() {
-                if sixteen {
-                    let e = encode_value(v, encoding);
-                    row.extend_from_slice(&((e * 65535.0).round() as u16).to_be_bytes());
-                } else {
-                    row.push(encode_u8(v, encoding));
-                }
-            }
-            stream.write_all(&row)?;
+        // Rows are quantised in parallel a batch at a time (on the current rayon pool), and
+        // handed to the compressor in order: the buffer stays a few megabytes at any size.
+        use rayon::prelude::*;
+        let width = film.width.max(1) as usize;
+        let row_bytes = width * 3 * if sixteen { 2 } else { 1 };
+        let batch_rows = (PNG_STREAM_CHUNK / row_bytes).clamp(1, 64);
+        let mut bytes = vec![0u8; row_bytes * batch_rows];
+        for rows in film.color.chunks(width * batch_rows) {
+            let out = &mut bytes[..rows.len() / width * row_bytes];
+            out.par_chunks_mut(row_bytes)
+                .zip(rows.par_chunks(width))
+                .for_each(|(out, pixels)| quantise_row(pixels, out, encoding, sixteen));
+            stream.write_all(out)?;
         }
         stream.finish().map_err(io_other)?;
     }
     writer.finish().map_err(io_other)
+}
+
+/// One row of linear pixels as PNG samples: 8-bit, or 16-bit big-endian. The encoding is
+/// chosen once per row, so the linear loops vectorise.
+fn quantise_row(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
+    let values = pixels.as_flattened();
+    match (encoding, sixteen) {
+        (Encoding::Linear, false) => quantise(values, out, |v| encode_u8(v, Encoding::Linear)),
+        (Encoding::Srgb, false) => quantise(values, out, |v| encode_u8(v, Encoding::Srgb)),
+        (encoding, true) => {
+            for (o, &v) in out.chunks_exact_mut(2).zip(values) {
+                let e = encode_value(v, encoding);
+                o.copy_from_slice(&(round_half_up(e * 65535.0) as u16).to_be_bytes());
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn quantise(values: &[f32], out: &mut [u8], f: impl Fn(f32) -> u8) {
+    for (o, &v) in out.iter_mut().zip(values) {
+        *o = f(v);
+    }
 }
 
 /// Writes the film as a float32 EXR: linear `R`, `G`, `B`, and — when the film has AOVs —
@@ -174,4 +212,36 @@ pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
     );
     let image = Image::from_layer(layer);
     write_atomically(path, |w| image.write().to_buffered(w).map_err(io_other))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The quantiser's rounding is `f32::round` on every value near a half (where a
+    /// shortcut would go wrong) and on a spread of all the others, up to 16 bits.
+    #[test]
+    fn rounding_is_the_library_rounding() {
+        let check = |x: f32| assert_eq!(round_half_up(x), x.round() as u32, "{x}");
+        for k in 0..65_536u32 {
+            for target in [k as f32 + 0.5, k as f32] {
+                let mut x = target;
+                for _ in 0..6 {
+                    x = x.next_down();
+                }
+                for _ in 0..12 {
+                    if x >= 0.0 {
+                        check(x);
+                    }
+                    x = x.next_up();
+                }
+            }
+        }
+        let top = 65_535.5f32.to_bits();
+        for bits in (0..top).step_by(997) {
+            check(f32::from_bits(bits));
+        }
+        check(0.0);
+        check(0.49999997);
+    }
 }
