@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_core::FORMULAS;
 use marcher_core::fractal::DeKind;
-use marcher_render::{RenderError, RenderOptions};
+use marcher_render::{RenderError, RenderOptions, StreamError};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -269,9 +269,12 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
                 .map_err(|e| runtime(format!("could not start {n} threads: {e}")))?,
         ),
     };
+    let toml = marcher_scene::to_toml_string(&scene);
     let job = || -> Result<std::time::Duration, Failure> {
         let start = Instant::now();
-        let film = marcher_render::render(
+        // The PNG is encoded as rows finish, while the rest renders.
+        let film = marcher_render::write_png_while_rendering(
+            &args.output,
             &scene,
             &RenderOptions {
                 threads: None,
@@ -281,25 +284,21 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
                 lanes: args.lanes.into(),
                 region: None,
             },
+            scene.output.encoding,
+            scene.output.bit_depth,
+            Some(&toml),
         )
         .map_err(|e| match e {
-            RenderError::TooLarge { .. } => bad_input(e),
-            _ => runtime(e),
+            StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
+            StreamError::Render(e) => runtime(e),
+            StreamError::Rows(e) => {
+                runtime(format!("{}: cannot write: {e}", args.output.display()))
+            }
         })?;
         let elapsed = start.elapsed();
         if let Some(b) = &bar {
             b.finish_and_clear();
         }
-
-        let toml = marcher_scene::to_toml_string(&scene);
-        marcher_render::write_png(
-            &args.output,
-            &film,
-            scene.output.encoding,
-            scene.output.bit_depth,
-            Some(&toml),
-        )
-        .map_err(|e| runtime(format!("{}: cannot write: {e}", args.output.display())))?;
         if let Some(exr) = &args.aovs {
             marcher_render::write_exr(exr, &film)
                 .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;

@@ -112,17 +112,65 @@ pub fn png_bytes(
 /// Bytes of encoded image data handed to the compressor at a time.
 const PNG_STREAM_CHUNK: usize = 1 << 20;
 
-fn encode_png<W: Write>(
+fn encode_png<W: Write + Send>(
     w: W,
     film: &Film,
     encoding: Encoding,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<()> {
-    let mut enc = png::Encoder::new(w, film.width, film.height);
+    let format = PngFormat {
+        width: film.width,
+        height: film.height,
+        encoding,
+        sixteen: bit_depth == 16,
+    };
+    png_stream(w, format, scene_toml, |stream| {
+        // Rows are quantised in parallel a batch at a time (on the current rayon pool), and
+        // handed to the compressor in order: the buffer stays a few megabytes at any size.
+        use rayon::prelude::*;
+        let width = film.width.max(1) as usize;
+        let row_bytes = format.row_bytes();
+        let batch_rows = (PNG_STREAM_CHUNK / row_bytes).clamp(1, 64);
+        let mut bytes = vec![0u8; row_bytes * batch_rows];
+        for rows in film.color.chunks(width * batch_rows) {
+            let out = &mut bytes[..rows.len() / width * row_bytes];
+            out.par_chunks_mut(row_bytes)
+                .zip(rows.par_chunks(width))
+                .for_each(|(out, pixels)| quantise_row(pixels, out, encoding, format.sixteen));
+            stream.write_all(out)?;
+        }
+        Ok(())
+    })
+}
+
+/// What a PNG holds.
+#[derive(Clone, Copy, Debug)]
+struct PngFormat {
+    width: u32,
+    height: u32,
+    encoding: Encoding,
+    sixteen: bool,
+}
+
+impl PngFormat {
+    fn row_bytes(self) -> usize {
+        self.width.max(1) as usize * 3 * if self.sixteen { 2 } else { 1 }
+    }
+}
+
+/// Writes a PNG's header and chunks to `w`, then its image data from `rows`, which writes
+/// every row's samples (in order) into the stream it is given.
+fn png_stream<W: Write + Send>(
+    w: W,
+    format: PngFormat,
+    scene_toml: Option<&str>,
+    rows: impl FnOnce(&mut (dyn Write + Send)) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let mut enc = png::Encoder::new(w, format.width, format.height);
     enc.set_color(png::ColorType::Rgb);
     enc.set_compression(png::Compression::Fastest);
-    if encoding == Encoding::Srgb {
+    if format.encoding == Encoding::Srgb {
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     }
     enc.add_text_chunk(
@@ -134,8 +182,7 @@ fn encode_png<W: Write>(
         enc.add_itxt_chunk(marcher_scene::PNG_SCENE_KEY.into(), toml.into())
             .map_err(io_other)?;
     }
-    let sixteen = bit_depth == 16;
-    enc.set_depth(if sixteen {
+    enc.set_depth(if format.sixteen {
         png::BitDepth::Sixteen
     } else {
         png::BitDepth::Eight
@@ -145,23 +192,54 @@ fn encode_png<W: Write>(
         let mut stream = writer
             .stream_writer_with_size(PNG_STREAM_CHUNK)
             .map_err(io_other)?;
-        // Rows are quantised in parallel a batch at a time (on the current rayon pool), and
-        // handed to the compressor in order: the buffer stays a few megabytes at any size.
-        use rayon::prelude::*;
-        let width = film.width.max(1) as usize;
-        let row_bytes = width * 3 * if sixteen { 2 } else { 1 };
-        let batch_rows = (PNG_STREAM_CHUNK / row_bytes).clamp(1, 64);
-        let mut bytes = vec![0u8; row_bytes * batch_rows];
-        for rows in film.color.chunks(width * batch_rows) {
-            let out = &mut bytes[..rows.len() / width * row_bytes];
-            out.par_chunks_mut(row_bytes)
-                .zip(rows.par_chunks(width))
-                .for_each(|(out, pixels)| quantise_row(pixels, out, encoding, sixteen));
-            stream.write_all(out)?;
-        }
+        rows(&mut stream)?;
         stream.finish().map_err(io_other)?;
     }
     writer.finish().map_err(io_other)
+}
+
+/// Renders `scene` (see [`render`](crate::render)) and writes its colour to `path` as a
+/// PNG (as [`write_png`] does, the same bytes) while it renders: each row is encoded as
+/// soon as it and the rows above it are done, so little is left to encode at the end. On
+/// any error `path` is left untouched. Returns the film (with its AOVs, if asked for).
+pub fn write_png_while_rendering(
+    path: &Path,
+    scene: &marcher_core::Scene,
+    opts: &crate::RenderOptions,
+    encoding: Encoding,
+    bit_depth: u32,
+    scene_toml: Option<&str>,
+) -> Result<Film, crate::StreamError> {
+    let region = crate::checked_region(scene, opts)?;
+    let format = PngFormat {
+        width: region.width,
+        height: region.height,
+        encoding,
+        sixteen: bit_depth == 16,
+    };
+    let mut outcome = None;
+    let written = write_atomically(path, |w| {
+        png_stream(w, format, scene_toml, |stream| {
+            let mut samples = vec![0u8; format.row_bytes()];
+            let result = crate::render_streaming(scene, opts, &mut |row| {
+                quantise_row(row, &mut samples, encoding, format.sixteen);
+                stream.write_all(&samples)
+            });
+            let ok = result.is_ok();
+            outcome = Some(result);
+            if ok {
+                Ok(())
+            } else {
+                Err(std::io::Error::other("the render stopped"))
+            }
+        })
+    });
+    match (outcome, written) {
+        (Some(Ok(film)), Ok(())) => Ok(film),
+        (Some(Err(e)), _) => Err(e),
+        (_, Err(e)) => Err(crate::StreamError::Rows(e)),
+        (None, Ok(())) => unreachable!("the rows were written"),
+    }
 }
 
 /// One row of linear pixels as PNG samples: 8-bit, or 16-bit big-endian. The encoding is

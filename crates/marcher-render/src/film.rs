@@ -42,6 +42,11 @@ pub(crate) struct Row<'a> {
 }
 
 impl Row<'_> {
+    /// The row's colour.
+    pub(crate) fn color(&self) -> &[[f32; 3]] {
+        self.color
+    }
+
     #[inline]
     pub(crate) fn set(&mut self, x: usize, v: PixelValue) {
         self.color[x] = v.color.to_array();

@@ -12,6 +12,7 @@ mod simd;
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{
     encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png,
+    write_png_while_rendering,
 };
 pub use film::{Aovs, Film};
 pub use simd::Lanes;
@@ -130,6 +131,61 @@ pub fn check_budget(width: u32, height: u32, aovs: bool) -> Result<(), RenderErr
 /// Renders `scene` (validated by `marcher-scene`). Each pixel is a pure function of the
 /// scene and its coordinates, so the film is the same for any thread count.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> {
+    render_inner(scene, opts, None).map_err(|e| match e {
+        StreamError::Render(e) => e,
+        StreamError::Rows(e) => unreachable!("no row sink to fail: {e}"),
+    })
+}
+
+/// What receives a streaming render's rows: each row's linear colour, top to bottom.
+pub type RowSink<'a> = dyn FnMut(&[[f32; 3]]) -> std::io::Result<()> + Send + 'a;
+
+/// Why a streaming render stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamError {
+    /// The render itself failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The row sink failed; the render was stopped.
+    #[error(transparent)]
+    Rows(std::io::Error),
+}
+
+/// Renders like [`render`], and hands each row's colour to `rows` on a thread of its own,
+/// top to bottom, as soon as it and every row above it are done — so the rows can be
+/// encoded while the rest renders (see [`write_png_while_rendering`]). An error from
+/// `rows` stops the render and is returned.
+pub fn render_streaming(
+    scene: &Scene,
+    opts: &RenderOptions,
+    rows: &mut RowSink<'_>,
+) -> Result<Film, StreamError> {
+    render_inner(scene, opts, Some(rows))
+}
+
+/// Runs one worker per thread of the current pool, each taking the next band from `queue`
+/// until it is empty or `stopped`, rendering it with `work`, then handing it to `done`.
+fn take_bands<'f>(
+    queue: &std::sync::Mutex<std::vec::IntoIter<film::Band<'f>>>,
+    stopped: &(dyn Fn() -> bool + Sync),
+    work: &(dyn Fn(&mut film::Band<'f>) + Sync),
+    done: &(dyn Fn(film::Band<'f>) + Sync),
+) {
+    let next = || queue.lock().unwrap_or_else(|e| e.into_inner()).next();
+    rayon::scope(|s| {
+        for _ in 0..rayon::current_num_threads().max(1) {
+            s.spawn(|_| {
+                while let Some(mut b) = next().filter(|_| !stopped()) {
+                    work(&mut b);
+                    done(b);
+                }
+            });
+        }
+    });
+}
+
+/// The rectangle `opts` renders, checked against the image and the pixel budget.
+pub(crate) fn checked_region(scene: &Scene, opts: &RenderOptions) -> Result<Region, RenderError> {
     let (w, h) = (scene.image.width, scene.image.height);
     let region = opts.region.unwrap_or(Region {
         x: 0,
@@ -150,46 +206,99 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> 
         });
     }
     check_budget(region.width, region.height, opts.aovs)?;
+    Ok(region)
+}
+
+fn render_inner(
+    scene: &Scene,
+    opts: &RenderOptions,
+    sink: Option<&mut RowSink<'_>>,
+) -> Result<Film, StreamError> {
+    let region = checked_region(scene, opts)?;
+    let pool = match opts.threads {
+        None => None,
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| RenderError::Threads {
+                    threads: n,
+                    message: e.to_string(),
+                })?,
+        ),
+    };
     let kernel = Kernel::new(scene);
     let mut film = Film::new(region.width, region.height, opts.aovs);
     let xs = (region.x, region.x + region.width);
     let rows_done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let stopped = || cancelled() || stop.load(Ordering::Relaxed);
     let total = region.height as usize;
     // Bands of rows start at multiples of the band height in the whole image, so a region
     // traces its pixels in the same tiles as the whole image would (either way each pixel
     // is a function of its coordinates alone; aligned bands keep the tiles whole).
     let band = simd::band_rows(opts.lanes);
     let bands = film.bands(|y| band - (region.y + y) % band);
-    let work = || {
-        use rayon::prelude::*;
-        bands.into_par_iter().for_each(|mut b| {
-            if cancelled() {
-                return;
-            }
-            let (y0, rows) = (region.y + b.y, b.rows.len() as u32);
-            simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, v| {
-                b.rows[r].set(x, v)
-            });
-            let done = rows_done.fetch_add(rows as usize, Ordering::Relaxed) + rows as usize;
-            if let Some(p) = opts.progress {
-                p(done, total);
-            }
+    // The workers take bands top to bottom from one queue, so bands finish nearly in
+    // order and a row sink waits on few of them.
+    let queue = std::sync::Mutex::new(bands.into_iter());
+    let work = |b: &mut film::Band<'_>| {
+        let (y0, rows) = (region.y + b.y, b.rows.len() as u32);
+        simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, v| {
+            b.rows[r].set(x, v)
         });
+        let n = rows as usize;
+        let done_rows = rows_done.fetch_add(n, Ordering::Relaxed) + n;
+        if let Some(p) = opts.progress {
+            p(done_rows, total);
+        }
     };
-    match opts.threads {
-        None => work(),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| RenderError::Threads {
-                threads: n,
-                message: e.to_string(),
-            })?
-            .install(work),
+    let in_pool = |f: &(dyn Fn() + Sync)| match &pool {
+        None => f(),
+        Some(p) => p.install(f),
+    };
+    let mut sink_error = None;
+    match sink {
+        None => in_pool(&|| take_bands(&queue, &stopped, &work, &|_| {})),
+        Some(sink) => std::thread::scope(|s| {
+            // The render runs here (on the caller's pool); the sink on a thread of its own.
+            let (tx, rx) = std::sync::mpsc::channel::<film::Band<'_>>();
+            let stop = &stop;
+            let encoder = s.spawn(move || {
+                // Rows go to the sink in order; bands that finish early wait here.
+                let mut waiting = std::collections::BTreeMap::new();
+                let mut next_y = 0;
+                for b in rx {
+                    waiting.insert(b.y, b);
+                    while let Some(b) = waiting.remove(&next_y) {
+                        next_y += b.rows.len() as u32;
+                        for row in &b.rows {
+                            if let Err(e) = sink(row.color()) {
+                                stop.store(true, Ordering::Relaxed);
+                                return Some(e);
+                            }
+                        }
+                    }
+                }
+                None
+            });
+            let tx = std::sync::Mutex::new(tx);
+            in_pool(&|| {
+                take_bands(&queue, &stopped, &work, &|b| {
+                    // A send fails only once the sink has failed; the band is done then.
+                    let _ = tx.lock().unwrap_or_else(|e| e.into_inner()).send(b);
+                })
+            });
+            drop(tx);
+            sink_error = encoder.join().expect("the row sink does not panic");
+        }),
     }
     if cancelled() {
-        return Err(RenderError::Cancelled);
+        return Err(RenderError::Cancelled.into());
+    }
+    if let Some(e) = sink_error {
+        return Err(StreamError::Rows(e));
     }
     Ok(film)
 }

@@ -317,3 +317,88 @@ fn regions_outside_the_image_are_refused() {
         );
     }
 }
+
+/// Writing the PNG while rendering gives the bytes of rendering, then writing, for any
+/// thread count, at 8 and 16 bits, and hands back the same film.
+#[test]
+fn the_png_written_while_rendering_is_the_png_written_after() {
+    let s = small_julia();
+    let dir = std::env::temp_dir().join(format!("marcher-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (threads, bits) in [(Some(1), 8), (Some(2), 8), (None, 16)] {
+        let opts = RenderOptions {
+            threads,
+            aovs: true,
+            ..Default::default()
+        };
+        let path = dir.join(format!("stream-{bits}.png"));
+        let film = marcher_render::write_png_while_rendering(
+            &path,
+            &s,
+            &opts,
+            s.output.encoding,
+            bits,
+            Some("x = 1"),
+        )
+        .unwrap();
+        let after = common::render(&s, threads, true);
+        assert!(film == after, "the films differ");
+        let want = marcher_render::png_bytes(&after, s.output.encoding, bits, Some("x = 1"));
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            want.unwrap(),
+            "{threads:?} threads, {bits} bits"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A row sink that fails stops the render and its error comes back; a cancelled or failed
+/// streaming write leaves no file (and no temporary one) behind.
+#[test]
+fn a_failing_row_sink_or_a_cancel_stops_the_render_and_writes_nothing() {
+    let mut s = small_julia();
+    s.image.height = 480;
+    let rows = AtomicUsize::new(0);
+    let e = marcher_render::render_streaming(&s, &RenderOptions::default(), &mut |_| {
+        if rows.fetch_add(1, Ordering::Relaxed) == 10 {
+            Err(std::io::Error::other("disk full"))
+        } else {
+            Ok(())
+        }
+    })
+    .unwrap_err();
+    assert!(
+        matches!(&e, marcher_render::StreamError::Rows(io) if io.to_string() == "disk full"),
+        "{e}"
+    );
+    assert_eq!(
+        rows.into_inner(),
+        11,
+        "rows after the failure reached the sink"
+    );
+
+    let dir = std::env::temp_dir().join(format!("marcher-stream-cancel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cancel = AtomicBool::new(true);
+    let opts = RenderOptions {
+        cancel: Some(&cancel),
+        ..Default::default()
+    };
+    let path = dir.join("cancelled.png");
+    let e = marcher_render::write_png_while_rendering(&path, &s, &opts, s.output.encoding, 8, None)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            marcher_render::StreamError::Render(RenderError::Cancelled)
+        ),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "something was left in {dir:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
