@@ -68,6 +68,13 @@ pub trait Real:
     fn from_lanes(f: impl FnMut(usize) -> f32) -> Self;
     /// Lane `k` (as f32).
     fn lane(self, k: usize) -> f32;
+    /// Every lane (as f32) into `out[..LANES]`, at once.
+    #[inline(always)]
+    fn store(self, out: &mut [f32]) {
+        for (k, o) in out[..Self::LANES].iter_mut().enumerate() {
+            *o = self.lane(k);
+        }
+    }
     /// Every lane set to `v`, keeping f64 precision where the type has it.
     fn splat_f64(v: f64) -> Self;
     /// Square root per lane.

@@ -77,6 +77,16 @@ impl Tile {
     }
 }
 
+/// The hit points of a packet: where, the normal there and the hit threshold, with their
+/// lanes unpacked for the per-lane work.
+struct Hit<'a, T: Real> {
+    p: V3<T>,
+    n: V3<T>,
+    eps: T,
+    p_lanes: &'a Lanes3,
+    n_lanes: &'a Lanes3,
+}
+
 /// A scene prepared for rendering at its image size.
 #[derive(Clone, Debug)]
 pub struct Kernel {
@@ -437,18 +447,20 @@ impl Kernel {
             T::from_lanes(|k| dirs[k].z),
         );
         let m = self.find_surface(ro, rd, &near, &far, &seed);
+        let steps = unpack(m.steps);
         for k in 0..lanes {
             out[k] = PixelValue {
                 color: self.background(dirs[k]),
                 depth: f32::INFINITY,
                 normal: Vec3::ZERO,
-                steps: m.steps.lane(k) as u32,
+                steps: steps[k] as u32,
             };
         }
         if !m.hit.any() {
             return;
         }
         let p = ro.along(rd, m.t);
+        let p_lanes = Lanes3::of(p);
         let eps = self.eps.at(m.t);
         let n = match self.method {
             MarchMethod::Sphere => estimate_normal(self, p, eps, self.normal),
@@ -457,7 +469,7 @@ impl Kernel {
                 for (k, nk) in normals.iter_mut().enumerate().take(lanes) {
                     if m.hit.lane(k) {
                         let (x, y) = xy(k);
-                        *nk = self.normal_from_depths(x, y, lane3(p, k), dirs[k], seed(k));
+                        *nk = self.normal_from_depths(x, y, p_lanes.at(k), dirs[k], seed(k));
                     }
                 }
                 V3::new(
@@ -472,18 +484,27 @@ impl Kernel {
             for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
                 if m.hit.lane(k) {
                     let mut trap = coloring.recorder();
-                    self.fractal.de(V3::<f32>::splat(lane3(p, k)), &mut trap);
+                    self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
                     *d = coloring.diffuse(&trap, self.diffuse);
                 }
             }
         }
         let mut color = [self.ambient; MAX_LANES];
+        let n_lanes = Lanes3::of(n);
+        let at = Hit {
+            p,
+            n,
+            eps,
+            p_lanes: &p_lanes,
+            n_lanes: &n_lanes,
+        };
         for light in &self.lights {
-            self.add_light(light, &m, p, n, eps, &dirs, &diffuse, &mut color);
+            self.add_light(light, &m, &at, &dirs, &diffuse, &mut color);
         }
+        let ts = unpack(m.t);
         for k in 0..lanes {
             if m.hit.lane(k) {
-                let t = m.t.lane(k);
+                let t = ts[k];
                 let mut c = color[k];
                 if let Some(ln_a) = self.ln_attenuation {
                     c *= (ln_a * t).exp();
@@ -491,7 +512,7 @@ impl Kernel {
                 out[k] = PixelValue {
                     color: c,
                     depth: t,
-                    normal: lane3(n, k),
+                    normal: n_lanes.at(k),
                     steps: out[k].steps,
                 };
             }
@@ -500,19 +521,17 @@ impl Kernel {
 
     /// Adds one light's reflection to the hit lanes of `color`: a shadow ray per lane
     /// facing it (hard, or soft from its radius), then Phong per lane.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn add_light<T: Lanes>(
         &self,
         light: &PreparedLight,
         m: &March<T>,
-        p: V3<T>,
-        n: V3<T>,
-        eps: T,
+        at: &Hit<'_, T>,
         dirs: &[Vec3; MAX_LANES],
         diffuse: &[Vec3; MAX_LANES],
         color: &mut [Vec3; MAX_LANES],
     ) {
+        let (p, n, eps) = (at.p, at.n, at.eps);
         let one = T::splat(1.0);
         let (l, dist) = match light.emitter {
             Emitter::Directional(l) => (V3::splat(l), T::splat(f32::INFINITY)),
@@ -530,10 +549,11 @@ impl Kernel {
         let visible = if !self.shadows {
             T::select(facing, one, T::splat(0.0))
         } else {
+            let (l_lanes, dists) = (Lanes3::of(l), unpack(dist));
             let t_max = T::from_lanes(|k| {
-                let exit =
-                    sphere_interval(lane3(p, k), lane3(l, k), self.bound).map_or(0.0, |(_, t1)| t1);
-                exit.min(dist.lane(k)).min(self.max_distance)
+                let exit = sphere_interval(at.p_lanes.at(k), l_lanes.at(k), self.bound)
+                    .map_or(0.0, |(_, t1)| t1);
+                exit.min(dists[k]).min(self.max_distance)
             });
             let de = self;
             let steps = self.limits.max_steps;
@@ -559,18 +579,19 @@ impl Kernel {
                 }
             }
         };
+        let (visible, dists, l_lanes) = (unpack(visible), unpack(dist), Lanes3::of(l));
         for k in 0..T::LANES {
-            let v = visible.lane(k);
+            let v = visible[k];
             if !facing.lane(k) || v <= 0.0 {
                 continue;
             }
             let mut radiance = light.radiance;
             if let (Some(ln_a), Emitter::Point(_)) = (self.ln_attenuation, light.emitter) {
-                radiance *= (ln_a * dist.lane(k)).exp();
+                radiance *= (ln_a * dists[k]).exp();
             }
             let reflected = phong(
-                lane3(n, k),
-                lane3(l, k),
+                at.n_lanes.at(k),
+                l_lanes.at(k),
                 -dirs[k],
                 diffuse[k],
                 self.specular,
@@ -602,6 +623,37 @@ impl<T: Lanes> Solid<T> for Kernel {
     #[inline(always)]
     fn inside(&self, p: V3<T>) -> T::Mask {
         Kernel::inside(self, p)
+    }
+}
+
+/// Every lane of a lane type, at once.
+#[inline(always)]
+fn unpack<T: Real>(v: T) -> [f32; MAX_LANES] {
+    let mut out = [0.0; MAX_LANES];
+    v.store(&mut out);
+    out
+}
+
+/// Every lane of a lane vector, at once, for the per-lane (scalar) work.
+#[derive(Clone, Copy)]
+struct Lanes3 {
+    x: [f32; MAX_LANES],
+    y: [f32; MAX_LANES],
+    z: [f32; MAX_LANES],
+}
+
+impl Lanes3 {
+    #[inline(always)]
+    fn of<T: Real>(v: V3<T>) -> Self {
+        Lanes3 {
+            x: unpack(v.x),
+            y: unpack(v.y),
+            z: unpack(v.z),
+        }
+    }
+    #[inline(always)]
+    fn at(&self, k: usize) -> Vec3 {
+        Vec3::new(self.x[k], self.y[k], self.z[k])
     }
 }
 

@@ -140,6 +140,10 @@ impl<const N: usize> Real for Pack<N> {
         self.0[k]
     }
     #[inline(always)]
+    fn store(self, out: &mut [f32]) {
+        out[..N].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
     fn splat_f64(v: f64) -> Self {
         Pack([v as f32; N])
     }
@@ -444,7 +448,8 @@ pub fn band_rows(width: Width) -> u32 {
 }
 
 /// Renders pixels `x0..x1` of rows `y0..y0 + rows` (at most [`band_rows`]) a tile at a
-/// time, handing each pixel to `set` as (column from `x0`, row from `y0`, value). Each
+/// time, handing each run of a tile row's pixels to `set` as (column of the first from
+/// `x0`, row from `y0`, values). Each
 /// width runs in a function compiled for the instructions it needs where the CPU has them
 /// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably. Every pixel is the same whatever
 /// the band or tile it was traced in.
@@ -454,7 +459,7 @@ pub fn render_band(
     rows: u32,
     xs: (u32, u32),
     width: Width,
-    set: &mut dyn FnMut(usize, usize, PixelValue),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     let (cols, most) = shape(width);
     assert!(rows >= 1 && rows <= most, "{rows} rows in a band of {most}");
@@ -492,7 +497,7 @@ struct Band {
 fn render_tiles<T: Lanes>(
     kernel: &Kernel,
     band: Band,
-    set: &mut dyn FnMut(usize, usize, PixelValue),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     let Band {
         y0,
@@ -514,9 +519,7 @@ fn render_tiles<T: Lanes>(
         let out = &mut values[..(w * rows) as usize];
         kernel.pixels::<T>(tile, out);
         for (r, line) in out.chunks_exact(w as usize).enumerate() {
-            for (c, v) in line.iter().enumerate() {
-                set((x - x0) as usize + c, r, *v);
-            }
+            set((x - x0) as usize, r, line);
         }
         x += cols;
     }
@@ -617,7 +620,7 @@ pub mod x86 {
     pub(super) unsafe fn band_scalar_fma(
         kernel: &Kernel,
         band: Band,
-        set: &mut dyn FnMut(usize, usize, PixelValue),
+        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
     ) {
         render_tiles::<f32>(kernel, band, set)
     }
@@ -628,7 +631,7 @@ pub mod x86 {
     pub(super) unsafe fn band_4_fma(
         kernel: &Kernel,
         band: Band,
-        set: &mut dyn FnMut(usize, usize, PixelValue),
+        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
     ) {
         render_tiles::<Pack<4>>(kernel, band, set)
     }
@@ -835,6 +838,12 @@ where
             (false, k) => self.0.lane(k),
             (true, k) => self.1.lane(k),
         }
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [f32]) {
+        let (a, b) = out.split_at_mut(P::LANES);
+        self.0.store(a);
+        self.1.store(b);
     }
     #[inline(always)]
     fn splat_f64(v: f64) -> Self {

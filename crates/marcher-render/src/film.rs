@@ -47,13 +47,19 @@ impl Row<'_> {
         self.color
     }
 
+    /// Pixels `x..x + run.len()` of the row.
     #[inline]
-    pub(crate) fn set(&mut self, x: usize, v: PixelValue) {
-        self.color[x] = v.color.to_array();
+    pub(crate) fn set_run(&mut self, x: usize, run: &[PixelValue]) {
+        let color = &mut self.color[x..x + run.len()];
+        for (c, v) in color.iter_mut().zip(run) {
+            *c = v.color.to_array();
+        }
         if let Some((d, n, s)) = &mut self.aovs {
-            d[x] = v.depth;
-            n[x] = v.normal.to_array();
-            s[x] = v.steps;
+            for (i, v) in run.iter().enumerate() {
+                d[x + i] = v.depth;
+                n[x + i] = v.normal.to_array();
+                s[x + i] = v.steps;
+            }
         }
     }
 }

@@ -245,8 +245,8 @@ fn render_inner(
     let queue = std::sync::Mutex::new(bands.into_iter());
     let work = |b: &mut film::Band<'_>| {
         let (y0, rows) = (region.y + b.y, b.rows.len() as u32);
-        simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, v| {
-            b.rows[r].set(x, v)
+        simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, run| {
+            b.rows[r].set_run(x, run)
         });
         let n = rows as usize;
         let done_rows = rows_done.fetch_add(n, Ordering::Relaxed) + n;

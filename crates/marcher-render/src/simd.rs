@@ -58,7 +58,7 @@ pub(crate) fn render_band(
     rows: u32,
     xs: (u32, u32),
     lanes: Lanes,
-    set: &mut dyn FnMut(usize, usize, PixelValue),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     core_band(kernel, y0, rows, xs, lanes.width(), set)
 }

@@ -243,6 +243,10 @@ macro_rules! packet {
                 self.to_array()[k]
             }
             #[inline(always)]
+            fn store(self, out: &mut [f32]) {
+                out[..$n].copy_from_slice(&self.to_array());
+            }
+            #[inline(always)]
             fn splat_f64(v: f64) -> Self {
                 Self::splat(v as f32)
             }
@@ -559,7 +563,7 @@ fn inside_8(f: &Fractal, p: V3<F32x8>) -> M8 {
 pub(super) unsafe fn band_16(
     kernel: &Kernel,
     band: Band,
-    set: &mut dyn FnMut(usize, usize, PixelValue),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F32x16>>(kernel, band, set)
 }
@@ -572,7 +576,7 @@ pub(super) unsafe fn band_16(
 pub(super) unsafe fn band_8(
     kernel: &Kernel,
     band: Band,
-    set: &mut dyn FnMut(usize, usize, PixelValue),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F32x8>>(kernel, band, set)
 }
