@@ -85,8 +85,9 @@ struct RenderArgs {
     /// No progress bar and no summary.
     #[arg(short, long)]
     quiet: bool,
-    /// Rays traced at once: auto (the CPU's widest), scalar, 4, 8 or 16. Every choice
-    /// gives the same image; this is for measuring.
+    /// Packet width: auto (the CPU's widest), scalar, 4, 8 or 16 lanes (8 and 16 run two
+    /// packets in flight with AVX2 and AVX-512). Every choice gives the same image; this is
+    /// for measuring.
     #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
     lanes: LanesArg,
 }

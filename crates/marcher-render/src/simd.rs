@@ -1,5 +1,6 @@
-//! Choosing the packet width at run time: 16 lanes where the CPU has AVX-512, 8 with AVX2,
-//! 4 otherwise (SSE2 on every x86-64, NEON on every AArch64), or the scalar path on request.
+//! Choosing the packet width at run time: 16 lanes where the CPU has AVX-512, 8 with AVX2
+//! and FMA (two packets in flight in both), 4 otherwise (SSE2 on every x86-64, NEON on
+//! every AArch64), or the scalar path on request.
 //! Every width runs the same kernel source and gives the same bits; the rows themselves are
 //! `marcher_core::simd::render_band`.
 
@@ -16,9 +17,9 @@ pub enum Lanes {
     Scalar,
     /// Packets of 4.
     X4,
-    /// Packets of 8 (AVX2 when present).
+    /// Packets of 8 (AVX2 registers when present, two in flight).
     X8,
-    /// Packets of 16 (AVX-512 when present).
+    /// Packets of 16 (AVX-512 registers when present, two in flight).
     X16,
 }
 
