@@ -22,12 +22,45 @@ pub fn phong(
         SpecularModel::Blinn => n.dot((l + v).normalize_or_zero()),
         SpecularModel::Phong => (2.0 * n.dot(l) * n - l).dot(v),
     };
-    diffuse * lambert + specular * cos.max(0.0).powf(exponent)
+    diffuse * lambert + specular * power(cos.max(0.0), exponent)
+}
+
+/// xⁿ for x ≥ 0: by repeated multiplication for whole exponents up to 256 (the usual
+/// case, several times faster than a general power), else `powf`.
+#[inline]
+fn power(x: f32, n: f32) -> f32 {
+    if n.fract() == 0.0 && (0.0..=256.0).contains(&n) {
+        let (mut base, mut e, mut acc) = (x, n as u32, 1.0f32);
+        while e > 0 {
+            if e & 1 == 1 {
+                acc *= base;
+            }
+            base *= base;
+            e >>= 1;
+        }
+        acc
+    } else {
+        x.powf(n)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn whole_powers_are_the_general_power() {
+        for n in [0.0f32, 1.0, 2.0, 7.0, 30.0, 255.0, 256.0, 2.5, 300.0] {
+            for i in 0..=100 {
+                let x = i as f32 / 100.0;
+                let (a, b) = (power(x, n), x.powf(n));
+                assert!(
+                    (a - b).abs() <= 1e-5 * b.max(1e-30) + 1e-37,
+                    "{x}^{n}: {a} vs {b}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn head_on_light_gives_full_diffuse_and_specular() {
