@@ -5,7 +5,7 @@
 //! One source serves every lane width: [`Kernel::pixels`] traces a tile of `T::LANES`
 //! neighbouring pixels at once — marching, refinement, normals and shadow rays over lanes with
 //! masks — and shades each lane in scalar code. With `T = f32` it is the scalar reference;
-//! with `simd::Pack<N>` the SIMD engine; both give the same bits (tested).
+//! with the `simd` packets the SIMD engine; all give the same bits (tested).
 
 use crate::camera::Camera;
 use crate::fractal::{Fractal, PlaneView};
@@ -246,17 +246,17 @@ impl Kernel {
     #[inline(always)]
     pub fn pixels<T: Lanes>(&self, tile: Tile, out: &mut [PixelValue]) {
         let Tile { x0, y0, cols, w, h } = tile;
-        let count = (w * h) as usize;
+        let count = w as u64 * h as u64;
         assert!(
             w >= 1
                 && h >= 1
                 && w <= cols
-                && (cols * h) as usize <= T::LANES
+                && cols as u64 * h as u64 <= T::LANES as u64
                 && (T::LANES as u32).is_multiple_of(cols),
             "tile {tile:?} for {} lanes",
             T::LANES
         );
-        assert!(out.len() == count && T::LANES <= MAX_LANES);
+        assert!(out.len() as u64 == count && T::LANES <= MAX_LANES);
         // Lanes past the tile's edge repeat its last column or row; their results are
         // dropped.
         let (mut px, mut py) = ([0u32; MAX_LANES], [0u32; MAX_LANES]);

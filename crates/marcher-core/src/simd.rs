@@ -1,11 +1,13 @@
-//! Packets of `N` f32 lanes: the lane type of the SIMD engine.
+//! The SIMD engine's lane types and its dispatch.
 //!
-//! Every operation is a loop over a fixed-size array of plain IEEE arithmetic, which the
-//! compiler turns into vector instructions of whatever width the enclosing function is
-//! compiled for (see `marcher-render`'s dispatch: 16 lanes under AVX-512, 8 under AVX2,
-//! 4 on SSE and NEON). Multiply-adds are fused in every lane as in the scalar `f32` path
-//! ([`Real::mul_add`]), so each lane rounds exactly as the scalar path does: packets and
-//! the scalar reference give the same bits.
+//! [`Pack<N>`] is the portable packet: a fixed-size array whose every operation is a lane
+//! loop, which the compiler turns into vector instructions of whatever width the enclosing
+//! function is compiled for. On x86-64 the engine runs register packets instead (`avx`:
+//! one AVX-512 or AVX2 register per packet, intrinsics), two in flight ([`X2`]).
+//! [`render_band`] and [`de_batch`] pick the width and instruction set at run time.
+//! Multiply-adds are fused in every lane as in the scalar `f32` path ([`Real::mul_add`]),
+//! so each lane rounds exactly as the scalar path does: every packet type and the scalar
+//! reference give the same bits.
 
 use crate::Fractal;
 use crate::lane::{Mask, Real, V3, ln_f32};
@@ -236,6 +238,14 @@ mod tests {
                 );
                 let packed = f.de(p, &mut ());
                 let inside = f.inside(p);
+                // The portable packets' entry point (with FMA where the CPU has it).
+                let entry = <Pack<16> as Lanes>::fractal_de(&f, p);
+                assert_eq!(
+                    entry.0.map(f32::to_bits),
+                    packed.0.map(f32::to_bits),
+                    "{}",
+                    info.tag
+                );
                 #[cfg(target_arch = "x86_64")]
                 let registers = (
                     avx::tests::de16(&f, core::array::from_fn(at)),
@@ -364,37 +374,23 @@ macro_rules! fma_dispatched_lanes {
 
 fma_dispatched_lanes!(f32, de_f32, inside_f32, de_f32_fma, inside_f32_fma);
 fma_dispatched_lanes!(Pack<4>, de_4, inside_4, de_4_fma, inside_4_fma);
+// The portable 8- and 16-lane packets: what runs where the CPU lacks AVX2 or AVX-512 (the
+// x86-64 engine uses its register packets, `avx`, where it has them).
+fma_dispatched_lanes!(Pack<8>, de_8, inside_8, de_8_fma, inside_8_fma);
+fma_dispatched_lanes!(Pack<16>, de_16, inside_16, de_16_fma, inside_16_fma);
 
-/// The portable 8- and 16-lane packets: what runs where the CPU lacks AVX2 or AVX-512 (the
-/// x86-64 engine then uses its register packets, `avx`).
-macro_rules! portable_lanes {
-    ($t:ty, $de:ident, $inside:ident) => {
-        impl Lanes for $t {
-            #[inline(always)]
-            fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-                $de(f, p)
-            }
-            #[inline(always)]
-            fn fractal_inside(f: &Fractal, p: V3<Self>) -> <Self as Real>::Mask {
-                $inside(f, p)
-            }
-        }
-    };
-}
-
-portable_lanes!(Pack<8>, de_8, inside_8);
-portable_lanes!(Pack<16>, de_16, inside_16);
-
-/// How many rays the engine traces at once. Every width gives the same bits.
+/// The engine's packet width. Every width gives the same bits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Width {
     /// One ray at a time: the scalar reference.
     Scalar,
     /// Packets of 4 (SSE or NEON registers).
     X4,
-    /// Packets of 8 (one AVX2 register where the CPU has AVX2 and FMA).
+    /// Packets of 8: AVX2 registers, two in flight (16 rays), where the CPU has AVX2 and
+    /// FMA.
     X8,
-    /// Packets of 16 (one AVX-512 register where the CPU has AVX-512).
+    /// Packets of 16: AVX-512 registers, two in flight (32 rays), where the CPU has
+    /// AVX-512.
     X16,
 }
 
@@ -413,7 +409,7 @@ impl Width {
         Width::X4
     }
 
-    /// Lanes per packet (1 for the scalar path).
+    /// Lanes per packet (1 for the scalar path); packets may run two at a time.
     pub fn count(self) -> usize {
         match self {
             Width::Scalar => 1,
@@ -474,6 +470,9 @@ pub fn render_band(
         Width::X4 if x86::has_fma() => return unsafe { x86::band_4_fma(kernel, band, set) },
         Width::X8 if x86::has_avx2() => return unsafe { avx::band_8(kernel, band, set) },
         Width::X16 if x86::has_avx512() => return unsafe { avx::band_16(kernel, band, set) },
+        // SAFETY (both): as above; the portable packets with fused multiply-adds.
+        Width::X8 if x86::has_fma() => return unsafe { x86::band_8_fma(kernel, band, set) },
+        Width::X16 if x86::has_fma() => return unsafe { x86::band_16_fma(kernel, band, set) },
         _ => {}
     }
     match width {
@@ -613,6 +612,8 @@ pub mod x86 {
 
     fma_lanes!(f32, de_f32_fma, inside_f32_fma);
     fma_lanes!(Pack<4>, de_4_fma, inside_4_fma);
+    fma_lanes!(Pack<8>, de_8_fma, inside_8_fma);
+    fma_lanes!(Pack<16>, de_16_fma, inside_16_fma);
 
     /// # Safety
     /// The CPU must have FMA.
@@ -634,6 +635,28 @@ pub mod x86 {
         set: &mut dyn FnMut(usize, usize, &[PixelValue]),
     ) {
         render_tiles::<Pack<4>>(kernel, band, set)
+    }
+
+    /// # Safety
+    /// The CPU must have FMA.
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn band_8_fma(
+        kernel: &Kernel,
+        band: Band,
+        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+    ) {
+        render_tiles::<Pack<8>>(kernel, band, set)
+    }
+
+    /// # Safety
+    /// The CPU must have FMA.
+    #[target_feature(enable = "fma")]
+    pub(super) unsafe fn band_16_fma(
+        kernel: &Kernel,
+        band: Band,
+        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+    ) {
+        render_tiles::<Pack<16>>(kernel, band, set)
     }
 
     #[inline(never)]

@@ -27,9 +27,13 @@ pub fn encode_u8(v: f32, encoding: Encoding) -> u8 {
 /// exact subtraction: no library call, so a row of them vectorises.
 #[inline(always)]
 fn round_half_up(x: f32) -> u32 {
-    debug_assert!((0.0..16_777_216.0).contains(&x), "{x}");
-    // The callers clamp to [0, 1] and scale by at most 65535: `x` is finite, in range.
-    let x = x.clamp(0.0, 16_777_215.0);
+    // The callers clamp to [0, 1] and scale by at most 65535; NaN is mapped to 0 here too,
+    // so `x` is finite and in range whatever it was given.
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(0.0, 16_777_215.0)
+    };
     // SAFETY: `x` is finite and in [0, 2²⁴), where truncation to u32 is defined.
     let whole = unsafe { x.to_int_unchecked::<u32>() };
     whole + ((x - whole as f32) >= 0.5) as u32
@@ -321,5 +325,7 @@ mod tests {
         }
         check(0.0);
         check(0.49999997);
+        assert_eq!(round_half_up(f32::NAN), 0);
+        assert_eq!(round_half_up(f32::INFINITY), 16_777_215);
     }
 }

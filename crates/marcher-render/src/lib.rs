@@ -94,7 +94,7 @@ pub struct RenderOptions<'a> {
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Set to stop the render early; it then returns [`RenderError::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
-    /// Rays traced at once; every choice gives the same image.
+    /// The packet width (see [`Lanes`]); every choice gives the same image.
     pub lanes: Lanes,
     /// Render only this rectangle of the scene's image (a tile); the film is the
     /// rectangle's size and its pixels are bitwise those of the whole image.
@@ -235,9 +235,9 @@ fn render_inner(
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let stopped = || cancelled() || stop.load(Ordering::Relaxed);
     let total = region.height as usize;
-    // Bands of rows start at multiples of the band height in the whole image, so a region
-    // traces its pixels in the same tiles as the whole image would (either way each pixel
-    // is a function of its coordinates alone; aligned bands keep the tiles whole).
+    // Bands of rows start at multiples of the band height in the whole image, so a region's
+    // rows are grouped as the whole image's are (each pixel is a function of its
+    // coordinates alone either way, as lanes never mix).
     let band = simd::band_rows(opts.lanes);
     let bands = film.bands(|y| band - (region.y + y) % band);
     // The workers take bands top to bottom from one queue, so bands finish nearly in

@@ -45,7 +45,7 @@ impl Lanes {
         }
     }
 
-    /// Lanes per packet (1 for the scalar path).
+    /// Lanes per packet (1 for the scalar path); 8 and 16 run two packets at a time.
     pub fn count(self) -> usize {
         self.width().count()
     }

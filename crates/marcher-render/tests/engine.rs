@@ -66,7 +66,8 @@ fn progress_counts_every_row() {
         },
     )
     .unwrap();
-    // Rows complete a band at a time (at most 8 rows), and every row is counted once.
+    // Rows complete a band at a time (at most 8 rows: 4 today), and every row is counted
+    // once.
     assert_eq!(most.into_inner(), 48);
     assert!(calls.into_inner() >= 48 / 8);
 }

@@ -93,7 +93,8 @@ struct Map {
     offset: [f32; 3],
 }
 
-/// Per lane: (a, b) ordered so that a ≥ b — swapped where a < b, as a max and a min.
+/// Per lane: (a, b) ordered so that a ≥ b, as a max and a min — the swap where a < b (where
+/// a = b it may give the other zero's sign).
 #[inline(always)]
 fn order<T: Real>(a: T, b: T) -> (T, T) {
     (a.max(b), a.min(b))

@@ -11,8 +11,8 @@
 //! # Safety
 //!
 //! The types are private to the crate, and values of them are only made inside the entry
-//! points below, which are called only after the CPU was found to have the instructions
-//! (`has_avx512`, `has_avx2`). Every `unsafe` block here relies on that.
+//! points below (and the tests' helpers), which run only after the CPU was found to have
+//! the instructions (`has_avx512`, `has_avx2`). Every `unsafe` block here relies on that.
 
 use super::{Band, DeSource, Width, X2, X2Mask, de_body, inside_body, render_tiles};
 use crate::Fractal;
@@ -584,7 +584,7 @@ pub(super) unsafe fn band_8(
 /// The distance estimates at `src`'s points into `out`, 16 or 8 at a time.
 ///
 /// # Safety
-/// The CPU must have what `width`'s entry point needs (see [`row_16`], [`row_8`]).
+/// The CPU must have what `width`'s entry point needs (see [`band_16`], [`band_8`]).
 pub(super) unsafe fn de_batch(f: &Fractal, src: &DeSource, out: &mut [f32], width: Width) {
     match width {
         // SAFETY: the caller's contract.
