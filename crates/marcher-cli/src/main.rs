@@ -122,6 +122,27 @@ struct Failure {
     message: String,
 }
 
+/// Set by the first Ctrl-C (SIGINT) or SIGTERM during a render: the render stops at its next
+/// band and its temporary file is removed, then the process exits 130.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
+    // A second signal ends the process at once. `signal` is async-signal-safe.
+    // SAFETY: restoring the default disposition from a handler is allowed.
+    unsafe { libc::signal(signal, libc::SIG_DFL) };
+}
+
+/// Routes SIGINT and SIGTERM to [`INTERRUPTED`] for the rest of the process.
+fn catch_interrupts() {
+    let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler only stores to an atomic and calls `signal`, both
+        // async-signal-safe.
+        unsafe { libc::signal(signal, handler) };
+    }
+}
+
 fn bad_input(message: impl ToString) -> Failure {
     Failure {
         code: 2,
@@ -271,6 +292,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         ),
     };
     let toml = marcher_scene::to_toml_string(&scene);
+    catch_interrupts();
     let job = || -> Result<std::time::Duration, Failure> {
         let start = Instant::now();
         // The PNG is encoded as rows finish, while the rest renders.
@@ -281,7 +303,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
                 threads: None,
                 aovs: args.aovs.is_some(),
                 progress: Some(&progress),
-                cancel: None,
+                cancel: Some(&INTERRUPTED),
                 lanes: args.lanes.into(),
                 region: None,
             },
@@ -291,6 +313,10 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         )
         .map_err(|e| match e {
             StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
+            StreamError::Render(RenderError::Cancelled) => Failure {
+                code: 130,
+                message: format!("interrupted; {} was not written", args.output.display()),
+            },
             StreamError::Render(e) => runtime(e),
             StreamError::Rows(e) => {
                 runtime(format!("{}: cannot write: {e}", args.output.display()))

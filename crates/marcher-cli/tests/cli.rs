@@ -583,3 +583,47 @@ fn a_textured_render_re_renders_from_its_png_in_another_folder() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Ctrl-C during a render (SIGINT, as a terminal sends it) stops it: exit 130, the earlier
+/// file of that name untouched, and no temporary file left (the PNG is written while the
+/// image renders, so one exists until then).
+#[test]
+fn an_interrupted_render_leaves_the_earlier_file_and_no_temporary_one() {
+    let dir = TempDir::new("interrupt");
+    let out = dir.path("out.png");
+    fs::write(&out, b"the earlier result").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["render", JULIA, "-o", s(&out), "--quiet"])
+        .args(["--width", "6000", "--height", "4000", "--threads", "1"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run marcher");
+    // Wait until the render is under way: its temporary file exists.
+    let start = Instant::now();
+    while dir.entries().len() < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no temporary file appeared"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "marcher ended before the interrupt"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: sends a signal to the child's process id; no memory is involved.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
+        0
+    );
+    let result = child.wait_with_output().expect("wait for marcher");
+    let err = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(130), "stderr: {err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(
+        start.elapsed() < Duration::from_secs(60),
+        "the interrupt was slow to act"
+    );
+    assert_eq!(fs::read(&out).unwrap(), b"the earlier result");
+    assert_eq!(dir.entries(), vec!["out.png".to_string()]);
+}
