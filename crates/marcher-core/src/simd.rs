@@ -615,49 +615,25 @@ pub mod x86 {
     fma_lanes!(Pack<8>, de_8_fma, inside_8_fma);
     fma_lanes!(Pack<16>, de_16_fma, inside_16_fma);
 
-    /// # Safety
-    /// The CPU must have FMA.
-    #[target_feature(enable = "fma")]
-    pub(super) unsafe fn band_scalar_fma(
-        kernel: &Kernel,
-        band: Band,
-        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-    ) {
-        render_tiles::<f32>(kernel, band, set)
+    macro_rules! fma_band {
+        ($name:ident, $t:ty) => {
+            /// # Safety
+            /// The CPU must have FMA.
+            #[target_feature(enable = "fma")]
+            pub(super) unsafe fn $name(
+                kernel: &Kernel,
+                band: Band,
+                set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+            ) {
+                render_tiles::<$t>(kernel, band, set)
+            }
+        };
     }
 
-    /// # Safety
-    /// The CPU must have FMA.
-    #[target_feature(enable = "fma")]
-    pub(super) unsafe fn band_4_fma(
-        kernel: &Kernel,
-        band: Band,
-        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-    ) {
-        render_tiles::<Pack<4>>(kernel, band, set)
-    }
-
-    /// # Safety
-    /// The CPU must have FMA.
-    #[target_feature(enable = "fma")]
-    pub(super) unsafe fn band_8_fma(
-        kernel: &Kernel,
-        band: Band,
-        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-    ) {
-        render_tiles::<Pack<8>>(kernel, band, set)
-    }
-
-    /// # Safety
-    /// The CPU must have FMA.
-    #[target_feature(enable = "fma")]
-    pub(super) unsafe fn band_16_fma(
-        kernel: &Kernel,
-        band: Band,
-        set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-    ) {
-        render_tiles::<Pack<16>>(kernel, band, set)
-    }
+    fma_band!(band_scalar_fma, f32);
+    fma_band!(band_4_fma, Pack<4>);
+    fma_band!(band_8_fma, Pack<8>);
+    fma_band!(band_16_fma, Pack<16>);
 
     #[inline(never)]
     #[target_feature(enable = "avx512f,avx512vl,fma")]
