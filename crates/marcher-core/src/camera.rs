@@ -3,7 +3,7 @@
 //! Camera space is right-handed with +Y up, looking along −Z; the world may use any up
 //! vector (the peer scenes use +Z). Image rows run top to bottom.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// Where a pixel's rays go through.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -17,72 +17,92 @@ pub enum PixelOrigin {
     Corner,
 }
 
-/// A camera ready to generate rays for one image size.
-#[derive(Clone, Copy, Debug)]
-pub struct Camera {
-    /// The eye point (ray origin).
-    pub eye: Vec3,
-    forward: Vec3,
-    right: Vec3,
-    up: Vec3,
-    /// Image-plane height at distance 1: 2·tan(fov_y / 2).
-    plane_height: f32,
-    width: f32,
-    height: f32,
-    origin_offset: f32,
-}
-
-impl Camera {
-    /// Builds the camera; `up` need not be orthogonal to the view direction.
-    pub fn new(
-        eye: Vec3,
-        target: Vec3,
-        up: Vec3,
-        fov_y_deg: f32,
-        width: u32,
-        height: u32,
-        origin: PixelOrigin,
-    ) -> Self {
-        let forward = (target - eye).normalize_or(Vec3::NEG_Z);
-        let right = forward.cross(up).normalize_or(Vec3::X);
-        let up = right.cross(forward);
-        Camera {
-            eye,
-            forward,
-            right,
-            up,
-            plane_height: 2.0 * (0.5 * fov_y_deg.to_radians()).tan(),
-            width: width as f32,
-            height: height as f32,
-            origin_offset: match origin {
-                PixelOrigin::Center => 0.0,
-                PixelOrigin::Corner => -0.5,
-            },
+macro_rules! camera {
+    ($(#[$doc:meta])* $name:ident, $v:ty, $f:ty) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $name {
+            /// The eye point (ray origin).
+            pub eye: $v,
+            forward: $v,
+            right: $v,
+            up: $v,
+            /// Image-plane height at distance 1: 2·tan(fov_y / 2).
+            plane_height: $f,
+            width: $f,
+            height: $f,
+            origin_offset: $f,
         }
-    }
 
-    /// The unit direction through image point (`x`, `y`), in pixels from the top-left
-    /// corner, where (`px` + `dx`, `py` + `dy`) with `dx`, `dy` ∈ [0, 1) covers pixel
-    /// (`px`, `py`) — shifted by half a pixel for [`PixelOrigin::Corner`].
-    #[inline]
-    pub fn direction(&self, x: f32, y: f32) -> Vec3 {
-        let x = x + self.origin_offset;
-        let y = y + self.origin_offset;
-        let sx = (x / self.width - 0.5) * (self.width / self.height) * self.plane_height;
-        let sy = (0.5 - y / self.height) * self.plane_height;
-        (self.forward + self.right * sx + self.up * sy).normalize()
-    }
+        impl $name {
+            /// Builds the camera; `up` need not be orthogonal to the view direction.
+            pub fn new(
+                eye: $v,
+                target: $v,
+                up: $v,
+                fov_y_deg: $f,
+                width: u32,
+                height: u32,
+                origin: PixelOrigin,
+            ) -> Self {
+                let forward = (target - eye).normalize_or(<$v>::NEG_Z);
+                let right = forward.cross(up).normalize_or(<$v>::X);
+                let up = right.cross(forward);
+                $name {
+                    eye,
+                    forward,
+                    right,
+                    up,
+                    plane_height: 2.0 * (0.5 * fov_y_deg.to_radians()).tan(),
+                    width: width as $f,
+                    height: height as $f,
+                    origin_offset: match origin {
+                        PixelOrigin::Center => 0.0,
+                        PixelOrigin::Corner => -0.5,
+                    },
+                }
+            }
 
-    /// The angle one pixel subtends near the image centre (radians, small-angle).
-    pub fn pixel_angle(&self) -> f32 {
-        self.plane_height / self.height
-    }
+            /// The unit direction through image point (`x`, `y`), in pixels from the
+            /// top-left corner, where (`px` + `dx`, `py` + `dy`) with `dx`, `dy` ∈ [0, 1)
+            /// covers pixel (`px`, `py`) — shifted by half a pixel for
+            /// [`PixelOrigin::Corner`].
+            #[inline]
+            pub fn direction(&self, x: $f, y: $f) -> $v {
+                let x = x + self.origin_offset;
+                let y = y + self.origin_offset;
+                let sx = (x / self.width - 0.5) * (self.width / self.height) * self.plane_height;
+                let sy = (0.5 - y / self.height) * self.plane_height;
+                (self.forward + self.right * sx + self.up * sy).normalize()
+            }
 
-    /// The camera's up vector, orthogonal to the view direction.
-    pub fn up(&self) -> Vec3 {
-        self.up
-    }
+            /// The angle one pixel subtends near the image centre (radians, small-angle).
+            pub fn pixel_angle(&self) -> $f {
+                self.plane_height / self.height
+            }
+
+            /// The camera's up vector, orthogonal to the view direction.
+            pub fn up(&self) -> $v {
+                self.up
+            }
+        }
+    };
 }
+
+camera!(
+    /// A camera ready to generate rays for one image size.
+    Camera,
+    Vec3,
+    f32
+);
+
+camera!(
+    /// The camera in double precision, for deep zooms: at a field of view of 10⁻⁵ degrees
+    /// neighbouring pixels' rays differ by less than f32 resolves.
+    CameraF64,
+    DVec3,
+    f64
+);
 
 #[cfg(test)]
 mod tests {
@@ -114,6 +134,25 @@ mod tests {
         assert!((half_angle - 30.0).abs() < 1e-3, "{half_angle}");
         assert!(c.direction(0.0, 24.0).x < 0.0, "left is −x");
         assert!(c.direction(32.0, 48.0).y < 0.0, "bottom row is down");
+    }
+
+    #[test]
+    fn the_f64_camera_matches_the_f32_one() {
+        let c = cam(PixelOrigin::Center);
+        let d = CameraF64::new(
+            DVec3::new(1.0, 2.0, 5.0),
+            DVec3::new(1.0, 2.0, 0.0),
+            DVec3::Y,
+            60.0,
+            64,
+            48,
+            PixelOrigin::Center,
+        );
+        for (x, y) in [(0.0, 0.0), (10.5, 40.25), (63.0, 47.0)] {
+            let (a, b) = (c.direction(x as f32, y as f32), d.direction(x, y));
+            assert!((a.as_dvec3() - b).length() < 1e-6, "{a} vs {b}");
+        }
+        assert!((c.pixel_angle() as f64 - d.pixel_angle()).abs() < 1e-7);
     }
 
     #[test]

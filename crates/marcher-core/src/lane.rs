@@ -77,6 +77,18 @@ pub trait Real:
     }
     /// Every lane set to `v`, keeping f64 precision where the type has it.
     fn splat_f64(v: f64) -> Self;
+    /// True for double-precision lanes: the kernel then builds its rays in f64 too.
+    const F64: bool = false;
+    /// Lane `k` set to `f(k)`, keeping f64 precision where the type has it.
+    #[inline(always)]
+    fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+        Self::from_lanes(|k| f(k) as f32)
+    }
+    /// Lane `k`, at the type's own precision.
+    #[inline(always)]
+    fn lane_f64(self, k: usize) -> f64 {
+        self.lane(k) as f64
+    }
     /// Square root per lane.
     fn sqrt(self) -> Self;
     /// Natural logarithm per lane, of positive normal numbers. For `f32` lanes it is
@@ -182,10 +194,19 @@ impl MulAdd for f64 {
 }
 
 macro_rules! impl_real_for_float {
-    ($t:ty) => {
+    ($t:ty, $wide:expr) => {
         impl Real for $t {
             type Mask = bool;
             const LANES: usize = 1;
+            const F64: bool = $wide;
+            #[inline(always)]
+            fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+                f(0) as $t
+            }
+            #[inline(always)]
+            fn lane_f64(self, _: usize) -> f64 {
+                self as f64
+            }
             #[inline(always)]
             fn splat(v: f32) -> Self {
                 v as $t
@@ -246,8 +267,8 @@ macro_rules! impl_real_for_float {
     };
 }
 
-impl_real_for_float!(f32);
-impl_real_for_float!(f64);
+impl_real_for_float!(f32, false);
+impl_real_for_float!(f64, true);
 
 /// A 3-vector over a lane type: the points formulas are evaluated at.
 #[derive(Clone, Copy, Debug, PartialEq)]

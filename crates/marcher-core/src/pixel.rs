@@ -7,7 +7,7 @@
 //! masks — and shades each lane in scalar code. With `T = f32` it is the scalar reference;
 //! with the `simd` packets the SIMD engine; all give the same bits (tested).
 
-use crate::camera::Camera;
+use crate::camera::{Camera, CameraF64};
 use crate::fractal::{Fractal, PlaneView};
 use crate::lane::{Field, Mask, Real, Solid, V3};
 use crate::march::{
@@ -15,10 +15,10 @@ use crate::march::{
 };
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
-use crate::scene::{EpsilonMode, LightKind, MarchMethod, Scene, SpecularModel};
+use crate::scene::{EpsilonMode, LightKind, MarchMethod, Precision, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
 use crate::simd::{Lanes, MAX_LANES};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// One pixel's result.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -91,6 +91,9 @@ struct Hit<'a, T: Real> {
 #[derive(Clone, Debug)]
 pub struct Kernel {
     camera: Camera,
+    /// The camera in f64, for `precision = "f64"`.
+    camera_f64: CameraF64,
+    precision: Precision,
     fractal: Fractal,
     bound: f32,
     eps: Epsilon,
@@ -116,6 +119,8 @@ pub struct Kernel {
     plane: Option<PlaneView>,
     /// The clipping half-space n·p ≤ d as (unit n, d).
     clip: Option<(Vec3, f32)>,
+    /// The same in f64, for `precision = "f64"`.
+    clip_f64: Option<(DVec3, f64)>,
     width: u32,
     height: u32,
 }
@@ -134,6 +139,15 @@ impl Kernel {
             v3(cam.target),
             v3(cam.up),
             cam.fov_y_deg as f32,
+            img.width,
+            img.height,
+            cam.pixel_origin,
+        );
+        let camera_f64 = CameraF64::new(
+            DVec3::from_array(cam.eye),
+            DVec3::from_array(cam.target),
+            DVec3::from_array(cam.up),
+            cam.fov_y_deg,
             img.width,
             img.height,
             cam.pixel_origin,
@@ -174,6 +188,8 @@ impl Kernel {
         let mat = &scene.material;
         Kernel {
             camera,
+            camera_f64,
+            precision: m.precision,
             bound: scene.fractal.bounding_radius(),
             fractal: scene.fractal.clone(),
             eps,
@@ -206,15 +222,31 @@ impl Kernel {
                 let len = n.length().max(1e-12);
                 (n / len, scene.clip.offset as f32)
             }),
+            clip_f64: scene.clip.enabled.then(|| {
+                let n = DVec3::from_array(scene.clip.normal);
+                (n / n.length().max(1e-12), scene.clip.offset)
+            }),
             width: img.width,
             height: img.height,
         }
+    }
+
+    /// The number type the scene's rays are traced in: the engine traces `f64` scenes with
+    /// `f64` lanes, one ray at a time.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 
     /// The distance estimate of the fractal cut by the clipping half-space.
     #[inline(always)]
     fn de<T: Lanes>(&self, p: V3<T>) -> T {
         let d = T::fractal_de(&self.fractal, p);
+        if T::F64 {
+            return match self.clip_f64 {
+                None => d,
+                Some((n, offset)) => d.max(splat_f64(n).dot(p) - T::splat_f64(offset)),
+            };
+        }
         match self.clip {
             None => d,
             Some((n, offset)) => d.max(V3::splat(n).dot(p) - T::splat(offset)),
@@ -225,17 +257,27 @@ impl Kernel {
     #[inline(always)]
     fn inside<T: Lanes>(&self, p: V3<T>) -> T::Mask {
         let inside = T::fractal_inside(&self.fractal, p);
+        if T::F64 {
+            return match self.clip_f64 {
+                None => inside,
+                Some((n, offset)) => inside & splat_f64(n).dot(p).le(T::splat_f64(offset)),
+            };
+        }
         match self.clip {
             None => inside,
             Some((n, offset)) => inside & V3::splat(n).dot(p).le(T::splat(offset)),
         }
     }
 
-    /// Pixel (`px`, `py`), counted from the top-left, by the scalar path.
+    /// Pixel (`px`, `py`), counted from the top-left, by the scalar path (in f64 where the
+    /// scene asks for it).
     #[inline(always)]
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
         let mut out = [PixelValue::default()];
-        self.pixels::<f32>(Tile::single(px, py), &mut out);
+        match self.precision {
+            Precision::F32 => self.pixels::<f32>(Tile::single(px, py), &mut out),
+            Precision::F64 => self.pixels::<f64>(Tile::single(px, py), &mut out),
+        }
         out[0]
     }
 
@@ -435,17 +477,34 @@ impl Kernel {
         let (mut near, mut far) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES]);
         for k in 0..lanes {
             let (x, y) = xy(k);
-            dirs[k] = self.camera.direction(x, y);
+            dirs[k] = if T::F64 {
+                self.camera_f64.direction(x as f64, y as f64).as_vec3()
+            } else {
+                self.camera.direction(x, y)
+            };
             if let Some((t0, t1)) = sphere_interval(eye, dirs[k], self.bound) {
                 (near[k], far[k]) = (t0, t1.min(self.max_distance));
             }
         }
-        let ro = V3::<T>::splat(eye);
-        let rd = V3::new(
-            T::from_lanes(|k| dirs[k].x),
-            T::from_lanes(|k| dirs[k].y),
-            T::from_lanes(|k| dirs[k].z),
-        );
+        let (ro, rd) = if T::F64 {
+            // Double precision: the eye and the ray directions in f64 too (at a deep zoom
+            // neighbouring pixels' f32 directions coincide). f64 lanes are scalar.
+            let (x, y) = xy(0);
+            let (e, d) = (
+                self.camera_f64.eye,
+                self.camera_f64.direction(x as f64, y as f64),
+            );
+            (splat_f64(e), splat_f64(d))
+        } else {
+            (
+                V3::<T>::splat(eye),
+                V3::new(
+                    T::from_lanes(|k| dirs[k].x),
+                    T::from_lanes(|k| dirs[k].y),
+                    T::from_lanes(|k| dirs[k].z),
+                ),
+            )
+        };
         let m = self.find_surface(ro, rd, &near, &far, &seed);
         let steps = unpack(m.steps);
         for k in 0..lanes {
@@ -481,11 +540,20 @@ impl Kernel {
         };
         let mut diffuse = [self.diffuse; MAX_LANES];
         if let Some(coloring) = &self.trap {
-            for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
-                if m.hit.lane(k) {
-                    let mut trap = coloring.recorder();
-                    self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
-                    *d = coloring.diffuse(&trap, self.diffuse);
+            if T::F64 {
+                // The orbit of the f64 hit point itself (f64 lanes are scalar).
+                if m.hit.lane(0) {
+                    let mut trap = coloring.recorder::<T>();
+                    self.fractal.de(p, &mut trap);
+                    diffuse[0] = coloring.diffuse(&trap, self.diffuse);
+                }
+            } else {
+                for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
+                    if m.hit.lane(k) {
+                        let mut trap = coloring.recorder::<f32>();
+                        self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
+                        *d = coloring.diffuse(&trap, self.diffuse);
+                    }
                 }
             }
         }
@@ -655,6 +723,12 @@ impl Lanes3 {
     fn at(&self, k: usize) -> Vec3 {
         Vec3::new(self.x[k], self.y[k], self.z[k])
     }
+}
+
+/// Every lane of every component from an f64 vector, at the lane type's precision.
+#[inline(always)]
+fn splat_f64<T: Real>(v: DVec3) -> V3<T> {
+    V3::new(T::splat_f64(v.x), T::splat_f64(v.y), T::splat_f64(v.z))
 }
 
 /// Lane `k` of a lane vector, as a scalar vector.

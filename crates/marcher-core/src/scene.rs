@@ -145,6 +145,20 @@ pub enum MarchMethod {
     BruteRandom,
 }
 
+/// The number type rays are traced in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Precision {
+    /// Single precision, in SIMD packets: the fast default, good down to fields of view of
+    /// about 0.01 degrees near unit coordinates.
+    #[default]
+    F32,
+    /// Double precision for deep zooms: camera rays, marching, normals, shadows and orbit
+    /// traps in f64, from the same formula source, one ray at a time.
+    F64,
+}
+
 /// Sphere-tracing settings.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
@@ -171,6 +185,8 @@ pub struct MarchSpec {
     pub refine_steps: u32,
     /// Gradient sampling for normals.
     pub normal: NormalMethod,
+    /// Single (`f32`) or double (`f64`) precision.
+    pub precision: Precision,
 }
 
 impl Default for MarchSpec {
@@ -186,6 +202,7 @@ impl Default for MarchSpec {
             relaxation: 1.0,
             refine_steps: 12,
             normal: NormalMethod::Central,
+            precision: Precision::F32,
         }
     }
 }

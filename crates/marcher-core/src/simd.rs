@@ -12,6 +12,7 @@
 use crate::Fractal;
 use crate::lane::{Mask, Real, V3, ln_f32};
 use crate::pixel::{Kernel, PixelValue, Tile};
+use crate::scene::Precision;
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
 /// The widest packet any path uses.
@@ -344,6 +345,20 @@ baseline_lanes!(f32, de_f32, inside_f32);
 baseline_lanes!(Pack<4>, de_4, inside_4);
 baseline_lanes!(Pack<8>, de_8, inside_8);
 baseline_lanes!(Pack<16>, de_16, inside_16);
+baseline_lanes!(f64, de_f64, inside_f64);
+
+/// Double precision, one ray at a time (`precision = "f64"`): f64 multiply-adds are not
+/// fused, so no entry point needs FMA.
+impl Lanes for f64 {
+    #[inline(always)]
+    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+        de_f64(f, p)
+    }
+    #[inline(always)]
+    fn fractal_inside(f: &Fractal, p: V3<Self>) -> bool {
+        inside_f64(f, p)
+    }
+}
 
 /// Lane types whose evaluation has an FMA entry point on x86-64 (the scalar reference and
 /// the 4-lane packets, which run on every CPU): used there when the CPU has FMA.
@@ -459,6 +474,9 @@ pub fn render_band(
 ) {
     let (cols, most) = shape(width);
     assert!(rows >= 1 && rows <= most, "{rows} rows in a band of {most}");
+    if kernel.precision() == Precision::F64 {
+        return render_f64(kernel, y0, rows, xs, set);
+    }
     let band = Band { y0, rows, xs, cols };
     #[cfg(target_arch = "x86_64")]
     match width {
@@ -480,6 +498,23 @@ pub fn render_band(
         Width::X4 => render_tiles::<Pack<4>>(kernel, band, set),
         Width::X8 => render_tiles::<Pack<8>>(kernel, band, set),
         Width::X16 => render_tiles::<Pack<16>>(kernel, band, set),
+    }
+}
+
+/// A band in double precision: one ray at a time, whatever the width.
+fn render_f64(
+    kernel: &Kernel,
+    y0: u32,
+    rows: u32,
+    (x0, x1): (u32, u32),
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    let mut value = [PixelValue::default()];
+    for r in 0..rows {
+        for x in x0..x1 {
+            kernel.pixels::<f64>(Tile::single(x, y0 + r), &mut value);
+            set((x - x0) as usize, r as usize, &value);
+        }
     }
 }
 

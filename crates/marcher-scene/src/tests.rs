@@ -330,3 +330,25 @@ fn nested_arrays_dotted_keys_and_inline_tables_are_located() {
     let e = err("camera = { eye = [0, 0, 3], bogus = 1 }\n");
     assert!(e.contains("camera.bogus: unknown field"), "{e}");
 }
+
+#[test]
+fn precision_is_read_and_checked() {
+    use marcher_core::scene::{MarchMethod, Precision};
+    let s = from_toml_str("[march]\nprecision = \"f64\"\n", "s.toml").unwrap();
+    assert_eq!(s.march.precision, Precision::F64);
+    assert_eq!(from_toml_str(&to_toml_string(&s), "rt.toml").unwrap(), s);
+    assert_eq!(Scene::default().march.precision, Precision::F32);
+    let e = err("[march]\nprecision = \"f16\"\n");
+    assert!(e.starts_with("s.toml:2:13: march.precision: "), "{e}");
+    assert!(
+        e.contains("f32") && e.contains("f64"),
+        "names the choices: {e}"
+    );
+    let e = err("[march]\nmethod = \"brute\"\nprecision = \"f64\"\n");
+    assert!(
+        e.starts_with("s.toml:3:1: march.precision: \"f64\" needs method = \"sphere\""),
+        "{e}"
+    );
+    let ok = from_toml_str("[march]\nmethod = \"brute\"\n", "s.toml").unwrap();
+    assert_eq!(ok.march.method, MarchMethod::Brute);
+}

@@ -1,7 +1,7 @@
 //! Range and consistency checks with the field's path, for readable messages.
 
 use marcher_core::Scene;
-use marcher_core::scene::LightKind;
+use marcher_core::scene::{LightKind, MarchMethod, Precision};
 
 /// Most samples per side of a pixel (N of N×N).
 pub const MAX_SAMPLES: u32 = 32;
@@ -142,6 +142,13 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
         return fail(
             "march.relaxation",
             format!("must be at least 1 and below 2, got {}", m.relaxation),
+        );
+    }
+    if m.precision == Precision::F64 && m.method != MarchMethod::Sphere {
+        return fail(
+            "march.precision",
+            "\"f64\" needs method = \"sphere\" (the methods without a distance estimate \
+             trace in f32)",
         );
     }
 

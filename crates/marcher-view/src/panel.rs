@@ -10,7 +10,7 @@ use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
 use marcher_core::normal::NormalMethod;
 use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
 use marcher_core::scene::{
-    EpsilonMode, Light, LightKind, MarchMethod, Scene, SpecularModel, TrapMode,
+    EpsilonMode, Light, LightKind, MarchMethod, Precision, Scene, SpecularModel, TrapMode,
 };
 
 /// Most `max_samples` the viewer's refinement offers.
@@ -433,6 +433,17 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
                 .show_ui(ui, |ui| {
                     ui.selectable_value(&mut m.normal, NormalMethod::Central, "Central");
                     ui.selectable_value(&mut m.normal, NormalMethod::Forward, "Forward");
+                });
+            ui.end_row();
+            ui.label("precision").on_hover_text(
+                "f64 for deep zooms (fields of view below about 0.01 degrees): slower, one ray \
+                 at a time; needs the sphere method",
+            );
+            ComboBox::from_id_salt("precision")
+                .selected_text(format!("{:?}", m.precision))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut m.precision, Precision::F32, "F32");
+                    ui.selectable_value(&mut m.precision, Precision::F64, "F64");
                 });
             ui.end_row();
         });

@@ -96,12 +96,21 @@ impl TrapColoring {
     }
 
     /// A fresh recorder for one orbit.
-    pub fn recorder(&self) -> Trap<f32> {
+    pub fn recorder<T: Real>(&self) -> Trap<T> {
         Trap::new(self.point)
     }
 
-    /// The diffuse colour of a surface point whose orbit gave `trap`.
-    pub fn diffuse(&self, trap: &Trap<f32>, material: Vec3) -> Vec3 {
+    /// The diffuse colour of a surface point whose orbit gave `trap` (a one-lane recorder:
+    /// f32, or f64 for deep zooms).
+    pub fn diffuse<T: Real>(&self, trap: &Trap<T>, material: Vec3) -> Vec3 {
+        let trap = Trap {
+            x: trap.x.lane(0),
+            y: trap.y.lane(0),
+            z: trap.z.lane(0),
+            origin: trap.origin.lane(0),
+            point: trap.point.lane(0),
+            trap_point: V3::splat(self.point),
+        };
         let s = self.scale;
         let [a, b, c, d] = self.palette;
         let color = match self.mode {
