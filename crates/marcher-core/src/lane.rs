@@ -131,10 +131,9 @@ pub trait Real:
     }
 }
 
-/// ln x for positive normal `x`, from x = m·2ᵉ with m ∈ [√½, √2) and
-/// ln m = 2·atanh((m − 1)/(m + 1)) by its series to s⁹ (relative error below 1e-7).
-/// Branch-free, from basic operations and fused multiply-adds (Horner's rule), so it
-/// vectorises and rounds the same everywhere.
+/// ln x for positive normal `x`, from x = m·2ᵉ with m ∈ [√½, √2): see [`ln_reduced`].
+/// Branch-free, from basic operations and fused multiply-adds, so it vectorises and
+/// rounds the same everywhere.
 #[inline(always)]
 pub fn ln_f32(x: f32) -> f32 {
     let bits = x.to_bits();
@@ -143,13 +142,31 @@ pub fn ln_f32(x: f32) -> f32 {
     let big = m > core::f32::consts::SQRT_2;
     let m = if big { 0.5 * m } else { m };
     let e = (e + big as i32) as f32;
-    let s = (m - 1.0) / (m + 1.0);
-    let s2 = s * s;
-    let series = s2.mul_add(1.0 / 9.0, 1.0 / 7.0);
-    let series = s2.mul_add(series, 1.0 / 5.0);
-    let series = s2.mul_add(series, 1.0 / 3.0);
-    let series = s2.mul_add(series, 1.0);
-    e.mul_add(core::f32::consts::LN_2, (s + s) * series)
+    ln_reduced(m, e)
+}
+
+/// ln(m·2ᵉ) for m ∈ [√½, √2) and a whole `e`: with t = m − 1,
+/// ln m = t − t²/2 + t³·P(t), P of degree 8 (the Cephes `logf` minimax coefficients,
+/// relative error below 1e-7), evaluated by Estrin's scheme — no division, and a short
+/// dependency chain — and ln 2 split in two so e·ln 2 adds exactly. Every lane type runs
+/// these very operations, so scalar and packet paths agree to the bit.
+#[inline(always)]
+pub fn ln_reduced<T: Real>(m: T, e: T) -> T {
+    let c = T::splat;
+    let t = m - c(1.0);
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let q0 = t.mul_add(c(-2.499_999_4e-1), c(3.333_333e-1));
+    let q1 = t.mul_add(c(-1.666_805_8e-1), c(2.000_071_5e-1));
+    let q2 = t.mul_add(c(-1.242_014_1e-1), c(1.424_932_3e-1));
+    let q3 = t.mul_add(c(-1.151_461e-1), c(1.167_699_9e-1));
+    let r0 = q1.mul_add(t2, q0);
+    let r1 = q3.mul_add(t2, q2);
+    let p = (t4 * t4).mul_add(c(7.037_683_6e-2), r1.mul_add(t4, r0));
+    let low = e.mul_add(c(-2.121_944_4e-4), t2 * c(-0.5));
+    let y = (t * t2).mul_add(p, low);
+    // 0.693_359_4 is 355/512 exactly as an f32.
+    e.mul_add(c(0.693_359_4), t + y)
 }
 
 trait Ln {

@@ -269,15 +269,7 @@ macro_rules! packet {
                     let big = m.gt(Self::splat(core::f32::consts::SQRT_2));
                     let m = Self::select(big, Self::splat(0.5) * m, m);
                     let e = $t($cvt(e)) + Self::select(big, Self::splat(1.0), Self::splat(0.0));
-                    let one = Self::splat(1.0);
-                    let s = (m - one) / (m + one);
-                    let s2 = s * s;
-                    let c = |v: f32| Self::splat(v);
-                    let series = s2.mul_add(c(1.0 / 9.0), c(1.0 / 7.0));
-                    let series = s2.mul_add(series, c(1.0 / 5.0));
-                    let series = s2.mul_add(series, c(1.0 / 3.0));
-                    let series = s2.mul_add(series, one);
-                    e.mul_add(c(core::f32::consts::LN_2), (s + s) * series)
+                    crate::lane::ln_reduced(m, e)
                 }
             }
             #[inline(always)]
