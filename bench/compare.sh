@@ -8,7 +8,8 @@
 #   - Mandelbulber2 and POV-Ray: REPS+1 renders through the shared run.sh scripts
 #     (the first is dropped as a warm-up); POV-Ray only has julia_quat.
 #   - marcher compare of Marcher's PNG against each peer's PNG.
-# Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write).
+# Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write), and
+# REPS renders of the first scene with precision = "f64".
 # Prints medians (sort/awk) as a plain-text table.
 #
 # Usage:  bench/compare.sh
@@ -220,6 +221,21 @@ if [ "$status" = 0 ]; then
   fi
 fi
 
+# Double precision: the first scene again with precision = "f64", every core.
+f64_time="-"
+if [ "$status" = 0 ]; then
+  note "$tiny_scene: marcher, precision = \"f64\""
+  sed 's/^\[march\]/[march]\nprecision = "f64"/' "scenes/peers/$tiny_scene.toml" >"$out/$tiny_scene.f64.toml"
+  if grep -q '^precision = "f64"' "$out/$tiny_scene.f64.toml" &&
+     marcher_reps "$out/f64.marcher.log" "$out/$tiny_scene.f64.marcher.png" "$out/$tiny_scene.f64.toml"; then
+    f64_time="$(median "${runs[@]}")"
+    samples+=("$tiny_scene marcher-f64:${runs[*]}")
+  else
+    note "the f64 render failed (see $out/f64.marcher.log)"
+    status=1
+  fi
+fi
+
 # ---------------------------------------------------------------- report
 ncpu="$(nproc 2>/dev/null || echo '?')"
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)"
@@ -247,6 +263,9 @@ if [ "$tiny" = "-" ]; then
   echo "marcher fixed cost (16x12): not measured (a render failed)"
 else
   printf 'marcher fixed cost (16x12 %s, %s threads): %s s median\n' "$tiny_scene" "$ncpu" "$tiny"
+fi
+if [ "$f64_time" != "-" ]; then
+  printf 'marcher %s with precision = "f64" (%s threads): %s s median\n' "$tiny_scene" "$ncpu" "$f64_time"
 fi
 echo
 echo "ratio = peer median / marcher ${ncpu}-thread median (the peers use every core too)."
