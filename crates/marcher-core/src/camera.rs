@@ -3,6 +3,7 @@
 //! Camera space is right-handed with +Y up, looking along −Z; the world may use any up
 //! vector (the peer scenes use +Z). Image rows run top to bottom.
 
+use crate::lane::{Real, V3};
 use glam::{DVec3, Vec3};
 
 /// Where a pixel's rays go through.
@@ -104,6 +105,27 @@ camera!(
     f64
 );
 
+impl Camera {
+    /// [`Camera::direction`] over lanes: the same operations in the same order (plain
+    /// products and sums, no fused multiply-adds), so every lane holds `direction`'s bits.
+    #[inline(always)]
+    pub fn directions<T: Real>(&self, x: T, y: T) -> V3<T> {
+        let c = T::splat;
+        let x = x + c(self.origin_offset);
+        let y = y + c(self.origin_offset);
+        let sx = (x / c(self.width) - c(0.5)) * c(self.width / self.height) * c(self.plane_height);
+        let sy = (c(0.5) - y / c(self.height)) * c(self.plane_height);
+        let (f, r, u) = (self.forward, self.right, self.up);
+        let v = V3::new(
+            c(f.x) + c(r.x) * sx + c(u.x) * sy,
+            c(f.y) + c(r.y) * sx + c(u.y) * sy,
+            c(f.z) + c(r.z) * sx + c(u.z) * sy,
+        );
+        let inv = c(1.0) / (v.x * v.x + v.y * v.y + v.z * v.z).sqrt();
+        v * inv
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +175,17 @@ mod tests {
             assert!((a.as_dvec3() - b).length() < 1e-6, "{a} vs {b}");
         }
         assert!((c.pixel_angle() as f64 - d.pixel_angle()).abs() < 1e-7);
+    }
+
+    #[test]
+    fn directions_over_lanes_are_direction_to_the_bit() {
+        for origin in [PixelOrigin::Center, PixelOrigin::Corner] {
+            let c = cam(origin);
+            for (x, y) in [(0.0f32, 0.0f32), (10.5, 40.25), (63.0, 47.0), (31.7, 0.3)] {
+                let d = c.directions::<f32>(x, y);
+                assert_eq!(d.to_glam(), c.direction(x, y), "({x}, {y})");
+            }
+        }
     }
 
     #[test]

@@ -119,6 +119,24 @@ pub fn sphere_trace<T: Real>(
     March { hit, t, steps }
 }
 
+/// [`sphere_interval`] over lanes, from one origin, with the same operations in the same
+/// order: (near, far) per lane with far clipped to `far_limit`, and (0, 0) where the ray
+/// misses.
+#[inline(always)]
+pub fn sphere_intervals<T: Real>(ro: glam::Vec3, rd: V3<T>, r: f32, far_limit: f32) -> (T, T) {
+    let zero = T::splat(0.0);
+    let b = T::splat(ro.x) * rd.x + T::splat(ro.y) * rd.y + T::splat(ro.z) * rd.z;
+    let c = T::splat(ro.length_squared() - r * r);
+    let disc = b * b - c;
+    let s = disc.sqrt();
+    let (t0, t1) = (-b - s, -b + s);
+    let meets = !disc.lt(zero) & t1.gt(zero);
+    (
+        T::select(meets, t0.max(zero), zero),
+        T::select(meets, t1.min(T::splat(far_limit)), zero),
+    )
+}
+
 /// The parameter interval where the ray `ro + t·rd` (unit `rd`) lies inside the sphere of
 /// radius `r` about the origin, clipped to t ≥ 0; `None` if it misses.
 #[inline]

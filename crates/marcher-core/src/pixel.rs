@@ -11,7 +11,8 @@ use crate::camera::{Camera, CameraF64};
 use crate::fractal::{Fractal, PlaneView};
 use crate::lane::{Field, Mask, Real, Solid, V3};
 use crate::march::{
-    Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_trace,
+    Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_intervals,
+    sphere_trace,
 };
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
@@ -388,11 +389,10 @@ impl Kernel {
         &self,
         ro: V3<T>,
         rd: V3<T>,
-        near: &[f32; MAX_LANES],
-        far: &[f32; MAX_LANES],
+        t_near: T,
+        t_far: T,
         seed: impl Fn(usize) -> u32,
     ) -> March<T> {
-        let (t_near, t_far) = (T::from_lanes(|k| near[k]), T::from_lanes(|k| far[k]));
         let refine = self.limits.refine_steps.max(16);
         match self.method {
             MarchMethod::Sphere => {
@@ -402,6 +402,7 @@ impl Kernel {
                 brute_march(self, ro, rd, t_near, t_far, self.brute_steps, refine)
             }
             MarchMethod::BruteRandom => {
+                let (near, far) = (unpack(t_near), unpack(t_far));
                 let mut found = [March {
                     hit: false,
                     t: 0.0,
@@ -429,9 +430,8 @@ impl Kernel {
     fn hit_point(&self, x: f32, y: f32, seed: u32) -> Option<Vec3> {
         let (ro, rd) = (self.camera.eye, self.camera.direction(x, y));
         let (t0, t1) = sphere_interval(ro, rd, self.bound)?;
-        let (mut near, mut far) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
-        (near[0], far[0]) = (t0, t1.min(self.max_distance));
-        let m = self.find_surface::<f32>(V3::splat(ro), V3::splat(rd), &near, &far, |_| seed);
+        let (near, far) = (t0, t1.min(self.max_distance));
+        let m = self.find_surface::<f32>(V3::splat(ro), V3::splat(rd), near, far, |_| seed);
         m.hit.then(|| ro + rd * m.t)
     }
 
@@ -474,19 +474,7 @@ impl Kernel {
         let lanes = T::LANES;
         let eye = self.camera.eye;
         let mut dirs = [Vec3::ZERO; MAX_LANES];
-        let (mut near, mut far) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES]);
-        for k in 0..lanes {
-            let (x, y) = xy(k);
-            dirs[k] = if T::F64 {
-                self.camera_f64.direction(x as f64, y as f64).as_vec3()
-            } else {
-                self.camera.direction(x, y)
-            };
-            if let Some((t0, t1)) = sphere_interval(eye, dirs[k], self.bound) {
-                (near[k], far[k]) = (t0, t1.min(self.max_distance));
-            }
-        }
-        let (ro, rd) = if T::F64 {
+        let (ro, rd, near, far) = if T::F64 {
             // Double precision: the eye and the ray directions in f64 too (at a deep zoom
             // neighbouring pixels' f32 directions coincide). f64 lanes are scalar.
             let (x, y) = xy(0);
@@ -494,18 +482,23 @@ impl Kernel {
                 self.camera_f64.eye,
                 self.camera_f64.direction(x as f64, y as f64),
             );
-            (splat_f64(e), splat_f64(d))
+            dirs[0] = d.as_vec3();
+            let (near, far) = sphere_interval(eye, dirs[0], self.bound)
+                .map_or((0.0, 0.0), |(t0, t1)| (t0, t1.min(self.max_distance)));
+            (splat_f64(e), splat_f64(d), T::splat(near), T::splat(far))
         } else {
-            (
-                V3::<T>::splat(eye),
-                V3::new(
-                    T::from_lanes(|k| dirs[k].x),
-                    T::from_lanes(|k| dirs[k].y),
-                    T::from_lanes(|k| dirs[k].z),
-                ),
-            )
+            // Every lane's ray at once, to the bit of the scalar camera and interval.
+            let rd = self
+                .camera
+                .directions(T::from_lanes(|k| xy(k).0), T::from_lanes(|k| xy(k).1));
+            let (near, far) = sphere_intervals(eye, rd, self.bound, self.max_distance);
+            let d = Lanes3::of(rd);
+            for (k, dir) in dirs.iter_mut().enumerate().take(lanes) {
+                *dir = d.at(k);
+            }
+            (V3::<T>::splat(eye), rd, near, far)
         };
-        let m = self.find_surface(ro, rd, &near, &far, &seed);
+        let m = self.find_surface(ro, rd, near, far, &seed);
         let steps = unpack(m.steps);
         for k in 0..lanes {
             out[k] = PixelValue {
