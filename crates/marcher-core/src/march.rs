@@ -137,6 +137,19 @@ pub fn sphere_intervals<T: Real>(ro: glam::Vec3, rd: V3<T>, r: f32, far_limit: f
     )
 }
 
+/// Where the rays `ro + t·rd` (unit `rd`) leave the sphere of radius `r` about the origin,
+/// per lane: [`sphere_interval`]'s far end with its operations in its order, 0 where a ray
+/// misses or the sphere lies behind.
+#[inline(always)]
+pub fn sphere_exits<T: Real>(ro: V3<T>, rd: V3<T>, r: f32) -> T {
+    let zero = T::splat(0.0);
+    let b = ro.x * rd.x + ro.y * rd.y + ro.z * rd.z;
+    let c = (ro.x * ro.x + ro.y * ro.y + ro.z * ro.z) - T::splat(r * r);
+    let disc = b * b - c;
+    let t1 = -b + disc.sqrt();
+    T::select(!disc.lt(zero) & t1.gt(zero), t1, zero)
+}
+
 /// The parameter interval where the ray `ro + t·rd` (unit `rd`) lies inside the sphere of
 /// radius `r` about the origin, clipped to t ≥ 0; `None` if it misses.
 #[inline]

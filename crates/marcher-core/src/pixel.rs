@@ -11,13 +11,13 @@ use crate::camera::{Camera, CameraF64};
 use crate::fractal::{Fractal, PlaneView};
 use crate::lane::{Field, Mask, Real, Solid, V3};
 use crate::march::{
-    Epsilon, March, MarchLimits, brute_march, brute_random, sphere_interval, sphere_intervals,
-    sphere_trace,
+    Epsilon, March, MarchLimits, brute_march, brute_random, sphere_exits, sphere_interval,
+    sphere_intervals, sphere_trace,
 };
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, MarchMethod, Precision, Scene, SpecularModel};
-use crate::shade::{TrapColoring, hard_shadow, phong, soft_shadow};
+use crate::shade::{TrapColoring, hard_shadow, phong, phong_lanes, soft_shadow};
 use crate::simd::{Lanes, MAX_LANES};
 use glam::{DVec3, Vec3};
 
@@ -78,13 +78,14 @@ impl Tile {
     }
 }
 
-/// The hit points of a packet: where, the normal there and the hit threshold, with their
-/// lanes unpacked for the per-lane work.
+/// The hit points of a packet: where, the normal there, the hit threshold and the rays'
+/// directions, with the normals' lanes unpacked for the per-lane work.
 struct Hit<'a, T: Real> {
     p: V3<T>,
     n: V3<T>,
     eps: T,
-    p_lanes: &'a Lanes3,
+    /// The rays' directions.
+    rd: V3<T>,
     n_lanes: &'a Lanes3,
 }
 
@@ -556,7 +557,7 @@ impl Kernel {
             p,
             n,
             eps,
-            p_lanes: &p_lanes,
+            rd,
             n_lanes: &n_lanes,
         };
         for light in &self.lights {
@@ -610,12 +611,9 @@ impl Kernel {
         let visible = if !self.shadows {
             T::select(facing, one, T::splat(0.0))
         } else {
-            let (l_lanes, dists) = (Lanes3::of(l), unpack(dist));
-            let t_max = T::from_lanes(|k| {
-                let exit = sphere_interval(at.p_lanes.at(k), l_lanes.at(k), self.bound)
-                    .map_or(0.0, |(_, t1)| t1);
-                exit.min(dists[k]).min(self.max_distance)
-            });
+            let t_max = sphere_exits(p, l, self.bound)
+                .min(dist)
+                .min(T::splat(self.max_distance));
             let de = self;
             let steps = self.limits.max_steps;
             match (self.method, light.emitter) {
@@ -641,6 +639,15 @@ impl Kernel {
             }
         };
         let (visible, dists, l_lanes) = (unpack(visible), unpack(dist), Lanes3::of(l));
+        // Phong for every lane at once where the exponent allows, else per lane below.
+        let albedo = V3::new(
+            T::from_lanes(|k| diffuse[k].x),
+            T::from_lanes(|k| diffuse[k].y),
+            T::from_lanes(|k| diffuse[k].z),
+        );
+        let view = V3::new(-at.rd.x, -at.rd.y, -at.rd.z);
+        let spec = (self.specular, self.exponent, self.model);
+        let reflected = phong_lanes(n, l, view, albedo, spec.0, spec.1, spec.2).map(Lanes3::of);
         for k in 0..T::LANES {
             let v = visible[k];
             if !facing.lane(k) || v <= 0.0 {
@@ -650,15 +657,13 @@ impl Kernel {
             if let (Some(ln_a), Emitter::Point(_)) = (self.ln_attenuation, light.emitter) {
                 radiance *= (ln_a * dists[k]).exp();
             }
-            let reflected = phong(
-                at.n_lanes.at(k),
-                l_lanes.at(k),
-                -dirs[k],
-                diffuse[k],
-                self.specular,
-                self.exponent,
-                self.model,
-            );
+            let reflected = match &reflected {
+                Some(r) => r.at(k),
+                None => {
+                    let (n, l) = (at.n_lanes.at(k), l_lanes.at(k));
+                    phong(n, l, -dirs[k], diffuse[k], spec.0, spec.1, spec.2)
+                }
+            };
             color[k] += radiance * v * reflected;
         }
     }

@@ -1,5 +1,6 @@
 //! Phong and Blinn–Phong reflection (Phong 1975; Blinn 1977), in linear light.
 
+use crate::lane::{Real, V3};
 use crate::scene::SpecularModel;
 use glam::Vec3;
 
@@ -25,12 +26,66 @@ pub fn phong(
     diffuse * lambert + specular * power(cos.max(0.0), exponent)
 }
 
+/// [`phong`] over lanes, with its operations in its order, so every lane holds `phong`'s
+/// bits; `None` where the exponent is not whole or above 256 (then use [`phong`] per lane).
+#[allow(clippy::too_many_arguments)] // phong's arguments
+#[inline(always)]
+pub fn phong_lanes<T: Real>(
+    n: V3<T>,
+    l: V3<T>,
+    v: V3<T>,
+    diffuse: V3<T>,
+    specular: Vec3,
+    exponent: f32,
+    model: SpecularModel,
+) -> Option<V3<T>> {
+    let whole = whole_exponent(exponent)?;
+    let zero = T::splat(0.0);
+    // glam's dot product: plain products, summed left to right.
+    let dot = |a: V3<T>, b: V3<T>| a.x * b.x + a.y * b.y + a.z * b.z;
+    let ndl = dot(n, l);
+    let lambert = ndl.max(zero);
+    let cos = match model {
+        SpecularModel::Blinn => {
+            // normalize_or_zero: h·(1/|h|) where that factor is finite and positive.
+            let h = l + v;
+            let rcp = T::splat(1.0) / dot(h, h).sqrt();
+            let ok = rcp.lt(T::splat(f32::INFINITY)) & rcp.gt(zero);
+            dot(n, V3::select(ok, h * rcp, V3::new(zero, zero, zero)))
+        }
+        SpecularModel::Phong => {
+            let s = T::splat(2.0) * ndl;
+            dot(V3::new(s * n.x, s * n.y, s * n.z) - l, v)
+        }
+    };
+    let (mut base, mut e, mut acc) = (cos.max(zero), whole, T::splat(1.0));
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    let c = T::splat;
+    Some(V3::new(
+        diffuse.x * lambert + c(specular.x) * acc,
+        diffuse.y * lambert + c(specular.y) * acc,
+        diffuse.z * lambert + c(specular.z) * acc,
+    ))
+}
+
+/// `n` as a whole number, if it is one in 0…256.
+#[inline]
+fn whole_exponent(n: f32) -> Option<u32> {
+    (n.fract() == 0.0 && (0.0..=256.0).contains(&n)).then_some(n as u32)
+}
+
 /// xⁿ for x ≥ 0: by repeated multiplication for whole exponents up to 256 (the usual
 /// case, several times faster than a general power), else `powf`.
 #[inline]
 fn power(x: f32, n: f32) -> f32 {
-    if n.fract() == 0.0 && (0.0..=256.0).contains(&n) {
-        let (mut base, mut e, mut acc) = (x, n as u32, 1.0f32);
+    if let Some(mut e) = whole_exponent(n) {
+        let (mut base, mut acc) = (x, 1.0f32);
         while e > 0 {
             if e & 1 == 1 {
                 acc *= base;
@@ -47,6 +102,39 @@ fn power(x: f32, n: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn phong_over_lanes_is_phong_to_the_bit() {
+        let n = Vec3::new(0.3, 0.8, -0.2).normalize();
+        let d = Vec3::new(0.8, 0.4, 0.3);
+        let s = Vec3::splat(0.5);
+        for model in [SpecularModel::Blinn, SpecularModel::Phong] {
+            for (l, v) in [
+                (Vec3::new(0.2, 0.9, 0.1), Vec3::new(-0.1, 0.7, 0.6)),
+                (Vec3::new(-0.6, 0.2, 0.7), Vec3::new(0.6, -0.2, -0.7)),
+                (Vec3::new(0.0, -1.0, 0.0), Vec3::new(0.3, 0.3, 0.9)),
+            ] {
+                let (l, v) = (l.normalize(), v.normalize());
+                for e in [0.0, 1.0, 30.0, 45.0, 256.0] {
+                    let want = phong(n, l, v, d, s, e, model);
+                    let got = phong_lanes::<f32>(
+                        V3::splat(n),
+                        V3::splat(l),
+                        V3::splat(v),
+                        V3::splat(d),
+                        s,
+                        e,
+                        model,
+                    )
+                    .unwrap()
+                    .to_glam();
+                    assert_eq!(got, want, "{model:?} exponent {e}");
+                }
+            }
+            let splat = V3::<f32>::splat(n);
+            assert!(phong_lanes(splat, splat, splat, splat, s, 2.5, model).is_none());
+        }
+    }
 
     #[test]
     fn whole_powers_are_the_general_power() {
