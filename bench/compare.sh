@@ -225,7 +225,7 @@ fi
 f64_time="-"
 if [ "$status" = 0 ]; then
   note "$tiny_scene: marcher, precision = \"f64\""
-  sed 's/^\[march\]/[march]\nprecision = "f64"/' "scenes/peers/$tiny_scene.toml" >"$out/$tiny_scene.f64.toml"
+  awk '{ print } /^\[march\]/ { print "precision = \"f64\"" }' "scenes/peers/$tiny_scene.toml" >"$out/$tiny_scene.f64.toml"
   if grep -q '^precision = "f64"' "$out/$tiny_scene.f64.toml" &&
      marcher_reps "$out/f64.marcher.log" "$out/$tiny_scene.f64.marcher.png" "$out/$tiny_scene.f64.toml"; then
     f64_time="$(median "${runs[@]}")"

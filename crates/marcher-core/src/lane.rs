@@ -79,16 +79,6 @@ pub trait Real:
     fn splat_f64(v: f64) -> Self;
     /// True for double-precision lanes: the kernel then builds its rays in f64 too.
     const F64: bool = false;
-    /// Lane `k` set to `f(k)`, keeping f64 precision where the type has it.
-    #[inline(always)]
-    fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
-        Self::from_lanes(|k| f(k) as f32)
-    }
-    /// Lane `k`, at the type's own precision.
-    #[inline(always)]
-    fn lane_f64(self, k: usize) -> f64 {
-        self.lane(k) as f64
-    }
     /// Square root per lane.
     fn sqrt(self) -> Self;
     /// Natural logarithm per lane, of positive normal numbers. For `f32` lanes it is
@@ -157,9 +147,9 @@ pub fn ln_reduced<T: Real>(m: T, e: T) -> T {
     let t2 = t * t;
     let t4 = t2 * t2;
     let q0 = t.mul_add(c(-2.499_999_4e-1), c(3.333_333e-1));
-    let q1 = t.mul_add(c(-1.666_805_8e-1), c(2.000_071_5e-1));
+    let q1 = t.mul_add(c(-1.666_805_8e-1), c(2.000_071_4e-1));
     let q2 = t.mul_add(c(-1.242_014_1e-1), c(1.424_932_3e-1));
-    let q3 = t.mul_add(c(-1.151_461e-1), c(1.167_699_9e-1));
+    let q3 = t.mul_add(c(-1.151_461e-1), c(1.167_699_84e-1));
     let r0 = q1.mul_add(t2, q0);
     let r1 = q3.mul_add(t2, q2);
     let p = (t4 * t4).mul_add(c(7.037_683_6e-2), r1.mul_add(t4, r0));
@@ -202,8 +192,9 @@ impl MulAdd for f32 {
 }
 
 impl MulAdd for f64 {
-    /// Unfused: f64 lanes have no packet counterpart to agree with, and the plane formulas
-    /// that use them run outside the FMA entry points, where `f64::mul_add` is a call.
+    /// Unfused: f64 lanes have no packet counterpart to agree with, and they run outside
+    /// the FMA entry points (the plane formulas, and `precision = "f64"` scenes), where
+    /// `f64::mul_add` would be a call.
     #[inline(always)]
     fn lane_mul_add(self, a: Self, b: Self) -> Self {
         self * a + b
@@ -216,14 +207,6 @@ macro_rules! impl_real_for_float {
             type Mask = bool;
             const LANES: usize = 1;
             const F64: bool = $wide;
-            #[inline(always)]
-            fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
-                f(0) as $t
-            }
-            #[inline(always)]
-            fn lane_f64(self, _: usize) -> f64 {
-                self as f64
-            }
             #[inline(always)]
             fn splat(v: f32) -> Self {
                 v as $t

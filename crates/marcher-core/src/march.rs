@@ -119,14 +119,13 @@ pub fn sphere_trace<T: Real>(
     March { hit, t, steps }
 }
 
-/// [`sphere_interval`] over lanes, from one origin, with the same operations in the same
-/// order: (near, far) per lane with far clipped to `far_limit`, and (0, 0) where the ray
-/// misses.
+/// [`sphere_interval`] over lanes, with the same operations in the same order: (near, far)
+/// per lane with far clipped to `far_limit`, and (0, 0) where the ray misses.
 #[inline(always)]
-pub fn sphere_intervals<T: Real>(ro: glam::Vec3, rd: V3<T>, r: f32, far_limit: f32) -> (T, T) {
+pub fn sphere_intervals<T: Real>(ro: V3<T>, rd: V3<T>, r: f32, far_limit: f32) -> (T, T) {
     let zero = T::splat(0.0);
-    let b = T::splat(ro.x) * rd.x + T::splat(ro.y) * rd.y + T::splat(ro.z) * rd.z;
-    let c = T::splat(ro.length_squared() - r * r);
+    let b = ro.x * rd.x + ro.y * rd.y + ro.z * rd.z;
+    let c = (ro.x * ro.x + ro.y * ro.y + ro.z * ro.z) - T::splat(r * r);
     let disc = b * b - c;
     let s = disc.sqrt();
     let (t0, t1) = (-b - s, -b + s);

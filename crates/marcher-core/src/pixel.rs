@@ -3,8 +3,8 @@
 //! [`Kernel::pixels`] allocates nothing.
 //!
 //! One source serves every lane width: [`Kernel::pixels`] traces a tile of `T::LANES`
-//! neighbouring pixels at once — marching, refinement, normals and shadow rays over lanes with
-//! masks — and shades each lane in scalar code. With `T = f32` it is the scalar reference;
+//! neighbouring pixels at once — camera rays, marching, refinement, normals, shadow rays
+//! and Phong over lanes with masks — and keeps each lane's colour in scalar code. With `T = f32` it is the scalar reference;
 //! with the `simd` packets the SIMD engine; all give the same bits (tested).
 
 use crate::camera::{Camera, CameraF64};
@@ -383,7 +383,7 @@ impl Kernel {
         }
     }
 
-    /// Where the rays `ro + t·rd`, t ∈ [`near`, `far`] per lane, meet the surface, by the
+    /// Where the rays `ro + t·rd`, t ∈ [`t_near`, `t_far`] per lane, meet the surface, by the
     /// scene's method; `seed` drives random sampling.
     #[inline(always)]
     fn find_surface<T: Lanes>(
@@ -484,20 +484,21 @@ impl Kernel {
                 self.camera_f64.direction(x as f64, y as f64),
             );
             dirs[0] = d.as_vec3();
-            let (near, far) = sphere_interval(eye, dirs[0], self.bound)
-                .map_or((0.0, 0.0), |(t0, t1)| (t0, t1.min(self.max_distance)));
-            (splat_f64(e), splat_f64(d), T::splat(near), T::splat(far))
+            let (ro, rd) = (splat_f64(e), splat_f64(d));
+            let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
+            (ro, rd, near, far)
         } else {
             // Every lane's ray at once, to the bit of the scalar camera and interval.
             let rd = self
                 .camera
                 .directions(T::from_lanes(|k| xy(k).0), T::from_lanes(|k| xy(k).1));
-            let (near, far) = sphere_intervals(eye, rd, self.bound, self.max_distance);
+            let ro = V3::<T>::splat(eye);
+            let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
             let d = Lanes3::of(rd);
             for (k, dir) in dirs.iter_mut().enumerate().take(lanes) {
                 *dir = d.at(k);
             }
-            (V3::<T>::splat(eye), rd, near, far)
+            (ro, rd, near, far)
         };
         let m = self.find_surface(ro, rd, near, far, &seed);
         let steps = unpack(m.steps);
@@ -582,7 +583,7 @@ impl Kernel {
     }
 
     /// Adds one light's reflection to the hit lanes of `color`: a shadow ray per lane
-    /// facing it (hard, or soft from its radius), then Phong per lane.
+    /// facing it (hard, or soft from its radius), then Phong over the lanes.
     #[inline(always)]
     fn add_light<T: Lanes>(
         &self,

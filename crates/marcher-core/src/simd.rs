@@ -462,8 +462,9 @@ pub fn band_rows(width: Width) -> u32 {
 /// time, handing each run of a tile row's pixels to `set` as (column of the first from
 /// `x0`, row from `y0`, values). Each
 /// width runs in a function compiled for the instructions it needs where the CPU has them
-/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably. Every pixel is the same whatever
-/// the band or tile it was traced in.
+/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably; `precision = "f64"` scenes run
+/// one f64 ray at a time whatever `width` says. Every pixel is the same whatever the band
+/// or tile it was traced in.
 pub fn render_band(
     kernel: &Kernel,
     y0: u32,

@@ -67,8 +67,8 @@ fn a_spheres_depth_is_the_distance_to_its_front() {
 }
 
 /// A deep zoom onto the straight edge where a clipping plane cuts a sphere: the plane
-/// x = 0.5 seen face-on through a field of view of 10⁻⁶ degrees, so a pixel spans
-/// 1.1·10⁻⁹ radians. Columns left of the image centre see the sphere, the others the
+/// x = 0.5 seen edge-on through a field of view of 10⁻⁶ degrees, so a pixel spans
+/// 2.2·10⁻⁹ radians (4.7·10⁻⁹ scene units at the edge). Columns left of the image centre see the sphere, the others the
 /// cut-away part, in every row.
 fn deep_zoom_on_an_edge(precision: Precision) -> Vec<usize> {
     let mut scene = marcher_core::Scene {
@@ -83,8 +83,7 @@ fn deep_zoom_on_an_edge(precision: Precision) -> Vec<usize> {
     scene.clip.enabled = true;
     scene.clip.normal = [1.0, 0.0, 0.0];
     scene.clip.offset = 0.5;
-    // A threshold far below a pixel's footprint (2.3·10⁻⁹ at the edge), so the edge is
-    // where the geometry puts it.
+    // A threshold far below a pixel's footprint, so the edge is where the geometry puts it.
     scene.march.epsilon_mode = EpsilonMode::Absolute;
     scene.march.epsilon = 1e-12;
     scene.march.precision = precision;
@@ -106,8 +105,9 @@ fn precision_f64_resolves_a_deep_zoom_that_f32_cannot() {
         f64_edges.iter().all(|&e| e == 32),
         "f64: first miss per row {f64_edges:?}, the edge is at column 32"
     );
-    // In f32 a point's x near 0.5 is rounded to steps of 6·10⁻⁸, tens of pixels' footprints
-    // here: the edge lands columns off (38 on x86-64). This shows the scene is beyond f32,
+    // In f32 a point's x near 0.5 is rounded to steps of 6·10⁻⁸, 13 pixels' footprints
+    // here, so rounding to nearest moves the edge by up to about 6 columns (to 38 on
+    // x86-64). This shows the scene is beyond f32,
     // so the assertion above tests the f64 path.
     let f32_edges = deep_zoom_on_an_edge(Precision::F32);
     assert!(

@@ -254,7 +254,12 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
             vec3(ui, "target", &mut c.target, 0.01, (-1e6, 1e6));
             vec3(ui, "up", &mut c.up, 0.01, (-1e6, 1e6));
             ui.label("field of view °");
-            ui.add(Slider::new(&mut c.fov_y_deg, 1.0..=170.0));
+            // Logarithmic down to deep zooms, and only an edit clamps: a loaded 0.003° stays.
+            ui.add(
+                Slider::new(&mut c.fov_y_deg, 1e-6..=170.0)
+                    .logarithmic(true)
+                    .clamping(egui::SliderClamping::Edits),
+            );
             ui.end_row();
         });
     });

@@ -28,7 +28,6 @@ pub fn phong(
 
 /// [`phong`] over lanes, with its operations in its order, so every lane holds `phong`'s
 /// bits; `None` where the exponent is not whole or above 256 (then use [`phong`] per lane).
-#[allow(clippy::too_many_arguments)] // phong's arguments
 #[inline(always)]
 pub fn phong_lanes<T: Real>(
     n: V3<T>,

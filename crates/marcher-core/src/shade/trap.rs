@@ -103,6 +103,7 @@ impl TrapColoring {
     /// The diffuse colour of a surface point whose orbit gave `trap` (a one-lane recorder:
     /// f32, or f64 for deep zooms).
     pub fn diffuse<T: Real>(&self, trap: &Trap<T>, material: Vec3) -> Vec3 {
+        debug_assert_eq!(T::LANES, 1, "a one-lane recorder");
         let trap = Trap {
             x: trap.x.lane(0),
             y: trap.y.lane(0),
