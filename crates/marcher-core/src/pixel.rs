@@ -4,8 +4,9 @@
 //!
 //! One source serves every lane width: [`Kernel::pixels`] traces a tile of `T::LANES`
 //! neighbouring pixels at once — camera rays, marching, refinement, normals, shadow rays
-//! and Phong over lanes with masks — and keeps each lane's colour in scalar code. With `T = f32` it is the scalar reference;
-//! with the `simd` packets the SIMD engine; all give the same bits (tested).
+//! and Phong over lanes with masks — and keeps each lane's colour in scalar code. With
+//! `T = f32` it is the scalar reference; with the `simd` packets the SIMD engine; all give
+//! the same bits (tested).
 
 use crate::camera::{Camera, CameraF64};
 use crate::fractal::{Fractal, PlaneView};
