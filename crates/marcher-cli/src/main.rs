@@ -282,15 +282,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         }
     };
     // One pool for the render and the PNG's quantisation, sized by --threads.
-    let pool = match args.threads {
-        None => None,
-        Some(n) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| runtime(format!("could not start {n} threads: {e}")))?,
-        ),
-    };
+    let pool = marcher_render::thread_pool(args.threads).map_err(runtime)?;
     let toml = marcher_scene::to_toml_string(&scene);
     catch_interrupts();
     let job = || -> Result<std::time::Duration, Failure> {

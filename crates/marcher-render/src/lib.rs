@@ -209,24 +209,29 @@ pub(crate) fn checked_region(scene: &Scene, opts: &RenderOptions) -> Result<Regi
     Ok(region)
 }
 
-fn render_inner(
-    scene: &Scene,
-    opts: &RenderOptions,
-    sink: Option<&mut RowSink<'_>>,
-) -> Result<Film, StreamError> {
-    let region = checked_region(scene, opts)?;
-    let pool = match opts.threads {
-        None => None,
-        Some(n) => Some(
+/// A rayon pool of `threads` threads, or `None` (use the current pool) for `None`: what
+/// [`RenderOptions::threads`] asks for, for callers that run more than the render in it.
+pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, RenderError> {
+    threads
+        .map(|n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .map_err(|e| RenderError::Threads {
                     threads: n,
                     message: e.to_string(),
-                })?,
-        ),
-    };
+                })
+        })
+        .transpose()
+}
+
+fn render_inner(
+    scene: &Scene,
+    opts: &RenderOptions,
+    sink: Option<&mut RowSink<'_>>,
+) -> Result<Film, StreamError> {
+    let region = checked_region(scene, opts)?;
+    let pool = thread_pool(opts.threads)?;
     let kernel = Kernel::new(scene);
     let mut film = Film::new(region.width, region.height, opts.aovs);
     let xs = (region.x, region.x + region.width);
