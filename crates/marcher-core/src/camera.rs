@@ -19,7 +19,7 @@ pub enum PixelOrigin {
 }
 
 macro_rules! camera {
-    ($(#[$doc:meta])* $name:ident, $v:ty, $f:ty) => {
+    ($(#[$doc:meta])* $name:ident, $v:ty, $f:ty, $splat:ident) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug)]
         pub struct $name {
@@ -86,6 +86,27 @@ macro_rules! camera {
             pub fn up(&self) -> $v {
                 self.up
             }
+
+            /// `direction` over lanes: the same operations in the same order (plain
+            /// products and sums, no fused multiply-adds), at this camera's precision, so
+            /// every lane holds `direction`'s bits.
+            #[inline(always)]
+            pub fn directions<T: Real>(&self, x: T, y: T) -> V3<T> {
+                let c = T::$splat;
+                let x = x + c(self.origin_offset);
+                let y = y + c(self.origin_offset);
+                let sx =
+                    (x / c(self.width) - c(0.5)) * c(self.width / self.height) * c(self.plane_height);
+                let sy = (c(0.5) - y / c(self.height)) * c(self.plane_height);
+                let (f, r, u) = (self.forward, self.right, self.up);
+                let v = V3::new(
+                    c(f.x) + c(r.x) * sx + c(u.x) * sy,
+                    c(f.y) + c(r.y) * sx + c(u.y) * sy,
+                    c(f.z) + c(r.z) * sx + c(u.z) * sy,
+                );
+                let inv = c(1.0) / (v.x * v.x + v.y * v.y + v.z * v.z).sqrt();
+                v * inv
+            }
         }
     };
 }
@@ -94,7 +115,8 @@ camera!(
     /// A camera ready to generate rays for one image size.
     Camera,
     Vec3,
-    f32
+    f32,
+    splat
 );
 
 camera!(
@@ -102,29 +124,9 @@ camera!(
     /// neighbouring pixels' rays differ by less than f32 resolves.
     CameraF64,
     DVec3,
-    f64
+    f64,
+    splat_f64
 );
-
-impl Camera {
-    /// [`Camera::direction`] over lanes: the same operations in the same order (plain
-    /// products and sums, no fused multiply-adds), so every lane holds `direction`'s bits.
-    #[inline(always)]
-    pub fn directions<T: Real>(&self, x: T, y: T) -> V3<T> {
-        let c = T::splat;
-        let x = x + c(self.origin_offset);
-        let y = y + c(self.origin_offset);
-        let sx = (x / c(self.width) - c(0.5)) * c(self.width / self.height) * c(self.plane_height);
-        let sy = (c(0.5) - y / c(self.height)) * c(self.plane_height);
-        let (f, r, u) = (self.forward, self.right, self.up);
-        let v = V3::new(
-            c(f.x) + c(r.x) * sx + c(u.x) * sy,
-            c(f.y) + c(r.y) * sx + c(u.y) * sy,
-            c(f.z) + c(r.z) * sx + c(u.z) * sy,
-        );
-        let inv = c(1.0) / (v.x * v.x + v.y * v.y + v.z * v.z).sqrt();
-        v * inv
-    }
-}
 
 #[cfg(test)]
 mod tests {
@@ -138,6 +140,19 @@ mod tests {
             60.0,
             64,
             48,
+            origin,
+        )
+    }
+
+    /// An oblique camera in f64, so no product in its rays is trivial.
+    fn cam64(origin: PixelOrigin) -> CameraF64 {
+        CameraF64::new(
+            DVec3::new(1.0, 2.0, 5.0),
+            DVec3::new(0.3, -0.7, 0.2),
+            DVec3::new(0.1, 1.0, 0.2),
+            0.004,
+            640,
+            480,
             origin,
         )
     }
@@ -184,6 +199,10 @@ mod tests {
             for (x, y) in [(0.0f32, 0.0f32), (10.5, 40.25), (63.0, 47.0), (31.7, 0.3)] {
                 let d = c.directions::<f32>(x, y);
                 assert_eq!(d.to_glam(), c.direction(x, y), "({x}, {y})");
+                let c64 = cam64(origin);
+                let d = c64.directions::<f64>(x as f64, y as f64);
+                let want = c64.direction(x as f64, y as f64);
+                assert_eq!([d.x, d.y, d.z], want.to_array(), "f64 ({x}, {y})");
             }
         }
     }

@@ -68,6 +68,16 @@ pub trait Real:
     fn from_lanes(f: impl FnMut(usize) -> f32) -> Self;
     /// Lane `k` (as f32).
     fn lane(self, k: usize) -> f32;
+    /// Lane `k` set to `f(k)`, keeping f64 precision where the type has it.
+    #[inline(always)]
+    fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+        Self::from_lanes(|k| f(k) as f32)
+    }
+    /// Lane `k` at the lane type's precision, as f64.
+    #[inline(always)]
+    fn lane_f64(self, k: usize) -> f64 {
+        self.lane(k) as f64
+    }
     /// Every lane (as f32) into `out[..LANES]`, at once.
     #[inline(always)]
     fn store(self, out: &mut [f32]) {
@@ -82,8 +92,8 @@ pub trait Real:
     /// Square root per lane.
     fn sqrt(self) -> Self;
     /// Natural logarithm per lane, of positive normal numbers. For `f32` lanes it is
-    /// [`ln_f32`], the same arithmetic in every lane width, so scalar and packet paths agree
-    /// to the bit.
+    /// [`ln_f32`] and for `f64` lanes [`ln_f64`]: the same arithmetic in every lane width,
+    /// so scalar and packet paths agree to the bit.
     fn ln(self) -> Self;
     /// Absolute value per lane.
     fn abs(self) -> Self;
@@ -159,6 +169,48 @@ pub fn ln_reduced<T: Real>(m: T, e: T) -> T {
     e.mul_add(c(0.693_359_4), t + y)
 }
 
+/// ln x for positive normal `x`, in double precision, from x = m·2ᵉ with m ∈ [√½, √2): see
+/// [`ln_reduced_f64`]. Branch-free, from basic operations, so the f64 packets run the same
+/// arithmetic and round the same.
+#[inline(always)]
+pub fn ln_f64(x: f64) -> f64 {
+    let bits = x.to_bits();
+    let e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let big = m > core::f64::consts::SQRT_2;
+    let m = if big { 0.5 * m } else { m };
+    let e = (e + big as i64) as f64;
+    ln_reduced_f64(m, e)
+}
+
+/// ln(m·2ᵉ) for m ∈ [√½, √2) and a whole `e`, in double precision: with t = m − 1,
+/// ln m = t − t²/2 + t³·P(t)/Q(t), the Cephes `log` rational approximation (P of degree 5,
+/// Q monic of degree 5, relative error about 2e-16), both evaluated by Estrin's scheme, and
+/// ln 2 split in two so e·ln 2 adds exactly. Multiply-adds on f64 lanes are unfused (see
+/// [`Real::mul_add`]); every f64 lane type runs these very operations, so scalar and packet
+/// paths agree to the bit.
+#[inline(always)]
+pub fn ln_reduced_f64<T: Real>(m: T, e: T) -> T {
+    let c = T::splat_f64;
+    let t = m - c(1.0);
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    // P(t) = p0·t⁵ + p1·t⁴ + p2·t³ + p3·t² + p4·t + p5.
+    let pa = t.mul_add(c(17.936_867_850_781_983), c(7.708_387_337_558_854));
+    let pb = t.mul_add(c(4.705_791_198_788_817), c(14.498_922_534_161_093));
+    let pc = t.mul_add(c(1.018_756_638_045_809_3e-4), c(0.497_494_994_976_747));
+    let p = t4.mul_add(pc, t2.mul_add(pb, pa));
+    // Q(t) = t⁵ + q1·t⁴ + q2·t³ + q3·t² + q4·t + q5.
+    let qa = t.mul_add(c(71.154_475_061_856_39), c(23.125_162_012_676_533));
+    let qb = t.mul_add(c(45.227_914_583_753_225), c(82.987_526_691_277_67));
+    let qc = t + c(11.287_358_718_916_746);
+    let q = t4.mul_add(qc, t2.mul_add(qb, qa));
+    let low = e.mul_add(c(-2.121_944_400_546_905_7e-4), t2 * c(-0.5));
+    let y = (t * t2 * p / q) + low;
+    // 0.693359375 is 355/512, exact in a few bits, so e·0.693359375 is exact.
+    e.mul_add(c(0.693_359_375), t + y)
+}
+
 trait Ln {
     fn lane_ln(self) -> Self;
 }
@@ -173,7 +225,7 @@ impl Ln for f32 {
 impl Ln for f64 {
     #[inline(always)]
     fn lane_ln(self) -> Self {
-        self.ln()
+        ln_f64(self)
     }
 }
 
@@ -218,6 +270,14 @@ macro_rules! impl_real_for_float {
             #[inline(always)]
             fn lane(self, _: usize) -> f32 {
                 self as f32
+            }
+            #[inline(always)]
+            fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+                f(0) as $t
+            }
+            #[inline(always)]
+            fn lane_f64(self, _: usize) -> f64 {
+                self as f64
             }
             #[inline(always)]
             fn splat_f64(v: f64) -> Self {
@@ -405,6 +465,29 @@ mod tests {
             );
         }
         assert_eq!(ln_f32(1.0), 0.0);
+    }
+
+    #[test]
+    fn the_double_precision_logarithm_matches_the_library_one() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let x = 1e-300f64 * 1.003_46f64.powi(i);
+            let (a, b) = (ln_f64(x), x.ln());
+            let err = (a - b).abs() / b.abs().max(1.0);
+            worst = worst.max(err);
+            assert!(err <= 4e-16, "ln {x}: {a} vs {b}");
+        }
+        // Near 1, where the reduced argument is tiny and ln x ≈ x − 1.
+        for k in 1..2000 {
+            let x = 1.0 + k as f64 * 1.1e-7;
+            let (a, b) = (ln_f64(x), x.ln());
+            assert!((a - b).abs() <= 4e-16 * b.abs(), "ln {x}: {a} vs {b}");
+        }
+        assert_eq!(ln_f64(1.0), 0.0);
+        assert!(
+            worst > 0.0,
+            "a separate implementation, not the library call"
+        );
     }
 
     #[test]

@@ -235,7 +235,7 @@ impl Kernel {
     }
 
     /// The number type the scene's rays are traced in: the engine traces `f64` scenes with
-    /// `f64` lanes, one ray at a time.
+    /// `f64` lanes (packets of them where the CPU has AVX2 or AVX-512).
     pub fn precision(&self) -> Precision {
         self.precision
     }
@@ -474,33 +474,25 @@ impl Kernel {
         out: &mut [PixelValue; MAX_LANES],
     ) {
         let lanes = T::LANES;
-        let eye = self.camera.eye;
         let mut dirs = [Vec3::ZERO; MAX_LANES];
-        let (ro, rd, near, far) = if T::F64 {
-            // Double precision: the eye and the ray directions in f64 too (at a deep zoom
-            // neighbouring pixels' f32 directions coincide). f64 lanes are scalar.
-            let (x, y) = xy(0);
-            let (e, d) = (
-                self.camera_f64.eye,
-                self.camera_f64.direction(x as f64, y as f64),
-            );
-            dirs[0] = d.as_vec3();
-            let (ro, rd) = (splat_f64(e), splat_f64(d));
-            let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
-            (ro, rd, near, far)
+        // Every lane's ray at once, to the bit of the scalar camera and interval; in double
+        // precision the eye and the directions too (at a deep zoom neighbouring pixels' f32
+        // directions coincide).
+        let (x, y) = (T::from_lanes(|k| xy(k).0), T::from_lanes(|k| xy(k).1));
+        let (ro, rd) = if T::F64 {
+            let camera = &self.camera_f64;
+            (splat_f64(camera.eye), camera.directions(x, y))
         } else {
-            // Every lane's ray at once, to the bit of the scalar camera and interval.
-            let rd = self
-                .camera
-                .directions(T::from_lanes(|k| xy(k).0), T::from_lanes(|k| xy(k).1));
-            let ro = V3::<T>::splat(eye);
-            let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
-            let d = Lanes3::of(rd);
-            for (k, dir) in dirs.iter_mut().enumerate().take(lanes) {
-                *dir = d.at(k);
-            }
-            (ro, rd, near, far)
+            (
+                V3::<T>::splat(self.camera.eye),
+                self.camera.directions(x, y),
+            )
         };
+        let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
+        let d = Lanes3::of(rd);
+        for (k, dir) in dirs.iter_mut().enumerate().take(lanes) {
+            *dir = d.at(k);
+        }
         let m = self.find_surface(ro, rd, near, far, &seed);
         let steps = unpack(m.steps);
         for k in 0..lanes {
@@ -536,20 +528,20 @@ impl Kernel {
         };
         let mut diffuse = [self.diffuse; MAX_LANES];
         if let Some(coloring) = &self.trap {
-            if T::F64 {
-                // The orbit of the f64 hit point itself (f64 lanes are scalar).
-                if m.hit.lane(0) {
-                    let mut trap = coloring.recorder::<T>();
-                    self.fractal.de(p, &mut trap);
-                    diffuse[0] = coloring.diffuse(&trap, self.diffuse);
+            for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
+                if !m.hit.lane(k) {
+                    continue;
                 }
-            } else {
-                for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
-                    if m.hit.lane(k) {
-                        let mut trap = coloring.recorder::<f32>();
-                        self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
-                        *d = coloring.diffuse(&trap, self.diffuse);
-                    }
+                if T::F64 {
+                    // The orbit of the f64 hit point itself.
+                    let mut trap = coloring.recorder::<f64>();
+                    let q = V3::new(p.x.lane_f64(k), p.y.lane_f64(k), p.z.lane_f64(k));
+                    self.fractal.de(q, &mut trap);
+                    *d = coloring.diffuse(&trap, self.diffuse);
+                } else {
+                    let mut trap = coloring.recorder::<f32>();
+                    self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
+                    *d = coloring.diffuse(&trap, self.diffuse);
                 }
             }
         }

@@ -296,6 +296,45 @@ mod tests {
         }
     }
 
+    /// Every formula's DE in f64 register packets equals the scalar f64 DE lane by lane, bit
+    /// for bit, as does the inside test.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn f64_packets_and_f64_scalars_agree_to_the_bit_for_every_formula() {
+        let mut checked = 0;
+        for info in crate::FORMULAS {
+            let f = Fractal::from_tag(info.tag).unwrap();
+            for base in 0..64 {
+                let at = |k: usize| {
+                    let h = crate::sample::Hash::new(base, k as u32);
+                    // Points in f64 that no f32 holds: a unit of f32 noise, then f64 detail.
+                    [0, 1, 2].map(|c| {
+                        let u = 4.0 * h.unit(c) as f64 - 2.0;
+                        u + 1e-9 * h.unit(c + 3) as f64
+                    })
+                };
+                for (n, got) in [
+                    (16, avx::tests::de_f64_x2::<16>(&f, at)),
+                    (8, avx::tests::de_f64_x2::<8>(&f, at)),
+                ] {
+                    let Some((d, is_in)) = got else { continue };
+                    for k in 0..n {
+                        let q = V3::<f64>::new(at(k)[0], at(k)[1], at(k)[2]);
+                        let tag = info.tag;
+                        let want = <f64 as Lanes>::fractal_de(&f, q);
+                        assert_eq!(d[k].to_bits(), want.to_bits(), "{tag} f64 ×{n} at {q:?}");
+                        let inside = <f64 as Lanes>::fractal_inside(&f, q);
+                        assert_eq!(is_in[k], inside, "{tag} f64 ×{n} inside at {q:?}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        if x86::has_avx2() {
+            assert!(checked > 0);
+        }
+    }
+
     #[test]
     fn masks_reduce() {
         let m = PackMask([SET, 0, 0, 0]);
@@ -347,8 +386,8 @@ baseline_lanes!(Pack<8>, de_8, inside_8);
 baseline_lanes!(Pack<16>, de_16, inside_16);
 baseline_lanes!(f64, de_f64, inside_f64);
 
-/// Double precision, one ray at a time (`precision = "f64"`): f64 multiply-adds are not
-/// fused, so no entry point needs FMA.
+/// Double precision, one ray at a time (`precision = "f64"` without AVX2): f64
+/// multiply-adds are not fused, so no entry point needs FMA.
 impl Lanes for f64 {
     #[inline(always)]
     fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
@@ -462,9 +501,10 @@ pub fn band_rows(width: Width) -> u32 {
 /// time, handing each run of a tile row's pixels to `set` as (column of the first from
 /// `x0`, row from `y0`, values). Each
 /// width runs in a function compiled for the instructions it needs where the CPU has them
-/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably; `precision = "f64"` scenes run
-/// one f64 ray at a time whatever `width` says. Every pixel is the same whatever the band
-/// or tile it was traced in.
+/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably. `precision = "f64"` scenes run in
+/// pairs of f64 register packets (8 lanes each with AVX-512, 4 with AVX2) where the CPU
+/// and `width` allow, else one f64 ray at a time. Every pixel is the same whatever the
+/// band or tile it was traced in.
 pub fn render_band(
     kernel: &Kernel,
     y0: u32,
@@ -476,6 +516,32 @@ pub fn render_band(
     let (cols, most) = shape(width);
     assert!(rows >= 1 && rows <= most, "{rows} rows in a band of {most}");
     if kernel.precision() == Precision::F64 {
+        // f64 packets hold half the lanes of f32 ones: tiles of the same height, half as
+        // wide.
+        #[cfg(target_arch = "x86_64")]
+        match width {
+            // SAFETY (both): the CPU has what the entry point is compiled for, checked in
+            // the guard.
+            Width::X16 if x86::has_avx512() => {
+                let band = Band {
+                    y0,
+                    rows,
+                    xs,
+                    cols: cols / 2,
+                };
+                return unsafe { avx::band_f64_16(kernel, band, set) };
+            }
+            Width::X8 if x86::has_avx2() => {
+                let band = Band {
+                    y0,
+                    rows,
+                    xs,
+                    cols: cols / 2,
+                };
+                return unsafe { avx::band_f64_8(kernel, band, set) };
+            }
+            _ => {}
+        }
         return render_f64(kernel, y0, rows, xs, set);
     }
     let band = Band { y0, rows, xs, cols };
@@ -502,7 +568,7 @@ pub fn render_band(
     }
 }
 
-/// A band in double precision: one ray at a time, whatever the width.
+/// A band in double precision, one ray at a time.
 fn render_f64(
     kernel: &Kernel,
     y0: u32,
@@ -857,6 +923,7 @@ where
 {
     type Mask = X2Mask<P::Mask>;
     const LANES: usize = 2 * P::LANES;
+    const F64: bool = P::F64;
 
     #[inline(always)]
     fn splat(v: f32) -> Self {
@@ -872,6 +939,18 @@ where
         match half(k, P::LANES) {
             (false, k) => self.0.lane(k),
             (true, k) => self.1.lane(k),
+        }
+    }
+    #[inline(always)]
+    fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+        let a = P::from_lanes_f64(&mut f);
+        X2(a, P::from_lanes_f64(|k| f(k + P::LANES)))
+    }
+    #[inline(always)]
+    fn lane_f64(self, k: usize) -> f64 {
+        match half(k, P::LANES) {
+            (false, k) => self.0.lane_f64(k),
+            (true, k) => self.1.lane_f64(k),
         }
     }
     #[inline(always)]

@@ -170,6 +170,7 @@ fn encode_u8_gives_the_bytes_of_the_8_bit_png() {
 
 #[test]
 fn every_packet_width_renders_the_scalar_image_to_the_bit() {
+    use marcher_core::scene::Precision;
     use marcher_render::Lanes;
     let scenes = [
         "scenes/julia.toml",
@@ -182,11 +183,23 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/peers/sierpinski.toml",
         "scenes/plane/julia.toml",
     ];
-    for rel in scenes {
+    // The same in double precision (f64 packets), the deep zoom and the clipped, trapped and
+    // combined scenes among them.
+    let f64_scenes = [
+        "scenes/deep_zoom.toml",
+        "scenes/julia.toml",
+        "scenes/traps/texture.toml",
+        "scenes/mix.toml",
+        "scenes/julia_cut.toml",
+        "scenes/peers/sierpinski.toml",
+    ];
+    let all = scenes.iter().map(|&r| (r, Precision::F32));
+    for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {
         let mut s = common::load(rel);
         s.image.width = 37; // not a multiple of any packet width
         s.image.height = 21;
         s.image.samples = 2;
+        s.march.precision = precision;
         let render = |lanes| {
             marcher_render::render(
                 &s,
@@ -202,7 +215,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         for lanes in [Lanes::X4, Lanes::X8, Lanes::X16, Lanes::Auto] {
             assert!(
                 render(lanes) == scalar,
-                "{rel}: {lanes:?} differs from the scalar path"
+                "{rel} in {precision:?}: {lanes:?} differs from the scalar path"
             );
         }
     }

@@ -1,12 +1,15 @@
 //! Packets in native x86-64 vectors: [`F32x16`] in one AVX-512 register with a `k` mask,
-//! [`F32x8`] in one AVX2 register with a lane mask. Each operation is one or a few
+//! [`F32x8`] in one AVX2 register with a lane mask, and for `precision = "f64"` [`F64x8`]
+//! and [`F64x4`] likewise. Each operation is one or a few
 //! instructions, spelled out with intrinsics, so every formula compiles to whole-register
 //! arithmetic (left to itself the compiler vectorises the array packets across a
 //! quaternion's components and shuffles in every iteration).
 //!
 //! Each operation rounds exactly as the scalar `f32` path: IEEE add, subtract, multiply,
 //! divide and square root, fused multiply-add, min/max as `a < b ? a : b`, and the same
-//! sequence of operations as [`ln_f32`](crate::lane::ln_f32).
+//! sequence of operations as [`ln_f32`](crate::lane::ln_f32). The f64 packets round as the
+//! scalar `f64` path: the same, with unfused multiply-adds and
+//! [`ln_f64`](crate::lane::ln_f64).
 //!
 //! # Safety
 //!
@@ -39,6 +42,125 @@ pub(crate) struct F32x8(__m256);
 #[derive(Clone, Copy, Debug)]
 #[repr(transparent)]
 pub(crate) struct M8(__m256);
+
+/// 8 f64 lanes in an AVX-512 register (`precision = "f64"`).
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F64x8(__m512d);
+
+/// 8 boolean lanes in an AVX-512 mask register, for [`F64x8`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct K8(__mmask8);
+
+/// 4 f64 lanes in an AVX register (`precision = "f64"`).
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F64x4(__m256d);
+
+/// 4 boolean lanes, each all ones or all zeros, in an AVX register, for [`F64x4`].
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M4(__m256d);
+
+impl BitAnd for K8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        K8(self.0 & o.0)
+    }
+}
+
+impl BitOr for K8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        K8(self.0 | o.0)
+    }
+}
+
+impl Not for K8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        K8(!self.0)
+    }
+}
+
+impl Mask for K8 {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        K8(if value { !0 } else { 0 })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0 != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0 == !0
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> bool {
+        (self.0 >> k) & 1 != 0
+    }
+}
+
+impl BitAnd for M4 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        // SAFETY: see the module's safety note.
+        M4(unsafe { _mm256_and_pd(self.0, o.0) })
+    }
+}
+
+impl BitOr for M4 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        // SAFETY: see the module's safety note.
+        M4(unsafe { _mm256_or_pd(self.0, o.0) })
+    }
+}
+
+impl Not for M4 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        // SAFETY: see the module's safety note.
+        M4(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
+    }
+}
+
+impl M4 {
+    #[inline(always)]
+    fn bits(self) -> i32 {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm256_movemask_pd(self.0) }
+    }
+}
+
+impl Mask for M4 {
+    const LANES: usize = 4;
+    #[inline(always)]
+    fn splat(value: bool) -> Self {
+        // SAFETY: see the module's safety note.
+        M4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(if value { -1 } else { 0 })) })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.bits() != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.bits() == 0xf
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> bool {
+        (self.bits() >> k) & 1 != 0
+    }
+}
 
 impl BitAnd for M16 {
     type Output = Self;
@@ -368,6 +490,263 @@ packet!(
     castf = _mm256_castsi256_ps,
 );
 
+/// The f64 packets' arithmetic, as [`packet!`] for f32: IEEE operations, and multiply-adds
+/// unfused (a product, then a sum) as on the scalar f64 path.
+macro_rules! packet64 {
+    (
+        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
+        add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
+        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident,
+        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
+        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, srli = $srli:ident,
+        casti = $casti:ident, castf = $castf:ident,
+    ) => {
+        impl Add for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $add(self.0, o.0) })
+            }
+        }
+        impl Sub for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $sub(self.0, o.0) })
+            }
+        }
+        impl Mul for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $mul(self.0, o.0) })
+            }
+        }
+        impl Div for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn div(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $div(self.0, o.0) })
+            }
+        }
+        impl Neg for $t {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $xor(self.0, $set1(-0.0)) })
+            }
+        }
+        impl AddAssign for $t {
+            #[inline(always)]
+            fn add_assign(&mut self, o: Self) {
+                *self = *self + o;
+            }
+        }
+        impl SubAssign for $t {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: Self) {
+                *self = *self - o;
+            }
+        }
+        impl MulAssign for $t {
+            #[inline(always)]
+            fn mul_assign(&mut self, o: Self) {
+                *self = *self * o;
+            }
+        }
+
+        impl $t {
+            #[inline(always)]
+            fn to_array(self) -> [f64; $n] {
+                // SAFETY: a vector of $n f64 lanes has the layout of the array.
+                unsafe { core::mem::transmute::<$v, [f64; $n]>(self.0) }
+            }
+            #[inline(always)]
+            fn int(v: i64) -> $vi {
+                // SAFETY: see the module's safety note.
+                unsafe { $set1i(v) }
+            }
+        }
+
+        impl Real for $t {
+            type Mask = $mask;
+            const LANES: usize = $n;
+            const F64: bool = true;
+
+            #[inline(always)]
+            fn splat(v: f32) -> Self {
+                Self::splat_f64(v as f64)
+            }
+            #[inline(always)]
+            fn from_lanes(mut f: impl FnMut(usize) -> f32) -> Self {
+                Self::from_lanes_f64(|k| f(k) as f64)
+            }
+            #[inline(always)]
+            fn from_lanes_f64(mut f: impl FnMut(usize) -> f64) -> Self {
+                let a: [f64; $n] = core::array::from_fn(|k| f(k));
+                // SAFETY: see the module's safety note; `a` holds $n doubles.
+                $t(unsafe { $loadu(a.as_ptr()) })
+            }
+            #[inline(always)]
+            fn lane(self, k: usize) -> f32 {
+                self.to_array()[k] as f32
+            }
+            #[inline(always)]
+            fn lane_f64(self, k: usize) -> f64 {
+                self.to_array()[k]
+            }
+            #[inline(always)]
+            fn store(self, out: &mut [f32]) {
+                for (o, v) in out[..$n].iter_mut().zip(self.to_array()) {
+                    *o = v as f32;
+                }
+            }
+            #[inline(always)]
+            fn splat_f64(v: f64) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $set1(v) })
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $sqrt(self.0) })
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                // ln_f64 step by step (see lane.rs), with the same plain operations; the
+                // exponent field becomes a double exactly as (2⁵² + field) − (2⁵² + 1023).
+                // SAFETY: see the module's safety note.
+                unsafe {
+                    let bits = $casti(self.0);
+                    let field = $andi($srli::<52>(bits), Self::int(0x7ff));
+                    let e = $t($castf($ori(field, Self::int(0x4330_0000_0000_0000))))
+                        - Self::splat_f64(4_503_599_627_371_519.0);
+                    let m = $t($castf($ori(
+                        $andi(bits, Self::int(0x000f_ffff_ffff_ffff)),
+                        Self::int(0x3ff0_0000_0000_0000),
+                    )));
+                    let big = m.gt(Self::splat_f64(core::f64::consts::SQRT_2));
+                    let m = Self::select(big, Self::splat_f64(0.5) * m, m);
+                    let e = e + Self::select(big, Self::splat_f64(1.0), Self::splat_f64(0.0));
+                    crate::lane::ln_reduced_f64(m, e)
+                }
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $t(unsafe { $and(self.0, $castf(Self::int(0x7fff_ffff_ffff_ffff))) })
+            }
+            #[inline(always)]
+            fn floor(self) -> Self {
+                $t(floor(self.0))
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note. `min(a, b)` is `a < b ? a : b`.
+                $t(unsafe { $min(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note. `max(a, b)` is `a > b ? a : b`.
+                $t(unsafe { $max(self.0, o.0) })
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                self * a + b
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> $mask {
+                self.0.cmp_v::<_CMP_LT_OQ>(o.0)
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> $mask {
+                self.0.cmp_v::<_CMP_LE_OQ>(o.0)
+            }
+            #[inline(always)]
+            fn select(m: $mask, a: Self, b: Self) -> Self {
+                $t(blend(m, a.0, b.0))
+            }
+        }
+    };
+}
+
+packet64!(
+    F64x8,
+    K8,
+    8,
+    __m512d,
+    __m512i,
+    add = _mm512_add_pd,
+    sub = _mm512_sub_pd,
+    mul = _mm512_mul_pd,
+    div = _mm512_div_pd,
+    sqrt = _mm512_sqrt_pd,
+    min = _mm512_min_pd,
+    max = _mm512_max_pd,
+    set1 = _mm512_set1_pd,
+    loadu = _mm512_loadu_pd,
+    xor = xor512d,
+    and = and512d,
+    set1i = _mm512_set1_epi64,
+    andi = _mm512_and_si512,
+    ori = _mm512_or_si512,
+    srli = _mm512_srli_epi64,
+    casti = _mm512_castpd_si512,
+    castf = _mm512_castsi512_pd,
+);
+
+packet64!(
+    F64x4,
+    M4,
+    4,
+    __m256d,
+    __m256i,
+    add = _mm256_add_pd,
+    sub = _mm256_sub_pd,
+    mul = _mm256_mul_pd,
+    div = _mm256_div_pd,
+    sqrt = _mm256_sqrt_pd,
+    min = _mm256_min_pd,
+    max = _mm256_max_pd,
+    set1 = _mm256_set1_pd,
+    loadu = _mm256_loadu_pd,
+    xor = _mm256_xor_pd,
+    and = _mm256_and_pd,
+    set1i = _mm256_set1_epi64x,
+    andi = _mm256_and_si256,
+    ori = _mm256_or_si256,
+    srli = _mm256_srli_epi64,
+    casti = _mm256_castpd_si256,
+    castf = _mm256_castsi256_pd,
+);
+
+#[inline(always)]
+unsafe fn xor512d(a: __m512d, b: __m512d) -> __m512d {
+    // SAFETY: the caller runs on AVX-512 (the module's safety note).
+    unsafe {
+        _mm512_castsi512_pd(_mm512_xor_si512(
+            _mm512_castpd_si512(a),
+            _mm512_castpd_si512(b),
+        ))
+    }
+}
+
+#[inline(always)]
+unsafe fn and512d(a: __m512d, b: __m512d) -> __m512d {
+    // SAFETY: the caller runs on AVX-512 (the module's safety note).
+    unsafe {
+        _mm512_castsi512_pd(_mm512_and_si512(
+            _mm512_castpd_si512(a),
+            _mm512_castpd_si512(b),
+        ))
+    }
+}
+
 // Float xor and and of 512-bit registers through the integer forms (AVX-512F alone).
 #[inline(always)]
 unsafe fn xor512(a: __m512, b: __m512) -> __m512 {
@@ -434,6 +813,44 @@ impl Ops for __m256 {
     fn blend_v(m: M8, a: Self, b: Self) -> Self {
         // SAFETY: see the module's safety note. Set mask lanes take the second operand.
         unsafe { _mm256_blendv_ps(b, a, m.0) }
+    }
+}
+
+impl Ops for __m512d {
+    type M = K8;
+    #[inline(always)]
+    fn floor_v(self) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self) }
+    }
+    #[inline(always)]
+    fn cmp_v<const P: i32>(self, o: Self) -> K8 {
+        // SAFETY: see the module's safety note.
+        K8(unsafe { _mm512_cmp_pd_mask::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn blend_v(m: K8, a: Self, b: Self) -> Self {
+        // SAFETY: see the module's safety note. Set mask bits take the second operand.
+        unsafe { _mm512_mask_blend_pd(m.0, b, a) }
+    }
+}
+
+impl Ops for __m256d {
+    type M = M4;
+    #[inline(always)]
+    fn floor_v(self) -> Self {
+        // SAFETY: see the module's safety note.
+        unsafe { _mm256_floor_pd(self) }
+    }
+    #[inline(always)]
+    fn cmp_v<const P: i32>(self, o: Self) -> M4 {
+        // SAFETY: see the module's safety note.
+        M4(unsafe { _mm256_cmp_pd::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn blend_v(m: M4, a: Self, b: Self) -> Self {
+        // SAFETY: see the module's safety note. Set mask lanes take the second operand.
+        unsafe { _mm256_blendv_pd(b, a, m.0) }
     }
 }
 
@@ -547,6 +964,72 @@ fn inside_8(f: &Fractal, p: V3<F32x8>) -> M8 {
     inside_body(f, p)
 }
 
+/// `Lanes` for a pair of packets, with its DE and inside test compiled once for the
+/// instructions `$features` names.
+macro_rules! pair_lanes {
+    ($p:ty, $mask:ty, $features:literal, $de:ident, $inside:ident) => {
+        impl super::Lanes for X2<$p> {
+            #[inline(always)]
+            fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
+                // SAFETY: see the module's safety note.
+                unsafe { $de(f, p) }
+            }
+            #[inline(always)]
+            fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<$mask> {
+                // SAFETY: see the module's safety note.
+                unsafe { $inside(f, p) }
+            }
+        }
+
+        #[inline(never)]
+        #[target_feature(enable = $features)]
+        fn $de(f: &Fractal, p: V3<X2<$p>>) -> X2<$p> {
+            de_body(f, p)
+        }
+
+        #[inline(never)]
+        #[target_feature(enable = $features)]
+        fn $inside(f: &Fractal, p: V3<X2<$p>>) -> X2Mask<$mask> {
+            inside_body(f, p)
+        }
+    };
+}
+
+pair_lanes!(
+    F64x8,
+    K8,
+    "avx512f,avx512vl,avx512dq,avx2,fma",
+    de_f64x8x2,
+    inside_f64x8x2
+);
+pair_lanes!(F64x4, M4, "avx2,fma", de_f64x4x2, inside_f64x4x2);
+
+/// A band in double precision in 4×4 tiles, two AVX-512 packets of 8 f64 lanes in flight.
+///
+/// # Safety
+/// The CPU must have AVX-512F, VL and DQ, AVX2 and FMA.
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
+pub(super) unsafe fn band_f64_16(
+    kernel: &Kernel,
+    band: Band,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    render_tiles::<X2<F64x8>>(kernel, band, set)
+}
+
+/// A band in double precision in 2×4 tiles, two AVX2 packets of 4 f64 lanes in flight.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub(super) unsafe fn band_f64_8(
+    kernel: &Kernel,
+    band: Band,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    render_tiles::<X2<F64x4>>(kernel, band, set)
+}
+
 /// A band in 8×4 tiles, two AVX-512 packets in flight.
 ///
 /// # Safety
@@ -644,6 +1127,37 @@ pub(super) mod tests {
             _ => return None,
         };
         Some((d.try_into().ok()?, m.try_into().ok()?))
+    }
+
+    /// Evaluates formula `f` in double precision at `N` points as the engine does, two f64
+    /// register packets in flight (`N` = 16: AVX-512, 8: AVX2), or `None` without the
+    /// instructions.
+    pub(crate) fn de_f64_x2<const N: usize>(
+        f: &Fractal,
+        p: impl Fn(usize) -> [f64; 3],
+    ) -> Option<(Vec<f64>, Vec<bool>)> {
+        fn eval<P: Real>(f: &Fractal, p: &impl Fn(usize) -> [f64; 3]) -> (Vec<f64>, Vec<bool>)
+        where
+            X2<P>: super::super::Lanes,
+        {
+            let n = 2 * P::LANES;
+            let v = V3::new(
+                X2::<P>::from_lanes_f64(|k| p(k)[0]),
+                X2::<P>::from_lanes_f64(|k| p(k)[1]),
+                X2::<P>::from_lanes_f64(|k| p(k)[2]),
+            );
+            let d = <X2<P> as super::super::Lanes>::fractal_de(f, v);
+            let m = <X2<P> as super::super::Lanes>::fractal_inside(f, v);
+            (
+                (0..n).map(|k| d.lane_f64(k)).collect(),
+                (0..n).map(|k| m.lane(k)).collect(),
+            )
+        }
+        match N {
+            16 if super::super::x86::has_avx512() => Some(eval::<F64x8>(f, &p)),
+            8 if super::super::x86::has_avx2() => Some(eval::<F64x4>(f, &p)),
+            _ => None,
+        }
     }
 
     /// Evaluates formula `f` at 8 points in AVX2 registers, or `None` without AVX2.
