@@ -155,7 +155,8 @@ pub enum Precision {
     #[default]
     F32,
     /// Double precision for deep zooms: camera rays, marching, normals, shadows and orbit
-    /// traps in f64, from the same formula source, one ray at a time.
+    /// traps in f64, from the same formula source, in f64 packets where the CPU has AVX2
+    /// or AVX-512.
     F64,
 }
 
