@@ -1,16 +1,24 @@
 //! Rays per second of the whole engine (march, normals, shadows, shading) on the peer
-//! scenes, one thread, at every packet width: `cargo bench -p marcher-render --bench march`.
+//! scenes, one thread, at every packet width, in single and (`…_f64`) double precision:
+//! `cargo bench -p marcher-render --bench march`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use marcher_core::scene::Precision;
 use marcher_render::{Lanes, Region, RenderOptions};
 use std::path::Path;
 
 fn march(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut group = c.benchmark_group("rays");
-    for name in ["julia_quat", "sierpinski"] {
+    let precisions = [("", Precision::F32), ("_f64", Precision::F64)];
+    for (name, (suffix, precision)) in ["julia_quat", "sierpinski"]
+        .into_iter()
+        .flat_map(|n| precisions.map(|p| (n, p)))
+    {
         let path = root.join(format!("scenes/peers/{name}.toml"));
-        let scene = marcher_scene::load(&path).expect("the peer scene loads");
+        let mut scene = marcher_scene::load(&path).expect("the peer scene loads");
+        scene.march.precision = precision;
+        let name = format!("{name}{suffix}");
         // The middle of the image, where the fractal is: 128×96 rays.
         let region = Region {
             x: scene.image.width / 2 - 64,
@@ -26,7 +34,7 @@ fn march(c: &mut Criterion) {
                 region: Some(region),
                 ..Default::default()
             };
-            group.bench_with_input(BenchmarkId::new(name, lanes.count()), &opts, |b, opts| {
+            group.bench_with_input(BenchmarkId::new(&name, lanes.count()), &opts, |b, opts| {
                 b.iter(|| marcher_render::render(&scene, opts).expect("renders"))
             });
         }
