@@ -34,9 +34,10 @@ fn round_half_up(x: f32) -> u32 {
     } else {
         x.clamp(0.0, 16_777_215.0)
     };
-    // SAFETY: `x` is finite and in [0, 2²⁴), where truncation to u32 is defined.
-    let whole = unsafe { x.to_int_unchecked::<u32>() };
-    whole + ((x - whole as f32) >= 0.5) as u32
+    // SAFETY: `x` is finite and in [0, 2²⁴), where truncation to i32 is defined (and
+    // vectorises to one instruction, which u32 would not before AVX-512).
+    let whole = unsafe { x.to_int_unchecked::<i32>() };
+    (whole + ((x - whole as f32) >= 0.5) as i32) as u32
 }
 
 #[inline(always)]
@@ -247,8 +248,24 @@ pub fn write_png_while_rendering(
 }
 
 /// One row of linear pixels as PNG samples: 8-bit, or 16-bit big-endian. The encoding is
-/// chosen once per row, so the linear loops vectorise.
+/// chosen once per row, so the linear loops vectorise, with AVX2 where the CPU has it.
 fn quantise_row(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { quantise_row_avx2(pixels, out, encoding, sixteen) };
+    }
+    quantise_row_body(pixels, out, encoding, sixteen)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn quantise_row_avx2(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
+    quantise_row_body(pixels, out, encoding, sixteen)
+}
+
+#[inline(always)]
+fn quantise_row_body(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
     let values = pixels.as_flattened();
     match (encoding, sixteen) {
         (Encoding::Linear, false) => quantise(values, out, |v| encode_u8(v, Encoding::Linear)),
@@ -327,5 +344,33 @@ mod tests {
         check(0.49999997);
         assert_eq!(round_half_up(f32::NAN), 0);
         assert_eq!(round_half_up(f32::INFINITY), 16_777_215);
+    }
+
+    /// A row quantised at once (with AVX2 where the CPU has it) is every value quantised
+    /// on its own, out-of-range and NaN values included, in each encoding and depth.
+    #[test]
+    fn a_quantised_row_is_its_values_quantised_one_by_one() {
+        let specials = [f32::NAN, -1.0, -0.0, f32::INFINITY, 1.5, 1.0, 0.5 / 255.0];
+        let values: Vec<f32> = (0..999)
+            .map(|i| specials.get(i % 50).copied().unwrap_or(i as f32 / 998.0))
+            .collect();
+        let pixels: Vec<[f32; 3]> = values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        for encoding in [Encoding::Linear, Encoding::Srgb] {
+            let mut out = vec![0u8; values.len()];
+            quantise_row(&pixels, &mut out, encoding, false);
+            let want: Vec<u8> = values.iter().map(|&v| encode_u8(v, encoding)).collect();
+            assert_eq!(out, want, "{encoding:?}, 8 bits");
+            let mut out = vec![0u8; 2 * values.len()];
+            quantise_row(&pixels, &mut out, encoding, true);
+            for (o, &v) in out.chunks_exact(2).zip(&values) {
+                let e = encode_value(v, encoding);
+                let want = (e * 65535.0).round() as u16;
+                assert_eq!(
+                    u16::from_be_bytes([o[0], o[1]]),
+                    want,
+                    "{encoding:?}, 16 bits, {v}"
+                );
+            }
+        }
     }
 }
