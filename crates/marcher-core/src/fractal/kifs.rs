@@ -187,13 +187,13 @@ impl Kifs {
         }
     }
 
-    /// Iterates `p`: the final point, dr = sᵏ and the lanes that never escaped.
+    /// Iterates `p`: |p|² of the final point, dr = sᵏ and the lanes that never escaped.
     #[inline(always)]
     fn iterate<T: Real, O: Orbit<T>, const FOLD: u32>(
         &self,
         p: V3<T>,
         orbit: &mut O,
-    ) -> (V3<T>, T, T::Mask) {
+    ) -> (T, T, T::Mask) {
         let map = Map::new(self);
         if map.before.is_some() || map.after.is_some() {
             self.iterate_map::<T, O, FOLD, true>(&map, p, orbit)
@@ -208,28 +208,33 @@ impl Kifs {
         map: &Map,
         mut p: V3<T>,
         orbit: &mut O,
-    ) -> (V3<T>, T, T::Mask) {
+    ) -> (T, T, T::Mask) {
         let bail = self.escape_radius.max(self.attractor_radius());
         let bail2 = T::splat(bail * bail);
         let s = T::splat(self.scale);
         let zero = T::splat(0.0);
         let mut dr = T::splat(1.0);
+        let mut r2 = p.dot(p);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            let q = map.step::<T, FOLD, ROTATE>(p);
-            p = V3::select(alive, q, p);
+            // Escaped lanes keep their |p|² and dr, but p iterates on in every lane (a
+            // select on p would put the escape test on the orbit's dependency chain, which
+            // bounds the loop); what it becomes there is never read.
+            p = map.step::<T, FOLD, ROTATE>(p);
+            let next = p.dot(p);
+            r2 = T::select(alive, next, r2);
             dr = T::select(alive, dr * s, dr);
             orbit.visit(Quat::new(p.x, p.y, p.z, zero), alive);
-            alive = alive & p.dot(p).le(bail2);
+            alive = alive & next.le(bail2);
             if !alive.any() {
                 break;
             }
         }
-        (p, dr, alive)
+        (r2, dr, alive)
     }
 
     #[inline(always)]
-    fn run<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> (V3<T>, T, T::Mask) {
+    fn run<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> (T, T, T::Mask) {
         match self.fold {
             FOLD_TETRAHEDRAL => self.iterate::<T, O, FOLD_TETRAHEDRAL>(p, orbit),
             FOLD_OCTAHEDRAL => self.iterate::<T, O, FOLD_OCTAHEDRAL>(p, orbit),
@@ -244,8 +249,8 @@ impl Formula for Kifs {
 
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        let (p, dr, _) = self.run(p, orbit);
-        (p.length() - T::splat(self.attractor_radius())) / dr
+        let (r2, dr, _) = self.run(p, orbit);
+        (r2.sqrt() - T::splat(self.attractor_radius())) / dr
     }
 
     #[inline(always)]

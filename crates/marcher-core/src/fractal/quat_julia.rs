@@ -49,12 +49,14 @@ impl Formula for QuatJulia {
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
             dz2 = T::select(alive, T::splat(4.0) * r2 * dz2, dz2);
-            // Escaped lanes keep their z, r2 and |z′|² (an escaped orbit left to run
-            // overflows, and arithmetic on infinities is slow).
-            z = Quat::select(alive, z.square_add(c), z);
-            r2 = z.norm2();
+            // Escaped lanes keep their r2 and |z′|², but z iterates on in every lane (to
+            // infinity and NaN where escaped, which nothing reads): a select on z would put
+            // the escape test on the orbit's dependency chain, which bounds the loop.
+            z = z.square_add(c);
+            let next = z.norm2();
+            r2 = T::select(alive, next, r2);
             orbit.visit(z, alive);
-            alive = alive & r2.le(bail2);
+            alive = alive & next.le(bail2);
             if !alive.any() {
                 break;
             }
@@ -76,7 +78,8 @@ impl Formula for QuatJulia {
         let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            z = Quat::select(alive, z.square_add(c), z);
+            // As in `de`: escaped lanes iterate on, and stay escaped (NaN ≤ R is false).
+            z = z.square_add(c);
             alive = alive & z.norm2().le(bail2);
             if !alive.any() {
                 break;
