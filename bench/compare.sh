@@ -2,12 +2,14 @@
 # Peer benchmark: time Marcher against Mandelbulber2 and POV-Ray on the shared peer
 # scenes, on this machine, in one run, and compare the pictures.
 #
-# For each scene in scenes/peers/ among julia_quat, sierpinski, mandelbulb:
-#   - Marcher: 1 untimed warm-up, then REPS renders on every core and REPS with
-#     --threads 1 (per-core speed); whole-process wall time.
-#   - Mandelbulber2 and POV-Ray: REPS+1 renders through the shared run.sh scripts
-#     (the first is dropped as a warm-up); POV-Ray only has julia_quat.
-#   - marcher compare of Marcher's PNG against each peer's PNG.
+# For each scene in scenes/peers/ among julia_quat, sierpinski, mandelbulb: REPS+1
+# rounds (the first a dropped warm-up), each one render of
+#   - Marcher on every core and Marcher with --threads 1 (per-core speed),
+#   - Mandelbulber2 and POV-Ray through the shared run.sh scripts (POV-Ray only has
+#     julia_quat),
+# all whole-process wall time, interleaved so that the machine's drift during the run
+# falls on every program alike; then marcher compare of Marcher's PNG against each
+# peer's PNG.
 # Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write), and
 # REPS renders of the first scene with precision = "f64".
 # Prints medians (sort/awk) as a plain-text table.
@@ -120,22 +122,19 @@ else
   pov_ok=1
 fi
 
-# REPS+1 renders of one scene through a peer's run.sh (one call, the first line is
-# the dropped warm-up); the REPS times go into the global array runs.
-# Args: script, log, scene.
-peer_reps() {
-  local script="$1" log="$2" scene="$3" i rc lines
-  local args=()
-  for ((i = 0; i <= reps; i++)); do args+=("$scene"); done
-  runs=()
-  lines="$(bash "$script" "${args[@]}" 2>"$log")"
+# One timed render of one scene through a peer's run.sh: prints its seconds; fails when
+# the script fails or prints no time for the scene. Args: script, log, scene.
+peer_once() {
+  local script="$1" log="$2" scene="$3" rc lines t
+  lines="$(bash "$script" "$scene" 2>>"$log")"
   rc=$?
-  mapfile -t runs < <(printf '%s\n' "$lines" | awk -v s="$scene" '$1 == s { print $2 }' | tail -n +2)
-  if [ "$rc" -ne 0 ] || [ "${#runs[@]}" -ne "$reps" ]; then
-    note "$(basename "$(dirname "$script")")/run.sh $scene failed (exit $rc, ${#runs[@]} of $reps timed runs; see $log):"
+  t="$(printf '%s\n' "$lines" | awk -v s="$scene" '$1 == s { print $2 }')"
+  if [ "$rc" -ne 0 ] || [ -z "$t" ]; then
+    note "$(basename "$(dirname "$script")")/run.sh $scene failed (exit $rc; see $log):"
     sed 's/^/    /' "$log" >&2
     return 1
   fi
+  echo "$t"
 }
 
 # "agreement grey" from marcher compare A B, or "? ?" on failure.
@@ -167,10 +166,40 @@ for s in "${scenes[@]}"; do
   scene="scenes/peers/$s.toml"
   log="$out/$s.marcher.log"
   : >"$log"
-  note "$s: marcher"
-  if ! marcher_run "$log" "$out/$s.marcher.png" "$scene" >/dev/null ||
-     ! { marcher_reps "$log" "$out/$s.marcher.png" "$scene" && t_all=("${runs[@]}"); } ||
-     ! { marcher_reps "$log" "$out/$s.marcher-1t.png" "$scene" --threads 1 && t_one=("${runs[@]}"); }; then
+  # Rounds: Marcher on every core, Marcher on one thread, then each peer once, so that
+  # the machine's drift over the run falls on every program alike. REPS+1 rounds, the
+  # first a warm-up.
+  mb_on=0 pov_on=0
+  [ "$mb_ok" = 1 ] && [ -r "$peer_bench/peer/$s.fract" ] && mb_on=1
+  [ "$pov_ok" = 1 ] && [ -r "$peer_bench/povray/$s.pov" ] && pov_on=1
+  : >"$out/$s.mandelbulber2.log"
+  : >"$out/$s.povray.log"
+  t_all=() t_one=() t_mb=() t_pov=()
+  failed=0
+  note "$s: $((reps + 1)) rounds of marcher (every core, one thread)$([ "$mb_on" = 1 ] && echo ", mandelbulber2")$([ "$pov_on" = 1 ] && echo ", povray")"
+  for ((round = 0; round <= reps; round++)); do
+    if ! a="$(marcher_run "$log" "$out/$s.marcher.png" "$scene")" ||
+       ! o="$(marcher_run "$log" "$out/$s.marcher-1t.png" "$scene" --threads 1)"; then
+      failed=1
+      break
+    fi
+    if [ "$mb_on" = 1 ]; then
+      if m="$(PEER_OUT="$out/mandelbulber2" peer_once "$mb_script" "$out/$s.mandelbulber2.log" "$s")"; then
+        [ "$round" -gt 0 ] && t_mb+=("$m")
+      else
+        mb_on=2
+      fi
+    fi
+    if [ "$pov_on" = 1 ]; then
+      if p="$(POV_OUT="$out/povray" peer_once "$pov_script" "$out/$s.povray.log" "$s")"; then
+        [ "$round" -gt 0 ] && t_pov+=("$p")
+      else
+        pov_on=2
+      fi
+    fi
+    [ "$round" -gt 0 ] && t_all+=("$a") && t_one+=("$o")
+  done
+  if [ "$failed" = 1 ]; then
     status=1
     rows+=("$s FAIL FAIL - - - - - - - -")
     continue
@@ -180,30 +209,20 @@ for s in "${scenes[@]}"; do
   samples+=("$s marcher:${t_all[*]}" "$s marcher-1t:${t_one[*]}")
 
   m_mb="-" m_pov="-" c_mb="- -" c_pov="- -"
-  if [ "$mb_ok" = 1 ] && [ -r "$peer_bench/peer/$s.fract" ]; then
-    note "$s: mandelbulber2"
-    if PEER_OUT="$out/mandelbulber2" peer_reps "$mb_script" "$out/$s.mandelbulber2.log" "$s"; then
-      m_mb="$(median "${runs[@]}")"
-      samples+=("$s mandelbulber2:${runs[*]}")
-      c_mb="$(compare_png "$out/$s.marcher.png" "$out/mandelbulber2/$s.png")"
-    else
-      m_mb="failed"
-    fi
-  elif [ "$mb_ok" = 0 ]; then
-    m_mb="n/a"
-  fi
-  if [ "$pov_ok" = 1 ] && [ -r "$peer_bench/povray/$s.pov" ]; then
-    note "$s: povray"
-    if POV_OUT="$out/povray" peer_reps "$pov_script" "$out/$s.povray.log" "$s"; then
-      m_pov="$(median "${runs[@]}")"
-      samples+=("$s povray:${runs[*]}")
-      c_pov="$(compare_png "$out/$s.marcher.png" "$out/povray/$s.png")"
-    else
-      m_pov="failed"
-    fi
-  elif [ "$pov_ok" = 0 ]; then
-    m_pov="n/a"
-  fi
+  case "$mb_on" in
+    1) m_mb="$(median "${t_mb[@]}")"
+       samples+=("$s mandelbulber2:${t_mb[*]}")
+       c_mb="$(compare_png "$out/$s.marcher.png" "$out/mandelbulber2/$s.png")" ;;
+    2) m_mb="failed" ;;
+    *) [ "$mb_ok" = 0 ] && m_mb="n/a" ;;
+  esac
+  case "$pov_on" in
+    1) m_pov="$(median "${t_pov[@]}")"
+       samples+=("$s povray:${t_pov[*]}")
+       c_pov="$(compare_png "$out/$s.marcher.png" "$out/povray/$s.png")" ;;
+    2) m_pov="failed" ;;
+    *) [ "$pov_ok" = 0 ] && m_pov="n/a" ;;
+  esac
   rows+=("$s $m_all $m_one $m_mb $m_pov $(ratio "$m_mb" "$m_all") $(ratio "$m_pov" "$m_all") $c_mb $c_pov")
 done
 
