@@ -244,9 +244,9 @@ impl MulAdd for f32 {
 }
 
 impl MulAdd for f64 {
-    /// Unfused: f64 lanes have no packet counterpart to agree with, and they run outside
-    /// the FMA entry points (the plane formulas, and `precision = "f64"` scenes), where
-    /// `f64::mul_add` would be a call.
+    /// Unfused, as in the f64 packets (`simd::avx`), so the two agree to the bit: the
+    /// scalar f64 path runs outside the FMA entry points (the plane formulas, and
+    /// `precision = "f64"` without AVX2), where `f64::mul_add` would be a call.
     #[inline(always)]
     fn lane_mul_add(self, a: Self, b: Self) -> Self {
         self * a + b
@@ -470,8 +470,9 @@ mod tests {
     #[test]
     fn the_double_precision_logarithm_matches_the_library_one() {
         let mut worst = 0.0f64;
-        for i in 0..200_000 {
-            let x = 1e-300f64 * 1.003_46f64.powi(i);
+        // From 1e-300 to 1e300.
+        for i in -200_000..200_000 {
+            let x = 1.003_46f64.powi(i);
             let (a, b) = (ln_f64(x), x.ln());
             let err = (a - b).abs() / b.abs().max(1.0);
             worst = worst.max(err);

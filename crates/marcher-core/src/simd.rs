@@ -386,8 +386,8 @@ baseline_lanes!(Pack<8>, de_8, inside_8);
 baseline_lanes!(Pack<16>, de_16, inside_16);
 baseline_lanes!(f64, de_f64, inside_f64);
 
-/// Double precision, one ray at a time (`precision = "f64"` without AVX2): f64
-/// multiply-adds are not fused, so no entry point needs FMA.
+/// Double precision, one ray at a time (`precision = "f64"` at the scalar and 4-lane
+/// widths, or without AVX2): f64 multiply-adds are not fused, so no entry point needs FMA.
 impl Lanes for f64 {
     #[inline(always)]
     fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
@@ -531,7 +531,8 @@ pub fn render_band(
                 };
                 return unsafe { avx::band_f64_16(kernel, band, set) };
             }
-            Width::X8 if x86::has_avx2() => {
+            // With AVX2 alone, 16 lanes run as the 8-lane pairs (2×4 tiles either way).
+            Width::X8 | Width::X16 if x86::has_avx2() => {
                 let band = Band {
                     y0,
                     rows,

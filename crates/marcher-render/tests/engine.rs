@@ -192,6 +192,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/mix.toml",
         "scenes/julia_cut.toml",
         "scenes/peers/sierpinski.toml",
+        "scenes/kifs_tetrahedron.toml",
     ];
     let all = scenes.iter().map(|&r| (r, Precision::F32));
     for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {

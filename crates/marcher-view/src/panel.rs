@@ -441,8 +441,9 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
                 });
             ui.end_row();
             ui.label("precision").on_hover_text(
-                "f64 for deep zooms (fields of view below about 0.01 degrees): slower, one ray \
-                 at a time; needs the sphere method",
+                "f64 for deep zooms (fields of view below about 0.01 degrees): about twice \
+                 as slow in SIMD packets (one ray at a time without AVX2); needs the sphere \
+                 method",
             );
             ComboBox::from_id_salt("precision")
                 .selected_text(format!("{:?}", m.precision))

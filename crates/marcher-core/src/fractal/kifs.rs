@@ -26,7 +26,7 @@
 //! first, then y, then z: R = R_z(a_z)·R_y(a_y)·R_x(a_x). The matrices are built once per
 //! call of `de`, not per iteration; all-zero angles skip the rotation.
 //!
-//! The orbit stops (the lane freezes) once |p| exceeds the escape radius, raised to K
+//! The orbit stops (the lane keeps its |p| and dr) once |p| exceeds the escape radius, raised to K
 //! below if smaller, or after `iterations` steps. DE = (|p| − K)/dr with K = max(2, |c|)
 //! for the tetrahedral fold (Mandelbulber's "IFS" analytic DE uses 2) and K = |c| for the
 //! others — a lower bound on the distance. Why: folds and rotations keep |p|, so
