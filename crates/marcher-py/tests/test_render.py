@@ -131,8 +131,11 @@ def test_the_gil_is_released_while_rendering(julia):
 
 def test_ctrl_c_cancels_a_render_promptly(julia_path):
     # A render that would take many minutes; SIGINT must stop it within seconds.
+    # Python leaves SIGINT ignored when it starts ignored (as under a background job of a
+    # non-interactive shell), so the child puts back the handler a terminal would give it.
     code = (
-        "import marcher, sys\n"
+        "import marcher, signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         f"s = marcher.Scene.load({str(julia_path)!r})\n"
         "print('started', flush=True)\n"
         "marcher.render(s, width=8000, height=6000, samples=4)\n"
