@@ -62,205 +62,143 @@ pub(crate) struct F64x4(__m256d);
 #[repr(transparent)]
 pub(crate) struct M4(__m256d);
 
-impl BitAnd for K8 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitand(self, o: Self) -> Self {
-        K8(self.0 & o.0)
-    }
+/// The operations of a mask held in an AVX-512 `k` register of `$n` bits.
+macro_rules! k_mask {
+    ($m:ident, $n:literal) => {
+        impl BitAnd for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn bitand(self, o: Self) -> Self {
+                $m(self.0 & o.0)
+            }
+        }
+
+        impl BitOr for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn bitor(self, o: Self) -> Self {
+                $m(self.0 | o.0)
+            }
+        }
+
+        impl Not for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn not(self) -> Self {
+                $m(!self.0)
+            }
+        }
+
+        impl Mask for $m {
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn splat(value: bool) -> Self {
+                $m(if value { !0 } else { 0 })
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                self.0 != 0
+            }
+            #[inline(always)]
+            fn all(self) -> bool {
+                self.0 == !0
+            }
+            #[inline(always)]
+            fn lane(self, k: usize) -> bool {
+                (self.0 >> k) & 1 != 0
+            }
+        }
+    };
 }
 
-impl BitOr for K8 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitor(self, o: Self) -> Self {
-        K8(self.0 | o.0)
-    }
+k_mask!(M16, 16);
+k_mask!(K8, 8);
+
+/// The operations of a mask held in an AVX register of `$n` lanes, each all ones or all
+/// zeros, from its intrinsics.
+macro_rules! vector_mask {
+    (
+        $m:ident, $n:literal, and = $and:ident, or = $or:ident, xor = $xor:ident,
+        movemask = $movemask:ident, set1 = $set1:ident, cast = $cast:ident,
+    ) => {
+        impl BitAnd for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn bitand(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $and(self.0, o.0) })
+            }
+        }
+
+        impl BitOr for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn bitor(self, o: Self) -> Self {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $or(self.0, o.0) })
+            }
+        }
+
+        impl Not for $m {
+            type Output = Self;
+            #[inline(always)]
+            fn not(self) -> Self {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $xor(self.0, $cast($set1(-1))) })
+            }
+        }
+
+        impl $m {
+            #[inline(always)]
+            fn bits(self) -> i32 {
+                // SAFETY: see the module's safety note.
+                unsafe { $movemask(self.0) }
+            }
+        }
+
+        impl Mask for $m {
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn splat(value: bool) -> Self {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $cast($set1(if value { -1 } else { 0 })) })
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                self.bits() != 0
+            }
+            #[inline(always)]
+            fn all(self) -> bool {
+                self.bits() == (1 << $n) - 1
+            }
+            #[inline(always)]
+            fn lane(self, k: usize) -> bool {
+                (self.bits() >> k) & 1 != 0
+            }
+        }
+    };
 }
 
-impl Not for K8 {
-    type Output = Self;
-    #[inline(always)]
-    fn not(self) -> Self {
-        K8(!self.0)
-    }
-}
-
-impl Mask for K8 {
-    const LANES: usize = 8;
-    #[inline(always)]
-    fn splat(value: bool) -> Self {
-        K8(if value { !0 } else { 0 })
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.0 != 0
-    }
-    #[inline(always)]
-    fn all(self) -> bool {
-        self.0 == !0
-    }
-    #[inline(always)]
-    fn lane(self, k: usize) -> bool {
-        (self.0 >> k) & 1 != 0
-    }
-}
-
-impl BitAnd for M4 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitand(self, o: Self) -> Self {
-        // SAFETY: see the module's safety note.
-        M4(unsafe { _mm256_and_pd(self.0, o.0) })
-    }
-}
-
-impl BitOr for M4 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitor(self, o: Self) -> Self {
-        // SAFETY: see the module's safety note.
-        M4(unsafe { _mm256_or_pd(self.0, o.0) })
-    }
-}
-
-impl Not for M4 {
-    type Output = Self;
-    #[inline(always)]
-    fn not(self) -> Self {
-        // SAFETY: see the module's safety note.
-        M4(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
-    }
-}
-
-impl M4 {
-    #[inline(always)]
-    fn bits(self) -> i32 {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm256_movemask_pd(self.0) }
-    }
-}
-
-impl Mask for M4 {
-    const LANES: usize = 4;
-    #[inline(always)]
-    fn splat(value: bool) -> Self {
-        // SAFETY: see the module's safety note.
-        M4(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(if value { -1 } else { 0 })) })
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.bits() != 0
-    }
-    #[inline(always)]
-    fn all(self) -> bool {
-        self.bits() == 0xf
-    }
-    #[inline(always)]
-    fn lane(self, k: usize) -> bool {
-        (self.bits() >> k) & 1 != 0
-    }
-}
-
-impl BitAnd for M16 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitand(self, o: Self) -> Self {
-        M16(self.0 & o.0)
-    }
-}
-
-impl BitOr for M16 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitor(self, o: Self) -> Self {
-        M16(self.0 | o.0)
-    }
-}
-
-impl Not for M16 {
-    type Output = Self;
-    #[inline(always)]
-    fn not(self) -> Self {
-        M16(!self.0)
-    }
-}
-
-impl Mask for M16 {
-    const LANES: usize = 16;
-    #[inline(always)]
-    fn splat(value: bool) -> Self {
-        M16(if value { !0 } else { 0 })
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.0 != 0
-    }
-    #[inline(always)]
-    fn all(self) -> bool {
-        self.0 == !0
-    }
-    #[inline(always)]
-    fn lane(self, k: usize) -> bool {
-        (self.0 >> k) & 1 != 0
-    }
-}
-
-impl BitAnd for M8 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitand(self, o: Self) -> Self {
-        // SAFETY: see the module's safety note.
-        M8(unsafe { _mm256_and_ps(self.0, o.0) })
-    }
-}
-
-impl BitOr for M8 {
-    type Output = Self;
-    #[inline(always)]
-    fn bitor(self, o: Self) -> Self {
-        // SAFETY: see the module's safety note.
-        M8(unsafe { _mm256_or_ps(self.0, o.0) })
-    }
-}
-
-impl Not for M8 {
-    type Output = Self;
-    #[inline(always)]
-    fn not(self) -> Self {
-        // SAFETY: see the module's safety note.
-        M8(unsafe { _mm256_xor_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) })
-    }
-}
-
-impl M8 {
-    #[inline(always)]
-    fn bits(self) -> i32 {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm256_movemask_ps(self.0) }
-    }
-}
-
-impl Mask for M8 {
-    const LANES: usize = 8;
-    #[inline(always)]
-    fn splat(value: bool) -> Self {
-        // SAFETY: see the module's safety note.
-        M8(unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(if value { -1 } else { 0 })) })
-    }
-    #[inline(always)]
-    fn any(self) -> bool {
-        self.bits() != 0
-    }
-    #[inline(always)]
-    fn all(self) -> bool {
-        self.bits() == 0xff
-    }
-    #[inline(always)]
-    fn lane(self, k: usize) -> bool {
-        (self.bits() >> k) & 1 != 0
-    }
-}
+vector_mask!(
+    M8,
+    8,
+    and = _mm256_and_ps,
+    or = _mm256_or_ps,
+    xor = _mm256_xor_ps,
+    movemask = _mm256_movemask_ps,
+    set1 = _mm256_set1_epi32,
+    cast = _mm256_castsi256_ps,
+);
+vector_mask!(
+    M4,
+    4,
+    and = _mm256_and_pd,
+    or = _mm256_or_pd,
+    xor = _mm256_xor_pd,
+    movemask = _mm256_movemask_pd,
+    set1 = _mm256_set1_epi64x,
+    cast = _mm256_castsi256_pd,
+);
 
 /// The arithmetic both packet types share, from their intrinsics: `$p` names the
 /// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
