@@ -200,16 +200,11 @@ vector_mask!(
     cast = _mm256_castsi256_pd,
 );
 
-/// The arithmetic both packet types share, from their intrinsics: `$p` names the
-/// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
-macro_rules! packet {
+/// The arithmetic operators of a packet type, from its intrinsics (IEEE in every lane).
+macro_rules! arithmetic {
     (
-        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
-        add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
-        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident, fma = $fma:ident,
-        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
-        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, subi = $subi:ident,
-        srli = $srli:ident, cvt = $cvt:ident, casti = $casti:ident, castf = $castf:ident,
+        $t:ident, add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
+        xor = $xor:ident, set1 = $set1:ident
     ) => {
         impl Add for $t {
             type Output = Self;
@@ -269,6 +264,29 @@ macro_rules! packet {
                 *self = *self * o;
             }
         }
+    };
+}
+
+/// The arithmetic both packet types share, from their intrinsics: `$p` names the
+/// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
+macro_rules! packet {
+    (
+        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
+        add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
+        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident, fma = $fma:ident,
+        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
+        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, subi = $subi:ident,
+        srli = $srli:ident, cvt = $cvt:ident, casti = $casti:ident, castf = $castf:ident,
+    ) => {
+        arithmetic!(
+            $t,
+            add = $add,
+            sub = $sub,
+            mul = $mul,
+            div = $div,
+            xor = $xor,
+            set1 = $set1
+        );
 
         impl $t {
             #[inline(always)]
@@ -439,64 +457,15 @@ macro_rules! packet64 {
         set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, srli = $srli:ident,
         casti = $casti:ident, castf = $castf:ident,
     ) => {
-        impl Add for $t {
-            type Output = Self;
-            #[inline(always)]
-            fn add(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $add(self.0, o.0) })
-            }
-        }
-        impl Sub for $t {
-            type Output = Self;
-            #[inline(always)]
-            fn sub(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $sub(self.0, o.0) })
-            }
-        }
-        impl Mul for $t {
-            type Output = Self;
-            #[inline(always)]
-            fn mul(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $mul(self.0, o.0) })
-            }
-        }
-        impl Div for $t {
-            type Output = Self;
-            #[inline(always)]
-            fn div(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $div(self.0, o.0) })
-            }
-        }
-        impl Neg for $t {
-            type Output = Self;
-            #[inline(always)]
-            fn neg(self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $xor(self.0, $set1(-0.0)) })
-            }
-        }
-        impl AddAssign for $t {
-            #[inline(always)]
-            fn add_assign(&mut self, o: Self) {
-                *self = *self + o;
-            }
-        }
-        impl SubAssign for $t {
-            #[inline(always)]
-            fn sub_assign(&mut self, o: Self) {
-                *self = *self - o;
-            }
-        }
-        impl MulAssign for $t {
-            #[inline(always)]
-            fn mul_assign(&mut self, o: Self) {
-                *self = *self * o;
-            }
-        }
+        arithmetic!(
+            $t,
+            add = $add,
+            sub = $sub,
+            mul = $mul,
+            div = $div,
+            xor = $xor,
+            set1 = $set1
+        );
 
         impl $t {
             #[inline(always)]
