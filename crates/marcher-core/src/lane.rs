@@ -113,6 +113,12 @@ pub trait Real:
     fn le(self, other: Self) -> Self::Mask;
     /// Per lane: `a` where `mask` is set, else `b`.
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// `mask & self.le(other)`: on AVX-512 one compare under the mask, which keeps the
+    /// mask in its register (a loop's escape test is on the loop's critical path).
+    #[inline(always)]
+    fn le_where(self, other: Self, mask: Self::Mask) -> Self::Mask {
+        mask & self.le(other)
+    }
 
     /// Lane-wise `self > other`.
     #[inline(always)]

@@ -97,10 +97,14 @@ pub fn sphere_trace<T: Real>(
         t_prev = T::select(stepping, t, t_prev);
         d_prev = T::select(stepping, d, d_prev);
         let plain = d.mul_add(scale, t);
-        let relaxed = (d * omega).mul_add(scale, t);
-        // A relaxed step that would leave the interval is unchecked by any later sphere:
-        // take the plain step there instead.
-        let next = T::select(relaxed.lt(t_far), relaxed, plain);
+        let next = if relaxing {
+            let relaxed = (d * omega).mul_add(scale, t);
+            // A relaxed step that would leave the interval is unchecked by any later
+            // sphere: take the plain step there instead.
+            T::select(relaxed.lt(t_far), relaxed, plain)
+        } else {
+            plain
+        };
         t = T::select(stepping, next, t);
         active = active & t.lt(t_far);
     }

@@ -1001,6 +1001,10 @@ where
         X2Mask(self.0.le(o.0), self.1.le(o.1))
     }
     #[inline(always)]
+    fn le_where(self, o: Self, m: Self::Mask) -> Self::Mask {
+        X2Mask(self.0.le_where(o.0, m.0), self.1.le_where(o.1, m.1))
+    }
+    #[inline(always)]
     fn select(m: Self::Mask, a: Self, b: Self) -> Self {
         X2(P::select(m.0, a.0, b.0), P::select(m.1, a.1, b.1))
     }

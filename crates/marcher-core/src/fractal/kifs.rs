@@ -225,7 +225,7 @@ impl Kifs {
             r2 = T::select(alive, next, r2);
             dr = T::select(alive, dr * s, dr);
             orbit.visit(Quat::new(p.x, p.y, p.z, zero), alive);
-            alive = alive & next.le(bail2);
+            alive = next.le_where(bail2, alive);
             if !alive.any() {
                 break;
             }

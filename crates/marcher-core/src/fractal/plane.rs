@@ -63,7 +63,7 @@ pub(crate) fn iterate<T: Real, O: Orbit<T>>(
         );
         n = T::select(alive, n + one, n);
         orbit.visit(Quat::new(z.re, z.im, zero, zero), alive);
-        alive = alive & z.norm2().le(bail2);
+        alive = z.norm2().le_where(bail2, alive);
         if !alive.any() {
             break;
         }

@@ -56,7 +56,7 @@ impl Formula for QuatJulia {
             let next = z.norm2();
             r2 = T::select(alive, next, r2);
             orbit.visit(z, alive);
-            alive = alive & next.le(bail2);
+            alive = next.le_where(bail2, alive);
             if !alive.any() {
                 break;
             }
@@ -80,7 +80,7 @@ impl Formula for QuatJulia {
         for _ in 0..self.iterations {
             // As in `de`: escaped lanes iterate on, and stay escaped (NaN ≤ R is false).
             z = z.square_add(c);
-            alive = alive & z.norm2().le(bail2);
+            alive = z.norm2().le_where(bail2, alive);
             if !alive.any() {
                 break;
             }

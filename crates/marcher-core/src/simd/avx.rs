@@ -383,6 +383,10 @@ macro_rules! packet {
                 self.0.cmp_v::<_CMP_LE_OQ>(o.0)
             }
             #[inline(always)]
+            fn le_where(self, o: Self, m: $mask) -> $mask {
+                self.0.cmp_where_v::<_CMP_LE_OQ>(o.0, m)
+            }
+            #[inline(always)]
             fn select(m: $mask, a: Self, b: Self) -> Self {
                 $t(blend(m, a.0, b.0))
             }
@@ -575,6 +579,10 @@ macro_rules! packet64 {
                 self.0.cmp_v::<_CMP_LE_OQ>(o.0)
             }
             #[inline(always)]
+            fn le_where(self, o: Self, m: $mask) -> $mask {
+                self.0.cmp_where_v::<_CMP_LE_OQ>(o.0, m)
+            }
+            #[inline(always)]
             fn select(m: $mask, a: Self, b: Self) -> Self {
                 $t(blend(m, a.0, b.0))
             }
@@ -682,6 +690,8 @@ trait Ops: Sized {
     type M;
     fn floor_v(self) -> Self;
     fn cmp_v<const P: i32>(self, o: Self) -> Self::M;
+    /// `m & self.cmp_v::<P>(o)`.
+    fn cmp_where_v<const P: i32>(self, o: Self, m: Self::M) -> Self::M;
     fn blend_v(m: Self::M, a: Self, b: Self) -> Self;
 }
 
@@ -696,6 +706,11 @@ impl Ops for __m512 {
     fn cmp_v<const P: i32>(self, o: Self) -> M16 {
         // SAFETY: see the module's safety note.
         M16(unsafe { _mm512_cmp_ps_mask::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn cmp_where_v<const P: i32>(self, o: Self, m: M16) -> M16 {
+        // SAFETY: see the module's safety note.
+        M16(unsafe { _mm512_mask_cmp_ps_mask::<P>(m.0, self, o) })
     }
     #[inline(always)]
     fn blend_v(m: M16, a: Self, b: Self) -> Self {
@@ -717,6 +732,10 @@ impl Ops for __m256 {
         M8(unsafe { _mm256_cmp_ps::<P>(self, o) })
     }
     #[inline(always)]
+    fn cmp_where_v<const P: i32>(self, o: Self, m: M8) -> M8 {
+        m & self.cmp_v::<P>(o)
+    }
+    #[inline(always)]
     fn blend_v(m: M8, a: Self, b: Self) -> Self {
         // SAFETY: see the module's safety note. Set mask lanes take the second operand.
         unsafe { _mm256_blendv_ps(b, a, m.0) }
@@ -736,6 +755,11 @@ impl Ops for __m512d {
         K8(unsafe { _mm512_cmp_pd_mask::<P>(self, o) })
     }
     #[inline(always)]
+    fn cmp_where_v<const P: i32>(self, o: Self, m: K8) -> K8 {
+        // SAFETY: see the module's safety note.
+        K8(unsafe { _mm512_mask_cmp_pd_mask::<P>(m.0, self, o) })
+    }
+    #[inline(always)]
     fn blend_v(m: K8, a: Self, b: Self) -> Self {
         // SAFETY: see the module's safety note. Set mask bits take the second operand.
         unsafe { _mm512_mask_blend_pd(m.0, b, a) }
@@ -753,6 +777,10 @@ impl Ops for __m256d {
     fn cmp_v<const P: i32>(self, o: Self) -> M4 {
         // SAFETY: see the module's safety note.
         M4(unsafe { _mm256_cmp_pd::<P>(self, o) })
+    }
+    #[inline(always)]
+    fn cmp_where_v<const P: i32>(self, o: Self, m: M4) -> M4 {
+        m & self.cmp_v::<P>(o)
     }
     #[inline(always)]
     fn blend_v(m: M4, a: Self, b: Self) -> Self {
@@ -1064,6 +1092,39 @@ pub(super) mod tests {
             16 if super::super::x86::has_avx512() => Some(eval::<F64x8>(f, &p)),
             8 if super::super::x86::has_avx2() => Some(eval::<F64x4>(f, &p)),
             _ => None,
+        }
+    }
+
+    /// `le_where` is the mask and the compare, in every packet type the CPU runs: set lanes
+    /// of the mask keep `a ≤ b` (false where either is NaN), clear ones stay clear.
+    #[test]
+    fn a_masked_compare_is_the_mask_and_the_compare() {
+        fn check<P: Real>() {
+            let a = |k: usize| [1.0, 2.0, f64::NAN, -0.0, 3.0, 0.0][k % 6] - (k / 6) as f64;
+            let b = |k: usize| [1.0, 1.5, 0.0, 0.0, f64::NAN, 1.0][k % 6];
+            for pattern in [0u32, !0, 0x5555_5555, 0xf0f0_f0f0, 1] {
+                let on = |k: usize| (pattern >> (k % 32)) & 1 == 1;
+                let m = P::from_lanes(|k| if on(k) { 1.0 } else { 0.0 }).gt(P::splat(0.5));
+                let (pa, pb) = (P::from_lanes_f64(a), P::from_lanes_f64(b));
+                let got = pa.le_where(pb, m);
+                for k in 0..P::LANES {
+                    assert_eq!(
+                        got.lane(k),
+                        on(k) && a(k) <= b(k),
+                        "lane {k} of {pattern:#x}"
+                    );
+                }
+            }
+        }
+        if super::super::x86::has_avx512() {
+            check::<F32x16>();
+            check::<F64x8>();
+            check::<X2<F32x16>>();
+        }
+        if super::super::x86::has_avx2() {
+            check::<F32x8>();
+            check::<F64x4>();
+            check::<X2<F32x8>>();
         }
     }
 
