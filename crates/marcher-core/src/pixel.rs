@@ -3,10 +3,11 @@
 //! [`Kernel::pixels`] allocates nothing.
 //!
 //! One source serves every lane width: [`Kernel::pixels`] traces a tile of `T::LANES`
-//! neighbouring pixels at once — camera rays, marching, refinement, normals, shadow rays
-//! and Phong over lanes with masks — and keeps each lane's colour in scalar code. With
-//! `T = f32` it is the scalar reference; with the `simd` packets the SIMD engine; all give
-//! the same bits (tested).
+//! neighbouring pixels at once — camera rays, marching, refinement, normals, shadow rays,
+//! Phong and the colour sums over lanes with masks; only what has no lane form (orbit
+//! traps, a gradient background, attenuation, a fractional exponent, marching without a
+//! DE's normals) runs lane by lane in scalar code. With `T = f32` it is the scalar
+//! reference; with the `simd` packets the SIMD engine; all give the same bits (tested).
 
 use crate::camera::{Camera, CameraF64};
 use crate::fractal::{Fractal, PlaneView};
@@ -81,13 +82,23 @@ impl Tile {
 
 /// The hit points of a packet: where, the normal there, the hit threshold and the rays'
 /// directions, with the normals' lanes unpacked for the per-lane work.
-struct Hit<'a, T: Real> {
+struct Hit<T: Real> {
     p: V3<T>,
     n: V3<T>,
     eps: T,
     /// The rays' directions.
     rd: V3<T>,
-    n_lanes: &'a Lanes3,
+}
+
+/// One sample of every lane of a packet: its colour and AOVs, still in lanes.
+#[derive(Clone, Copy)]
+struct Traced<T: Real> {
+    color: V3<T>,
+    /// +∞ where the ray missed.
+    depth: T,
+    /// Zero where the ray missed.
+    normal: V3<T>,
+    steps: T,
 }
 
 /// A scene prepared for rendering at its image size.
@@ -326,32 +337,36 @@ impl Kernel {
         }
         let n = self.samples;
         let middle = (n / 2) * n + n / 2;
-        let mut sum = [Vec3::ZERO; MAX_LANES];
-        let mut aov = [PixelValue::default(); MAX_LANES];
-        let mut traced = [PixelValue::default(); MAX_LANES];
+        // The samples' colours are summed in lanes, and the AOVs kept from the middle one.
+        let mut sum = V3::splat(Vec3::ZERO);
+        let mut aov = None;
         for i in 0..n * n {
             let (dx, dy) = grid_offset(i, n);
             let seed = |k: usize| {
                 let (px, py) = at(k);
                 (py * self.width + px).wrapping_mul(n * n).wrapping_add(i)
             };
-            self.trace_lanes::<T>(
-                |k| (at(k).0 as f32 + dx, at(k).1 as f32 + dy),
-                seed,
-                &mut traced,
-            );
-            for k in 0..T::LANES {
-                sum[k] += traced[k].color;
-                if i == middle {
-                    aov[k] = traced[k];
-                }
+            let traced =
+                self.trace_lanes::<T>(|k| (at(k).0 as f32 + dx, at(k).1 as f32 + dy), seed);
+            sum = sum + traced.color;
+            if i == middle {
+                aov = Some(traced);
             }
         }
+        let aov = aov.expect("the middle sample is one of the samples");
+        let color = Lanes3::of(V3::new(
+            sum.x / T::splat((n * n) as f32),
+            sum.y / T::splat((n * n) as f32),
+            sum.z / T::splat((n * n) as f32),
+        ));
+        let (depth, normal, steps) = (unpack(aov.depth), Lanes3::of(aov.normal), unpack(aov.steps));
         for k in 0..T::LANES {
             if let Some(j) = slot(k) {
                 out[j] = PixelValue {
-                    color: sum[k] / (n * n) as f32,
-                    ..aov[k]
+                    color: color.at(k),
+                    depth: depth[k],
+                    normal: normal.at(k),
+                    steps: steps[k] as u32,
                 };
             }
         }
@@ -465,16 +480,14 @@ impl Kernel {
         self.camera.direction(x, y)
     }
 
-    /// Traces the `T::LANES` camera rays through image points `xy(k)` into `out`.
+    /// Traces the `T::LANES` camera rays through image points `xy(k)`.
     #[inline(always)]
     fn trace_lanes<T: Lanes>(
         &self,
         xy: impl Fn(usize) -> (f32, f32),
         seed: impl Fn(usize) -> u32,
-        out: &mut [PixelValue; MAX_LANES],
-    ) {
+    ) -> Traced<T> {
         let lanes = T::LANES;
-        let mut dirs = [Vec3::ZERO; MAX_LANES];
         // Every lane's ray at once, to the bit of the scalar camera and interval; in double
         // precision the eye and the directions too (at a deep zoom neighbouring pixels' f32
         // directions coincide).
@@ -489,89 +502,77 @@ impl Kernel {
             )
         };
         let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
-        let d = Lanes3::of(rd);
-        for (k, dir) in dirs.iter_mut().enumerate().take(lanes) {
-            *dir = d.at(k);
-        }
         let m = self.find_surface(ro, rd, near, far, &seed);
-        let steps = unpack(m.steps);
-        for k in 0..lanes {
-            out[k] = PixelValue {
-                color: self.background(dirs[k]),
-                depth: f32::INFINITY,
-                normal: Vec3::ZERO,
-                steps: steps[k] as u32,
-            };
-        }
+        let zero = V3::splat(Vec3::ZERO);
+        let background = match self.background_top {
+            None => V3::splat(self.background),
+            Some(_) => {
+                let d = Lanes3::of(rd);
+                Lanes3::from_fn(lanes, |k| self.background(d.at(k))).packed()
+            }
+        };
+        let missed = Traced {
+            color: background,
+            depth: T::splat(f32::INFINITY),
+            normal: zero,
+            steps: m.steps,
+        };
         if !m.hit.any() {
-            return;
+            return missed;
         }
         let p = ro.along(rd, m.t);
-        let p_lanes = Lanes3::of(p);
         let eps = self.eps.at(m.t);
         let n = match self.method {
             MarchMethod::Sphere => estimate_normal(self, p, eps, self.normal),
             MarchMethod::Brute | MarchMethod::BruteRandom => {
-                let mut normals = [Vec3::ZERO; MAX_LANES];
-                for (k, nk) in normals.iter_mut().enumerate().take(lanes) {
+                let (p_lanes, d) = (Lanes3::of(p), Lanes3::of(rd));
+                Lanes3::from_fn(lanes, |k| {
                     if m.hit.lane(k) {
                         let (x, y) = xy(k);
-                        *nk = self.normal_from_depths(x, y, p_lanes.at(k), dirs[k], seed(k));
+                        self.normal_from_depths(x, y, p_lanes.at(k), d.at(k), seed(k))
+                    } else {
+                        Vec3::ZERO
                     }
-                }
-                V3::new(
-                    T::from_lanes(|k| normals[k].x),
-                    T::from_lanes(|k| normals[k].y),
-                    T::from_lanes(|k| normals[k].z),
-                )
+                })
+                .packed()
             }
         };
-        let mut diffuse = [self.diffuse; MAX_LANES];
-        if let Some(coloring) = &self.trap {
-            for (k, d) in diffuse.iter_mut().enumerate().take(lanes) {
-                if !m.hit.lane(k) {
-                    continue;
-                }
-                if T::F64 {
-                    // The orbit of the f64 hit point itself.
-                    let mut trap = coloring.recorder::<f64>();
-                    let q = V3::new(p.x.lane_f64(k), p.y.lane_f64(k), p.z.lane_f64(k));
-                    self.fractal.de(q, &mut trap);
-                    *d = coloring.diffuse(&trap, self.diffuse);
-                } else {
-                    let mut trap = coloring.recorder::<f32>();
-                    self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
-                    *d = coloring.diffuse(&trap, self.diffuse);
-                }
+        let albedo = match &self.trap {
+            None => V3::splat(self.diffuse),
+            Some(coloring) => {
+                let p_lanes = Lanes3::of(p);
+                Lanes3::from_fn(lanes, |k| {
+                    if !m.hit.lane(k) {
+                        self.diffuse
+                    } else if T::F64 {
+                        // The orbit of the f64 hit point itself.
+                        let mut trap = coloring.recorder::<f64>();
+                        let q = V3::new(p.x.lane_f64(k), p.y.lane_f64(k), p.z.lane_f64(k));
+                        self.fractal.de(q, &mut trap);
+                        coloring.diffuse(&trap, self.diffuse)
+                    } else {
+                        let mut trap = coloring.recorder::<f32>();
+                        self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
+                        coloring.diffuse(&trap, self.diffuse)
+                    }
+                })
+                .packed()
             }
-        }
-        let mut color = [self.ambient; MAX_LANES];
-        let n_lanes = Lanes3::of(n);
-        let at = Hit {
-            p,
-            n,
-            eps,
-            rd,
-            n_lanes: &n_lanes,
         };
+        let at = Hit { p, n, eps, rd };
+        let mut color = V3::splat(self.ambient);
         for light in &self.lights {
-            self.add_light(light, &m, &at, &dirs, &diffuse, &mut color);
+            self.add_light(light, &m, &at, albedo, &mut color);
         }
-        let ts = unpack(m.t);
-        for k in 0..lanes {
-            if m.hit.lane(k) {
-                let t = ts[k];
-                let mut c = color[k];
-                if let Some(ln_a) = self.ln_attenuation {
-                    c *= (ln_a * t).exp();
-                }
-                out[k] = PixelValue {
-                    color: c,
-                    depth: t,
-                    normal: n_lanes.at(k),
-                    steps: out[k].steps,
-                };
-            }
+        if let Some(ln_a) = self.ln_attenuation {
+            let (c, ts) = (Lanes3::of(color), unpack(m.t));
+            color = Lanes3::from_fn(lanes, |k| c.at(k) * (ln_a * ts[k]).exp()).packed();
+        }
+        Traced {
+            color: V3::select(m.hit, color, background),
+            depth: T::select(m.hit, m.t, missed.depth),
+            normal: V3::select(m.hit, n, zero),
+            steps: m.steps,
         }
     }
 
@@ -582,12 +583,11 @@ impl Kernel {
         &self,
         light: &PreparedLight,
         m: &March<T>,
-        at: &Hit<'_, T>,
-        dirs: &[Vec3; MAX_LANES],
-        diffuse: &[Vec3; MAX_LANES],
-        color: &mut [Vec3; MAX_LANES],
+        at: &Hit<T>,
+        albedo: V3<T>,
+        color: &mut V3<T>,
     ) {
-        let (p, n, eps) = (at.p, at.n, at.eps);
+        let (p, n, eps, lanes) = (at.p, at.n, at.eps, T::LANES);
         let one = T::splat(1.0);
         let (l, dist) = match light.emitter {
             Emitter::Directional(l) => (V3::splat(l), T::splat(f32::INFINITY)),
@@ -632,34 +632,42 @@ impl Kernel {
                 }
             }
         };
-        let (visible, dists, l_lanes) = (unpack(visible), unpack(dist), Lanes3::of(l));
-        // Phong for every lane at once where the exponent allows, else per lane below.
-        let albedo = V3::new(
-            T::from_lanes(|k| diffuse[k].x),
-            T::from_lanes(|k| diffuse[k].y),
-            T::from_lanes(|k| diffuse[k].z),
-        );
+        let lit = facing & visible.gt(T::splat(0.0));
+        if !lit.any() {
+            return;
+        }
+        // Phong for every lane at once where the exponent allows, else per lane.
         let view = V3::new(-at.rd.x, -at.rd.y, -at.rd.z);
         let spec = (self.specular, self.exponent, self.model);
-        let reflected = phong_lanes(n, l, view, albedo, spec.0, spec.1, spec.2).map(Lanes3::of);
-        for k in 0..T::LANES {
-            let v = visible[k];
-            if !facing.lane(k) || v <= 0.0 {
-                continue;
+        let reflected = match phong_lanes(n, l, view, albedo, spec.0, spec.1, spec.2) {
+            Some(r) => r,
+            None => {
+                let (n, l, v, a) = (
+                    Lanes3::of(n),
+                    Lanes3::of(l),
+                    Lanes3::of(view),
+                    Lanes3::of(albedo),
+                );
+                Lanes3::from_fn(lanes, |k| {
+                    phong(n.at(k), l.at(k), v.at(k), a.at(k), spec.0, spec.1, spec.2)
+                })
+                .packed()
             }
-            let mut radiance = light.radiance;
-            if let (Some(ln_a), Emitter::Point(_)) = (self.ln_attenuation, light.emitter) {
-                radiance *= (ln_a * dists[k]).exp();
+        };
+        let radiance = match (self.ln_attenuation, light.emitter) {
+            (Some(ln_a), Emitter::Point(_)) => {
+                let dists = unpack(dist);
+                Lanes3::from_fn(lanes, |k| light.radiance * (ln_a * dists[k]).exp()).packed()
             }
-            let reflected = match &reflected {
-                Some(r) => r.at(k),
-                None => {
-                    let (n, l) = (at.n_lanes.at(k), l_lanes.at(k));
-                    phong(n, l, -dirs[k], diffuse[k], spec.0, spec.1, spec.2)
-                }
-            };
-            color[k] += radiance * v * reflected;
-        }
+            _ => V3::splat(light.radiance),
+        };
+        // colour += radiance·visible·reflected, in that order, where lit.
+        let add = |c: T, r: T, f: T| T::select(lit, c + r * visible * f, c);
+        *color = V3::new(
+            add(color.x, radiance.x, reflected.x),
+            add(color.y, radiance.y, reflected.y),
+            add(color.z, radiance.z, reflected.z),
+        );
     }
 
     fn background(&self, rd: Vec3) -> Vec3 {
@@ -714,6 +722,29 @@ impl Lanes3 {
     #[inline(always)]
     fn at(&self, k: usize) -> Vec3 {
         Vec3::new(self.x[k], self.y[k], self.z[k])
+    }
+    /// The first `lanes` lanes `f(k)` (for the per-lane work), the rest zero.
+    #[inline(always)]
+    fn from_fn(lanes: usize, mut f: impl FnMut(usize) -> Vec3) -> Self {
+        let mut out = Lanes3 {
+            x: [0.0; MAX_LANES],
+            y: [0.0; MAX_LANES],
+            z: [0.0; MAX_LANES],
+        };
+        for k in 0..lanes {
+            let v = f(k);
+            (out.x[k], out.y[k], out.z[k]) = (v.x, v.y, v.z);
+        }
+        out
+    }
+    /// Back into a lane vector.
+    #[inline(always)]
+    fn packed<T: Real>(&self) -> V3<T> {
+        V3::new(
+            T::from_lanes(|k| self.x[k]),
+            T::from_lanes(|k| self.y[k]),
+            T::from_lanes(|k| self.z[k]),
+        )
     }
 }
 

@@ -239,6 +239,29 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         render(Lanes::X16) == render(Lanes::Scalar),
         "brute marching differs in packets"
     );
+    // A specular exponent that is not whole: Phong per lane instead of over the lanes.
+    let mut s = small_julia();
+    s.image.width = 19;
+    s.image.height = 9;
+    s.material.exponent = 12.5;
+    let render = |lanes| {
+        marcher_render::render(
+            &s,
+            &RenderOptions {
+                aovs: true,
+                lanes,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let scalar = render(Lanes::Scalar);
+    for lanes in [Lanes::X4, Lanes::X8, Lanes::X16] {
+        assert!(
+            render(lanes) == scalar,
+            "{lanes:?} differs with a fractional exponent"
+        );
+    }
 }
 
 /// Tiles rendered as regions and put together give the whole image bit for bit, AOVs
