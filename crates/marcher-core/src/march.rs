@@ -39,6 +39,16 @@ pub struct MarchLimits {
     pub relaxation: f32,
 }
 
+/// Where the lanes of a packet whose ray is done are evaluated while the others march on:
+/// far outside every fractal, so their orbit escapes at the first iteration and does not
+/// hold the packet's iteration loop, as it would at the surface where such a ray stopped.
+/// Their estimates are never read; the other lanes' are unchanged to the bit.
+#[inline(always)]
+pub(crate) fn parked<T: Real>(going: T::Mask, p: V3<T>) -> V3<T> {
+    let far = T::splat(1e10);
+    V3::select(going, p, V3::new(far, far, far))
+}
+
 /// The outcome of a march, per lane.
 #[derive(Clone, Copy, Debug)]
 pub struct March<T: Real> {
@@ -80,7 +90,7 @@ pub fn sphere_trace<T: Real>(
         if !active.any() {
             break;
         }
-        let d = de.de(ro.along(rd, t));
+        let d = de.de(parked(active, ro.along(rd, t)));
         steps = T::select(active, steps + one, steps);
         let mut ok = active;
         if relaxing {
@@ -172,6 +182,43 @@ pub fn sphere_interval(ro: glam::Vec3, rd: glam::Vec3, r: f32) -> Option<(f32, f
 mod tests {
     use super::*;
     use glam::Vec3;
+
+    /// A parked lane's orbit leaves every formula at its first iteration (at the surface
+    /// it would run all of them), even at the widest escape radius a scene may ask for.
+    #[test]
+    fn a_parked_lane_escapes_every_formula_at_once() {
+        struct Count(u32);
+        impl crate::fractal::Orbit<f32> for Count {
+            fn visit(&mut self, _: crate::quat::Quat<f32>, active: bool) {
+                self.0 += active as u32;
+            }
+        }
+        let p = parked::<f32>(false, V3::splat(Vec3::new(0.1, 0.2, 0.3)));
+        assert_eq!(p.to_glam(), Vec3::splat(1e10));
+        let kept = parked::<f32>(true, V3::splat(Vec3::new(0.1, 0.2, 0.3)));
+        assert_eq!(kept.to_glam(), Vec3::new(0.1, 0.2, 0.3));
+        for info in crate::FORMULAS {
+            let mut f = crate::fractal::Fractal::from_tag(info.tag).unwrap();
+            // Formulas without an escape radius refuse it.
+            let _ = f.set("escape_radius", &crate::params::ParamValue::Float(1.0e6));
+            let mut visits = Count(0);
+            f.de(p, &mut visits);
+            // One iteration per formula: a combination runs each of its members once.
+            let formulas = match &f {
+                crate::fractal::Fractal::Combine(c) => c.members().len() as u32,
+                _ => 1,
+            };
+            assert!(
+                visits.0 <= formulas,
+                "{}: {} iterations at the parked point",
+                info.tag,
+                visits.0
+            );
+            let mut near = Count(0);
+            f.de(V3::splat(Vec3::new(0.05, 0.02, 0.01)), &mut near);
+            assert!(near.0 >= visits.0, "{}", info.tag);
+        }
+    }
 
     fn unit_sphere(p: V3<f32>) -> f32 {
         p.length() - 1.0

@@ -1,6 +1,7 @@
 //! Shadows by marching from the surface towards the light, over lanes.
 
 use crate::lane::{Field, Mask, Real, V3};
+use crate::march::parked;
 
 /// Hard shadow per lane: 0 if the ray from `ro` along `rd` meets the surface before
 /// `t_max`, else 1; lanes outside `active` give 0. `eps` is the hit threshold of the
@@ -23,7 +24,7 @@ pub fn hard_shadow<T: Real>(
         if !going.any() {
             break;
         }
-        let h = de.de(ro.along(rd, t));
+        let h = de.de(parked(going, ro.along(rd, t)));
         let hit = going & h.lt(eps);
         blocked = blocked | hit;
         going = going & !hit;
@@ -59,7 +60,7 @@ pub fn soft_shadow<T: Real>(
         if !going.any() {
             break;
         }
-        let h = de.de(ro.along(rd, t));
+        let h = de.de(parked(going, ro.along(rd, t)));
         let hit = going & h.lt(eps);
         blocked = blocked | hit;
         going = going & !hit;
