@@ -287,7 +287,8 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     catch_interrupts();
     let job = || -> Result<std::time::Duration, Failure> {
         let start = Instant::now();
-        // The PNG is encoded as rows finish, while the rest renders.
+        // The PNG is encoded as rows finish, while the rest renders; the film is kept only
+        // for the EXR of the AOVs.
         let film = marcher_render::write_png_while_rendering(
             &args.output,
             &scene,
@@ -318,8 +319,8 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         if let Some(b) = &bar {
             b.finish_and_clear();
         }
-        if let Some(exr) = &args.aovs {
-            marcher_render::write_exr(exr, &film)
+        if let (Some(exr), Some(film)) = (&args.aovs, &film) {
+            marcher_render::write_exr(exr, film)
                 .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
         }
         Ok(elapsed)

@@ -206,7 +206,9 @@ fn png_stream<W: Write + Send>(
 /// Renders `scene` (see [`render`](crate::render)) and writes its colour to `path` as a
 /// PNG (as [`write_png`] does, the same bytes) while it renders: each row is encoded as
 /// soon as it and the rows above it are done, so little is left to encode at the end. On
-/// any error `path` is left untouched. Returns the film (with its AOVs, if asked for).
+/// any error `path` is left untouched. Returns the film where `opts.aovs` asks for its
+/// AOVs; otherwise no film is kept at all (each band of rows has a small buffer of its
+/// own, freed once written), and `None` comes back.
 pub fn write_png_while_rendering(
     path: &Path,
     scene: &marcher_core::Scene,
@@ -214,7 +216,7 @@ pub fn write_png_while_rendering(
     encoding: Encoding,
     bit_depth: u32,
     scene_toml: Option<&str>,
-) -> Result<Film, crate::StreamError> {
+) -> Result<Option<Film>, crate::StreamError> {
     let region = crate::checked_region(scene, opts)?;
     let format = PngFormat {
         width: region.width,
@@ -226,10 +228,15 @@ pub fn write_png_while_rendering(
     let written = write_atomically(path, |w| {
         png_stream(w, format, scene_toml, |stream| {
             let mut samples = vec![0u8; format.row_bytes()];
-            let result = crate::render_streaming(scene, opts, &mut |row| {
+            let mut write = |row: &[[f32; 3]]| {
                 quantise_row(row, &mut samples, encoding, format.sixteen);
                 stream.write_all(&samples)
-            });
+            };
+            let result = if opts.aovs {
+                crate::render_streaming(scene, opts, &mut write).map(Some)
+            } else {
+                crate::stream_rows(scene, opts, &mut write).map(|()| None)
+            };
             let ok = result.is_ok();
             outcome = Some(result);
             if ok {

@@ -66,9 +66,81 @@ impl Row<'_> {
 
 /// Consecutive rows rendered together.
 pub(crate) struct Band<'a> {
-    /// The first row's index in the film.
+    /// The first row's index in the image (the region).
     pub(crate) y: u32,
-    pub(crate) rows: Vec<Row<'a>>,
+    rows: BandRows<'a>,
+}
+
+/// Where a band's pixels go.
+enum BandRows<'a> {
+    /// Rows of the film.
+    Film(Vec<Row<'a>>),
+    /// A colour buffer of the band's own, allocated when the band is rendered and freed
+    /// once its rows are written, so a streamed image is never held whole.
+    Owned {
+        width: usize,
+        rows: usize,
+        color: Vec<[f32; 3]>,
+    },
+}
+
+impl Band<'_> {
+    /// Bands of `width`-pixel rows with their own buffers, for the `height` rows of an
+    /// image; a band starting at row `y` holds `len(y)` rows (as [`Film::bands`]).
+    pub(crate) fn owned(width: u32, height: u32, len: impl Fn(u32) -> u32) -> Vec<Self> {
+        let mut bands = Vec::new();
+        let mut y = 0;
+        while y < height {
+            let rows = len(y).max(1).min(height - y);
+            bands.push(Band {
+                y,
+                rows: BandRows::Owned {
+                    width: width as usize,
+                    rows: rows as usize,
+                    color: Vec::new(),
+                },
+            });
+            y += rows;
+        }
+        bands
+    }
+
+    /// Rows in the band.
+    pub(crate) fn len(&self) -> usize {
+        match &self.rows {
+            BandRows::Film(rows) => rows.len(),
+            BandRows::Owned { rows, .. } => *rows,
+        }
+    }
+
+    /// Runs `f` on the band's rows (allocating its own buffer first, if it has one).
+    pub(crate) fn with_rows<R>(&mut self, f: impl FnOnce(&mut [Row<'_>]) -> R) -> R {
+        match &mut self.rows {
+            BandRows::Film(rows) => f(rows),
+            BandRows::Owned { width, rows, color } => {
+                color.resize(*width * *rows, [0.0; 3]);
+                let y = self.y;
+                let mut rows: Vec<Row<'_>> = color
+                    .chunks_mut((*width).max(1))
+                    .enumerate()
+                    .map(|(i, color)| Row {
+                        y: y + i as u32,
+                        color,
+                        aovs: None,
+                    })
+                    .collect();
+                f(&mut rows)
+            }
+        }
+    }
+
+    /// The colour of each row, top to bottom.
+    pub(crate) fn colors(&self) -> Box<dyn Iterator<Item = &[[f32; 3]]> + '_> {
+        match &self.rows {
+            BandRows::Film(rows) => Box::new(rows.iter().map(|r| r.color())),
+            BandRows::Owned { width, color, .. } => Box::new(color.chunks((*width).max(1))),
+        }
+    }
 }
 
 impl Film {
@@ -122,10 +194,13 @@ impl Film {
                 left = len(row.y).max(1);
                 bands.push(Band {
                     y: row.y,
-                    rows: Vec::with_capacity(left as usize),
+                    rows: BandRows::Film(Vec::with_capacity(left as usize)),
                 });
             }
-            bands.last_mut().expect("a band was started").rows.push(row);
+            match &mut bands.last_mut().expect("a band was started").rows {
+                BandRows::Film(rows) => rows.push(row),
+                BandRows::Owned { .. } => unreachable!("a film's bands hold its rows"),
+            }
             left -= 1;
         }
         bands

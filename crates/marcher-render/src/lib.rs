@@ -131,10 +131,12 @@ pub fn check_budget(width: u32, height: u32, aovs: bool) -> Result<(), RenderErr
 /// Renders `scene` (validated by `marcher-scene`). Each pixel is a pure function of the
 /// scene and its coordinates, so the film is the same for any thread count.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> {
-    render_inner(scene, opts, None).map_err(|e| match e {
-        StreamError::Render(e) => e,
-        StreamError::Rows(e) => unreachable!("no row sink to fail: {e}"),
-    })
+    render_inner(scene, opts, None, true)
+        .map(|film| film.expect("the film is kept"))
+        .map_err(|e| match e {
+            StreamError::Render(e) => e,
+            StreamError::Rows(e) => unreachable!("no row sink to fail: {e}"),
+        })
 }
 
 /// What receives a streaming render's rows: each row's linear colour, top to bottom.
@@ -160,16 +162,27 @@ pub fn render_streaming(
     opts: &RenderOptions,
     rows: &mut RowSink<'_>,
 ) -> Result<Film, StreamError> {
-    render_inner(scene, opts, Some(rows))
+    render_inner(scene, opts, Some(rows), true).map(|film| film.expect("the film is kept"))
+}
+
+/// [`render_streaming`] without keeping a film: each band of rows is rendered into a
+/// buffer of its own, handed to `rows` and freed, so the image is never held whole (and
+/// no memory the size of the image is faulted in). No AOVs are kept.
+pub(crate) fn stream_rows(
+    scene: &Scene,
+    opts: &RenderOptions,
+    rows: &mut RowSink<'_>,
+) -> Result<(), StreamError> {
+    render_inner(scene, opts, Some(rows), false).map(|_| ())
 }
 
 /// Runs one worker per thread of the current pool, each taking the next band from `queue`
 /// until it is empty or `stopped`, rendering it with `work`, then handing it to `done`.
-fn take_bands<'f>(
-    queue: &std::sync::Mutex<std::vec::IntoIter<film::Band<'f>>>,
+fn take_bands<B: Send>(
+    queue: &std::sync::Mutex<std::vec::IntoIter<B>>,
     stopped: &(dyn Fn() -> bool + Sync),
-    work: &(dyn Fn(&mut film::Band<'f>) + Sync),
-    done: &(dyn Fn(film::Band<'f>) + Sync),
+    work: &(dyn Fn(&mut B) + Sync),
+    done: &(dyn Fn(B) + Sync),
 ) {
     let next = || queue.lock().unwrap_or_else(|e| e.into_inner()).next();
     rayon::scope(|s| {
@@ -229,11 +242,13 @@ fn render_inner(
     scene: &Scene,
     opts: &RenderOptions,
     sink: Option<&mut RowSink<'_>>,
-) -> Result<Film, StreamError> {
+    keep_film: bool,
+) -> Result<Option<Film>, StreamError> {
     let region = checked_region(scene, opts)?;
     let pool = thread_pool(opts.threads)?;
     let kernel = Kernel::new(scene);
-    let mut film = Film::new(region.width, region.height, opts.aovs);
+    // Without a film (streaming only) each band gets a buffer of its own (`Band::owned`).
+    let mut film = keep_film.then(|| Film::new(region.width, region.height, opts.aovs));
     let xs = (region.x, region.x + region.width);
     let rows_done = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
@@ -244,17 +259,27 @@ fn render_inner(
     // rows are grouped as the whole image's are (each pixel is a function of its
     // coordinates alone either way, as lanes never mix).
     let band = simd::band_rows(opts.lanes);
-    let bands = film.bands(|y| band - (region.y + y) % band);
+    let len = |y: u32| band - (region.y + y) % band;
+    let bands = match &mut film {
+        Some(f) => f.bands(len),
+        None => film::Band::owned(region.width, region.height, len),
+    };
     // The workers take bands top to bottom from one queue, so bands finish nearly in
     // order and a row sink waits on few of them.
     let queue = std::sync::Mutex::new(bands.into_iter());
     let work = |b: &mut film::Band<'_>| {
-        let (y0, rows) = (region.y + b.y, b.rows.len() as u32);
-        simd::render_band(&kernel, y0, rows, xs, opts.lanes, &mut |x, r, run| {
-            b.rows[r].set_run(x, run)
+        let (y0, rows) = (region.y + b.y, b.len());
+        b.with_rows(|rows| {
+            simd::render_band(
+                &kernel,
+                y0,
+                rows.len() as u32,
+                xs,
+                opts.lanes,
+                &mut |x, r, run| rows[r].set_run(x, run),
+            )
         });
-        let n = rows as usize;
-        let done_rows = rows_done.fetch_add(n, Ordering::Relaxed) + n;
+        let done_rows = rows_done.fetch_add(rows, Ordering::Relaxed) + rows;
         if let Some(p) = opts.progress {
             p(done_rows, total);
         }
@@ -277,9 +302,9 @@ fn render_inner(
                 for b in rx {
                     waiting.insert(b.y, b);
                     while let Some(b) = waiting.remove(&next_y) {
-                        next_y += b.rows.len() as u32;
-                        for row in &b.rows {
-                            if let Err(e) = sink(row.color()) {
+                        next_y += b.len() as u32;
+                        for row in b.colors() {
+                            if let Err(e) = sink(row) {
                                 stop.store(true, Ordering::Relaxed);
                                 return Some(e);
                             }

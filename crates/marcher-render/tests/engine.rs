@@ -380,12 +380,33 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
         )
         .unwrap();
         let after = common::render(&s, threads, true);
-        assert!(film == after, "the films differ");
+        assert!(film.as_ref() == Some(&after), "the films differ");
         let want = marcher_render::png_bytes(&after, s.output.encoding, bits, Some("x = 1"));
+        let want = want.unwrap();
         assert_eq!(
             std::fs::read(&path).unwrap(),
-            want.unwrap(),
+            want,
             "{threads:?} threads, {bits} bits"
+        );
+        // Without AOVs no film is kept (bands of their own): the same bytes.
+        let opts = RenderOptions {
+            aovs: false,
+            ..opts
+        };
+        let film = marcher_render::write_png_while_rendering(
+            &path,
+            &s,
+            &opts,
+            s.output.encoding,
+            bits,
+            Some("x = 1"),
+        )
+        .unwrap();
+        assert!(film.is_none(), "a film was kept without AOVs");
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            want,
+            "{threads:?} threads, {bits} bits, no film"
         );
     }
     std::fs::remove_dir_all(&dir).unwrap();
