@@ -153,10 +153,11 @@ pub enum StreamError {
     Rows(std::io::Error),
 }
 
-/// Renders like [`render`], and hands each row's colour to `rows` on a thread of its own,
-/// top to bottom, as soon as it and every row above it are done — so the rows can be
-/// encoded while the rest renders (see [`write_png_while_rendering`]). An error from
-/// `rows` stops the render and is returned.
+/// Renders like [`render`], and hands each row's colour to `rows`, top to bottom, as soon
+/// as it and every row above it are done — so the rows can be encoded while the rest
+/// renders (see [`write_png_while_rendering`]). `rows` runs on the render's workers (one
+/// at a time: the one that finished the next band in order). An error from `rows` stops
+/// the render and is returned.
 pub fn render_streaming(
     scene: &Scene,
     opts: &RenderOptions,
@@ -291,38 +292,47 @@ fn render_inner(
     let mut sink_error = None;
     match sink {
         None => in_pool(&|| take_bands(&queue, &stopped, &work, &|_| {})),
-        Some(sink) => std::thread::scope(|s| {
-            // The render runs here (on the caller's pool); the sink on a thread of its own.
-            let (tx, rx) = std::sync::mpsc::channel::<film::Band<'_>>();
-            let stop = &stop;
-            let encoder = s.spawn(move || {
-                // Rows go to the sink in order; bands that finish early wait here.
-                let mut waiting = std::collections::BTreeMap::new();
-                let mut next_y = 0;
-                for b in rx {
-                    waiting.insert(b.y, b);
-                    while let Some(b) = waiting.remove(&next_y) {
-                        next_y += b.len() as u32;
+        Some(sink) => {
+            // Rows go to the sink in order, from the workers themselves: the worker that
+            // finishes the next band in order writes it, and any after it that wait (no
+            // thread of its own, so `threads` is every thread the render uses).
+            struct Pending<'f, 's, 'k> {
+                waiting: std::collections::BTreeMap<u32, film::Band<'f>>,
+                next_y: u32,
+                sink: &'s mut RowSink<'k>,
+                error: Option<std::io::Error>,
+            }
+            let pending = std::sync::Mutex::new(Pending {
+                waiting: std::collections::BTreeMap::new(),
+                next_y: 0,
+                sink,
+                error: None,
+            });
+            in_pool(&|| {
+                take_bands(&queue, &stopped, &work, &|b| {
+                    let mut guard = pending.lock().unwrap_or_else(|e| e.into_inner());
+                    let p = &mut *guard;
+                    if p.error.is_some() {
+                        return;
+                    }
+                    p.waiting.insert(b.y, b);
+                    while let Some(b) = p.waiting.remove(&p.next_y) {
+                        p.next_y += b.len() as u32;
                         for row in b.colors() {
-                            if let Err(e) = sink(row) {
+                            if let Err(e) = (p.sink)(row) {
                                 stop.store(true, Ordering::Relaxed);
-                                return Some(e);
+                                p.error = Some(e);
+                                return;
                             }
                         }
                     }
-                }
-                None
-            });
-            let tx = std::sync::Mutex::new(tx);
-            in_pool(&|| {
-                take_bands(&queue, &stopped, &work, &|b| {
-                    // A send fails only once the sink has failed; the band is done then.
-                    let _ = tx.lock().unwrap_or_else(|e| e.into_inner()).send(b);
                 })
             });
-            drop(tx);
-            sink_error = encoder.join().expect("the row sink does not panic");
-        }),
+            sink_error = pending
+                .into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .error;
+        }
     }
     if cancelled() {
         return Err(RenderError::Cancelled.into());

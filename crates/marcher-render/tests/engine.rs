@@ -412,6 +412,30 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The row sink runs on the render's own workers (no thread beside them), every row once,
+/// in order.
+#[test]
+fn the_row_sink_runs_on_the_workers_in_order() {
+    let s = small_julia();
+    for threads in [1, 2] {
+        let opts = RenderOptions {
+            threads: Some(threads),
+            ..Default::default()
+        };
+        let whole = marcher_render::render(&s, &opts).unwrap();
+        let mut rows = Vec::new();
+        let mut off_pool = 0;
+        marcher_render::render_streaming(&s, &opts, &mut |row| {
+            off_pool += rayon::current_thread_index().is_none() as usize;
+            rows.extend_from_slice(row);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(off_pool, 0, "{threads} threads: rows written off the pool");
+        assert!(rows == whole.color, "{threads} threads: rows out of order");
+    }
+}
+
 /// A row sink that fails stops the render and its error comes back; a cancelled or failed
 /// streaming write leaves no file (and no temporary one) behind.
 #[test]
