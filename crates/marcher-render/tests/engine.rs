@@ -201,17 +201,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         s.image.height = 21;
         s.image.samples = 2;
         s.march.precision = precision;
-        let render = |lanes| {
-            marcher_render::render(
-                &s,
-                &RenderOptions {
-                    aovs: true,
-                    lanes,
-                    ..Default::default()
-                },
-            )
-            .unwrap()
-        };
+        let render = |lanes| render_with_aovs(&s, lanes);
         let scalar = render(Lanes::Scalar);
         for lanes in [Lanes::X4, Lanes::X8, Lanes::X16, Lanes::Auto] {
             assert!(
@@ -244,24 +234,26 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
     s.image.width = 19;
     s.image.height = 9;
     s.material.exponent = 12.5;
-    let render = |lanes| {
-        marcher_render::render(
-            &s,
-            &RenderOptions {
-                aovs: true,
-                lanes,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    };
-    let scalar = render(Lanes::Scalar);
+    let scalar = render_with_aovs(&s, Lanes::Scalar);
     for lanes in [Lanes::X4, Lanes::X8, Lanes::X16] {
         assert!(
-            render(lanes) == scalar,
+            render_with_aovs(&s, lanes) == scalar,
             "{lanes:?} differs with a fractional exponent"
         );
     }
+}
+
+/// `s` rendered at packet width `lanes`, with its AOVs.
+fn render_with_aovs(s: &marcher_core::Scene, lanes: marcher_render::Lanes) -> marcher_render::Film {
+    marcher_render::render(
+        s,
+        &RenderOptions {
+            aovs: true,
+            lanes,
+            ..Default::default()
+        },
+    )
+    .unwrap()
 }
 
 /// Tiles rendered as regions and put together give the whole image bit for bit, AOVs
@@ -370,15 +362,18 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
             ..Default::default()
         };
         let path = dir.join(format!("stream-{bits}.png"));
-        let film = marcher_render::write_png_while_rendering(
-            &path,
-            &s,
-            &opts,
-            s.output.encoding,
-            bits,
-            Some("x = 1"),
-        )
-        .unwrap();
+        let write = |opts: &RenderOptions| {
+            marcher_render::write_png_while_rendering(
+                &path,
+                &s,
+                opts,
+                s.output.encoding,
+                bits,
+                Some("x = 1"),
+            )
+            .unwrap()
+        };
+        let film = write(&opts);
         let after = common::render(&s, threads, true);
         assert!(film.as_ref() == Some(&after), "the films differ");
         let want = marcher_render::png_bytes(&after, s.output.encoding, bits, Some("x = 1"));
@@ -393,15 +388,7 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
             aovs: false,
             ..opts
         };
-        let film = marcher_render::write_png_while_rendering(
-            &path,
-            &s,
-            &opts,
-            s.output.encoding,
-            bits,
-            Some("x = 1"),
-        )
-        .unwrap();
+        let film = write(&opts);
         assert!(film.is_none(), "a film was kept without AOVs");
         assert_eq!(
             std::fs::read(&path).unwrap(),
