@@ -55,10 +55,11 @@ median() {
                printf "%.3f\n", m }'
 }
 
-# Peer median / Marcher median as "12.3x", or "-" when either is not a number.
+# Peer median / Marcher median as "12.3x" (the third argument, if any, is the decimals),
+# or "-" when either is not a number.
 ratio() {
-  awk -v p="$1" -v m="$2" 'BEGIN {
-    if (p ~ /^[0-9.]+$/ && m ~ /^[0-9.]+$/ && m + 0 > 0) printf "%.1fx\n", p / m
+  awk -v p="$1" -v m="$2" -v d="${3:-1}" 'BEGIN {
+    if (p ~ /^[0-9.]+$/ && m ~ /^[0-9.]+$/ && m + 0 > 0) printf ("%." d "fx\n"), p / m
     else print "-" }'
 }
 
@@ -71,22 +72,26 @@ if ! cargo build --release -p marcher-cli --quiet >"$out/build.log" 2>&1; then
 fi
 [ -x "$marcher" ] || { note "no binary at $marcher after the build"; exit 1; }
 
-# One timed Marcher render: prints the wall seconds; fails when marcher fails or
-# writes no image. Args: log file, output PNG, then extra marcher arguments.
+# One timed Marcher render: prints the wall seconds and the render's own milliseconds
+# (from --timings: the render with its rows' encoding, without start-up, the scene, the
+# end of the PNG, fsync and rename); fails when marcher fails or writes no image.
+# Args: log file, output PNG, then extra marcher arguments.
 marcher_run() {
-  local log="$1" png="$2" t0 t1 rc
+  local log="$1" png="$2" t0 t1 rc said render
   shift 2
   rm -f "$png"
   t0="$(now)"
-  "$marcher" render "$@" -o "$png" --quiet >>"$log" 2>&1
+  said="$("$marcher" render "$@" -o "$png" --quiet --timings 2>&1)"
   rc=$?
   t1="$(now)"
+  printf '%s\n' "$said" >>"$log"
   if [ "$rc" -ne 0 ] || [ ! -s "$png" ]; then
     note "marcher render $* -o $png failed (exit $rc, log: $log):"
     tail -n 5 "$log" | sed 's/^/    /' >&2
     return 1
   fi
-  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f\n", b - a }'
+  render="$(printf '%s\n' "$said" | sed -n 's/^timings (ms):.* render \([0-9.]*\),.*/\1/p')"
+  awk -v a="$t0" -v b="$t1" -v r="${render:--}" 'BEGIN { printf "%.3f %s\n", b - a, r }'
 }
 
 # REPS timed Marcher renders; the times go into the global array runs.
@@ -98,7 +103,7 @@ marcher_reps() {
   runs=()
   for ((i = 0; i < reps; i++)); do
     t="$(marcher_run "$log" "$png" "$@")" || return 1
-    runs+=("$t")
+    runs+=("${t%% *}")
   done
 }
 
@@ -160,6 +165,7 @@ done
 
 status=0
 rows=()
+scaling=()
 t_all=() t_one=()
 samples=()
 for s in "${scenes[@]}"; do
@@ -174,7 +180,7 @@ for s in "${scenes[@]}"; do
   [ "$pov_ok" = 1 ] && [ -r "$peer_bench/povray/$s.pov" ] && pov_on=1
   : >"$out/$s.mandelbulber2.log"
   : >"$out/$s.povray.log"
-  t_all=() t_one=() t_mb=() t_pov=()
+  t_all=() t_one=() t_mb=() t_pov=() r_all=() r_one=()
   failed=0
   note "$s: $((reps + 1)) rounds of marcher (every core, one thread)$([ "$mb_on" = 1 ] && echo ", mandelbulber2")$([ "$pov_on" = 1 ] && echo ", povray")"
   for ((round = 0; round <= reps; round++)); do
@@ -183,6 +189,8 @@ for s in "${scenes[@]}"; do
       failed=1
       break
     fi
+    read -r a a_render <<<"$a"
+    read -r o o_render <<<"$o"
     if [ "$mb_on" = 1 ]; then
       if m="$(PEER_OUT="$out/mandelbulber2" peer_once "$mb_script" "$out/$s.mandelbulber2.log" "$s")"; then
         [ "$round" -gt 0 ] && t_mb+=("$m")
@@ -197,7 +205,7 @@ for s in "${scenes[@]}"; do
         pov_on=2
       fi
     fi
-    [ "$round" -gt 0 ] && t_all+=("$a") && t_one+=("$o")
+    [ "$round" -gt 0 ] && t_all+=("$a") && t_one+=("$o") && r_all+=("$a_render") && r_one+=("$o_render")
   done
   if [ "$failed" = 1 ]; then
     status=1
@@ -207,6 +215,9 @@ for s in "${scenes[@]}"; do
   m_all="$(median "${t_all[@]}")"
   m_one="$(median "${t_one[@]}")"
   samples+=("$s marcher:${t_all[*]}" "$s marcher-1t:${t_one[*]}")
+  samples+=("$s marcher render ms:${r_all[*]}" "$s marcher-1t render ms:${r_one[*]}")
+  # 1 -> every core: whole process, and the render alone (its own timings).
+  scaling+=("$s $(ratio "$m_one" "$m_all" 2) $(ratio "$(median "${r_one[@]}")" "$(median "${r_all[@]}")" 2)")
 
   m_mb="-" m_pov="-" c_mb="- -" c_pov="- -"
   case "$mb_on" in
@@ -278,6 +289,11 @@ fmt='%-12s %9s %9s %9s %9s %8s %8s  %9s %9s  %9s %9s\n'
   done
 }
 echo
+for r in "${scaling[@]}"; do
+  read -r -a f <<<"$r"
+  printf 'thread scaling %s, 1 -> %s threads (1-thread median / %s-thread median): whole process %s, render alone %s\n' \
+    "${f[0]}" "$ncpu" "$ncpu" "${f[1]}" "${f[2]}"
+done
 if [ "$tiny" = "-" ]; then
   echo "marcher fixed cost (16x12): not measured (a render failed)"
 else

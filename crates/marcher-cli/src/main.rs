@@ -4,11 +4,11 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_core::FORMULAS;
 use marcher_core::fractal::DeKind;
-use marcher_render::{RenderError, RenderOptions, StreamError};
+use marcher_render::{RenderError, RenderOptions, StreamError, Streamed};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Renders deterministic 3D fractals by sphere tracing with distance estimators.
 #[derive(Parser)]
@@ -85,6 +85,11 @@ struct RenderArgs {
     /// No progress bar and no summary.
     #[arg(short, long)]
     quiet: bool,
+    /// Print how long each part took, in milliseconds: the thread pool, reading the scene,
+    /// the render (with the PNG's rows encoded beside it), the end of the PNG, fsync, the
+    /// rename into place, the EXR, and the total since the program started.
+    #[arg(long)]
+    timings: bool,
     /// Packet width: auto (the CPU's widest), scalar, 4, 8 or 16 lanes (8 and 16 run two
     /// packets in flight with AVX2 and AVX-512). Every choice gives the same image; this is
     /// for measuring.
@@ -158,9 +163,10 @@ fn runtime(message: impl ToString) -> Failure {
 }
 
 fn main() -> ExitCode {
+    let started = Instant::now();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Render(args) => render(args),
+        Command::Render(args) => render(args, started),
         Command::View(args) => view(args),
         Command::List => {
             list();
@@ -222,7 +228,20 @@ fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
         .map_err(|e| runtime(format!("{}: cannot write: {e}", output.display())))
 }
 
-fn render(args: RenderArgs) -> Result<(), Failure> {
+fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
+    if let Some(t) = args.threads
+        && !(1..=1024).contains(&t)
+    {
+        return Err(bad_input(format!(
+            "--threads: must be between 1 and 1024, got {t}"
+        )));
+    }
+    // One pool for the render and the PNG's rows, sized by --threads (rayon's default, every
+    // core, without it). Built first, so its threads start while the scene is read.
+    let t0 = Instant::now();
+    let pool = marcher_render::thread_pool(Some(args.threads.unwrap_or(0))).map_err(runtime)?;
+    let t_pool = t0.elapsed();
+    let t0 = Instant::now();
     let loaded = load(&args.scene, args.quiet)?;
     if loaded.window && !args.quiet {
         eprintln!(
@@ -252,13 +271,6 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             v.message
         )));
     }
-    if let Some(t) = args.threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(bad_input(format!(
-            "--threads: must be between 1 and 1024, got {t}"
-        )));
-    }
     let (w, h, n) = (scene.image.width, scene.image.height, scene.image.samples);
     marcher_render::check_budget(w, h, args.aovs.is_some()).map_err(bad_input)?;
     check_writable_dir(&args.output)?;
@@ -281,15 +293,14 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             b.set_position(done as u64);
         }
     };
-    // One pool for the render and the PNG's quantisation, sized by --threads.
-    let pool = marcher_render::thread_pool(args.threads).map_err(runtime)?;
     let toml = marcher_scene::to_toml_string(&scene);
+    let t_scene = t0.elapsed();
     catch_interrupts();
-    let job = || -> Result<std::time::Duration, Failure> {
+    let job = || -> Result<(Duration, Streamed, Duration), Failure> {
         let start = Instant::now();
         // The PNG is encoded as rows finish, while the rest renders; the film is kept only
         // for the EXR of the AOVs.
-        let film = marcher_render::write_png_while_rendering(
+        let streamed = marcher_render::write_png_while_rendering(
             &args.output,
             &scene,
             &RenderOptions {
@@ -319,13 +330,14 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         if let Some(b) = &bar {
             b.finish_and_clear();
         }
-        if let (Some(exr), Some(film)) = (&args.aovs, &film) {
+        let start = Instant::now();
+        if let (Some(exr), Some(film)) = (&args.aovs, &streamed.film) {
             marcher_render::write_exr(exr, film)
                 .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
         }
-        Ok(elapsed)
+        Ok((elapsed, streamed, start.elapsed()))
     };
-    let elapsed = match &pool {
+    let (elapsed, streamed, t_exr) = match &pool {
         None => job()?,
         Some(pool) => pool.install(job)?,
     };
@@ -336,6 +348,24 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
             args.output.display(),
             rays / secs.max(1e-9) / 1e6
+        );
+    }
+    if args.timings {
+        let ms = |d: Duration| format!("{:.2}", d.as_secs_f64() * 1e3);
+        let w = &streamed.write;
+        let exr = match args.aovs {
+            Some(_) => format!(", EXR {}", ms(t_exr)),
+            None => String::new(),
+        };
+        println!(
+            "timings (ms): thread pool {}, scene {}, render {}, PNG end {}, fsync {}, rename {}{exr}, total {}",
+            ms(t_pool),
+            ms(t_scene),
+            ms(streamed.render),
+            ms(w.fill.saturating_sub(streamed.render) + w.flush),
+            ms(w.sync),
+            ms(w.rename),
+            ms(started.elapsed()),
         );
     }
     Ok(())

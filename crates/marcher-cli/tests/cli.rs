@@ -311,6 +311,57 @@ fn aovs_writes_an_exr() {
     assert_eq!(png_size(&fs::read(&out).unwrap()), (24, 18));
 }
 
+/// The parts `--timings` names, in milliseconds, from its line of `out`.
+fn timings(out: &str) -> Vec<(String, f64)> {
+    let line = out
+        .lines()
+        .find_map(|l| l.strip_prefix("timings (ms): "))
+        .unwrap_or_else(|| panic!("no timings line: {out:?}"));
+    line.split(", ")
+        .map(|part| {
+            let (name, value) = part.rsplit_once(' ').expect("name then value");
+            let value = value.parse().unwrap_or_else(|e| panic!("{part:?}: {e}"));
+            (name.to_string(), value)
+        })
+        .collect()
+}
+
+#[test]
+fn timings_name_every_part_and_add_up_to_at_most_the_total() {
+    let dir = TempDir::new("timings");
+    let out = dir.path("t.png");
+    let o = render_ok(JULIA, &out, &["--quiet", "--timings"]);
+    let parts = timings(&stdout(&o));
+    let names: Vec<&str> = parts.iter().map(|(n, _)| n.as_str()).collect();
+    let want = [
+        "thread pool",
+        "scene",
+        "render",
+        "PNG end",
+        "fsync",
+        "rename",
+        "total",
+    ];
+    assert_eq!(names, want, "{parts:?}");
+    let (total, rest) = parts.split_last().unwrap();
+    assert!(rest.iter().all(|(_, v)| *v >= 0.0), "{parts:?}");
+    let sum: f64 = rest.iter().map(|(_, v)| v).sum();
+    assert!(
+        sum <= total.1 + 0.05,
+        "the parts exceed the total: {parts:?}"
+    );
+    assert!(parts[2].1 > 0.0, "the render took no time: {parts:?}");
+    assert_eq!(png_size(&fs::read(&out).unwrap()), (24, 18));
+
+    // The EXR of the AOVs is a part of its own; without --timings there is no such line.
+    let exr = dir.path("t.exr");
+    let o = render_ok(JULIA, &out, &["--quiet", "--timings", "--aovs", s(&exr)]);
+    let parts = timings(&stdout(&o));
+    assert_eq!(parts[6].0, "EXR", "{parts:?}");
+    let o = render_ok(JULIA, &out, &[]);
+    assert!(!stdout(&o).contains("timings (ms)"), "{:?}", stdout(&o));
+}
+
 #[test]
 fn one_and_two_threads_give_identical_pngs() {
     let dir = TempDir::new("threads");

@@ -5,6 +5,7 @@ use marcher_core::scene::Encoding;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1].
 #[inline]
@@ -52,7 +53,22 @@ fn encode_value(v: f32, encoding: Encoding) -> f32 {
 /// Writes `bytes` to `path` through a temporary sibling renamed into place, so `path` is
 /// either the complete new file or untouched.
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    write_atomically(path, |w| w.write_all(bytes))
+    write_atomically(path, |w| w.write_all(bytes)).map(|_| ())
+}
+
+/// How long the parts of a file write took: filling the temporary file (for a streamed
+/// PNG, the render and its encoding), flushing it, making it durable (`fsync`), and
+/// renaming it into place.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WriteTimes {
+    /// Writing the content into the temporary file, up to its last buffered byte.
+    pub fill: Duration,
+    /// Flushing the buffered bytes to the file.
+    pub flush: Duration,
+    /// `fsync`: until the file's data and size are on the disk.
+    pub sync: Duration,
+    /// Renaming the temporary file over the output.
+    pub rename: Duration,
 }
 
 /// Writes `path` by calling `fill` on a temporary sibling file, then renaming it over
@@ -60,13 +76,24 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> 
 fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-) -> std::io::Result<()> {
+) -> std::io::Result<WriteTimes> {
     let tmp = temp_sibling(path);
     let result = (|| {
+        let start = Instant::now();
         let mut w = BufWriter::new(File::create(&tmp)?);
         fill(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
+        let filled = Instant::now();
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        let flushed = Instant::now();
+        file.sync_all()?;
+        let synced = Instant::now();
+        std::fs::rename(&tmp, path)?;
+        Ok(WriteTimes {
+            fill: filled - start,
+            flush: flushed - filled,
+            sync: synced - flushed,
+            rename: synced.elapsed(),
+        })
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -100,6 +127,7 @@ pub fn write_png(
     write_atomically(path, |w| {
         encode_png(w, film, encoding, bit_depth, scene_toml)
     })
+    .map(|_| ())
 }
 
 /// The PNG file's bytes (see [`write_png`]).
@@ -115,7 +143,7 @@ pub fn png_bytes(
 }
 
 /// Bytes of encoded image data handed to the compressor at a time.
-const PNG_STREAM_CHUNK: usize = 1 << 20;
+const PNG_STREAM_CHUNK: usize = 1 << 16;
 
 fn encode_png<W: Write + Send>(
     w: W,
@@ -203,12 +231,23 @@ fn png_stream<W: Write + Send>(
     writer.finish().map_err(io_other)
 }
 
+/// What [`write_png_while_rendering`] made, and how long its parts took.
+#[derive(Debug)]
+pub struct Streamed {
+    /// The film, where `opts.aovs` asks for its AOVs; `None` otherwise (none is kept).
+    pub film: Option<Film>,
+    /// The render, with the encoding of its rows that runs beside it on the workers.
+    pub render: Duration,
+    /// The file's parts; its `fill` is the render and then the end of the PNG stream.
+    pub write: WriteTimes,
+}
+
 /// Renders `scene` (see [`render`](crate::render)) and writes its colour to `path` as a
 /// PNG (as [`write_png`] does, the same bytes) while it renders: each row is encoded as
 /// soon as it and the rows above it are done, so little is left to encode at the end. On
 /// any error `path` is left untouched. Returns the film where `opts.aovs` asks for its
-/// AOVs; otherwise no film is kept at all (each band of rows has a small buffer of its
-/// own, freed once written), and `None` comes back.
+/// AOVs (otherwise no film is kept at all: each band of rows has a small buffer of its
+/// own, freed once written), and how long the render and the file's parts took.
 pub fn write_png_while_rendering(
     path: &Path,
     scene: &marcher_core::Scene,
@@ -216,7 +255,7 @@ pub fn write_png_while_rendering(
     encoding: Encoding,
     bit_depth: u32,
     scene_toml: Option<&str>,
-) -> Result<Option<Film>, crate::StreamError> {
+) -> Result<Streamed, crate::StreamError> {
     let region = crate::checked_region(scene, opts)?;
     let format = PngFormat {
         width: region.width,
@@ -232,13 +271,14 @@ pub fn write_png_while_rendering(
                 quantise_row(row, &mut samples, encoding, format.sixteen);
                 stream.write_all(&samples)
             };
+            let start = Instant::now();
             let result = if opts.aovs {
                 crate::render_streaming(scene, opts, &mut write).map(Some)
             } else {
                 crate::stream_rows(scene, opts, &mut write).map(|()| None)
             };
             let ok = result.is_ok();
-            outcome = Some(result);
+            outcome = Some(result.map(|film| (film, start.elapsed())));
             if ok {
                 Ok(())
             } else {
@@ -247,10 +287,14 @@ pub fn write_png_while_rendering(
         })
     });
     match (outcome, written) {
-        (Some(Ok(film)), Ok(())) => Ok(film),
+        (Some(Ok((film, render))), Ok(write)) => Ok(Streamed {
+            film,
+            render,
+            write,
+        }),
         (Some(Err(e)), _) => Err(e),
         (_, Err(e)) => Err(crate::StreamError::Rows(e)),
-        (None, Ok(())) => unreachable!("the rows were written"),
+        (None, Ok(_)) => unreachable!("the rows were written"),
     }
 }
 
@@ -317,7 +361,7 @@ pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
         AnyChannels::sort(SmallVec::from_vec(list)),
     );
     let image = Image::from_layer(layer);
-    write_atomically(path, |w| image.write().to_buffered(w).map_err(io_other))
+    write_atomically(path, |w| image.write().to_buffered(w).map_err(io_other)).map(|_| ())
 }
 
 #[cfg(test)]

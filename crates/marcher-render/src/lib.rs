@@ -11,8 +11,8 @@ mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{
-    encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr, write_png,
-    write_png_while_rendering,
+    Streamed, WriteTimes, encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr,
+    write_png, write_png_while_rendering,
 };
 pub use film::{Aovs, Film};
 pub use simd::Lanes;

@@ -5,6 +5,7 @@ mod common;
 use marcher_render::{Region, RenderError, RenderOptions};
 use std::sync::atomic::AtomicBool;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
 
 fn small_julia() -> marcher_core::Scene {
     let mut s = common::load("scenes/julia.toml");
@@ -373,7 +374,14 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
             )
             .unwrap()
         };
-        let film = write(&opts);
+        let streamed = write(&opts);
+        // The render is timed inside the file's fill, which ends with the PNG stream.
+        let t = &streamed.write;
+        assert!(
+            streamed.render > Duration::ZERO && streamed.render <= t.fill,
+            "{streamed:?}"
+        );
+        let film = streamed.film;
         let after = common::render(&s, threads, true);
         assert!(film.as_ref() == Some(&after), "the films differ");
         let want = marcher_render::png_bytes(&after, s.output.encoding, bits, Some("x = 1"));
@@ -388,7 +396,7 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
             aovs: false,
             ..opts
         };
-        let film = write(&opts);
+        let film = write(&opts).film;
         assert!(film.is_none(), "a film was kept without AOVs");
         assert_eq!(
             std::fs::read(&path).unwrap(),
