@@ -142,7 +142,9 @@ pub fn png_bytes(
     Ok(out)
 }
 
-/// Bytes of encoded image data handed to the compressor at a time.
+/// Bytes of compressed image data per IDAT chunk (each chunk is written as soon as it is
+/// full, so most of a streamed PNG reaches its file during the render), and the most bytes
+/// of rows `write_png` quantises at a time.
 const PNG_STREAM_CHUNK: usize = 1 << 16;
 
 fn encode_png<W: Write + Send>(

@@ -58,13 +58,21 @@ pub enum RenderError {
         height: u32,
     },
     /// The thread pool could not be built.
-    #[error("could not start {threads} render threads: {message}")]
+    #[error("could not start {} render threads: {message}", asked_threads(*.threads))]
     Threads {
-        /// Threads asked for.
+        /// Threads asked for (0: rayon's default).
         threads: usize,
         /// The system's message.
         message: String,
     },
+}
+
+/// `threads` for a message: the count, or rayon's default for 0.
+fn asked_threads(threads: usize) -> String {
+    match threads {
+        0 => "the default number of".to_string(),
+        n => n.to_string(),
+    }
 }
 
 /// Formats a byte count for people (`1.5 GiB`).
@@ -223,7 +231,8 @@ pub(crate) fn checked_region(scene: &Scene, opts: &RenderOptions) -> Result<Regi
     Ok(region)
 }
 
-/// A rayon pool of `threads` threads, or `None` (use the current pool) for `None`: what
+/// A rayon pool of `threads` threads (`Some(0)`: rayon's default, every core or
+/// `RAYON_NUM_THREADS`), or `None` (use the current pool) for `None`: what
 /// [`RenderOptions::threads`] asks for, for callers that run more than the render in it.
 pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, RenderError> {
     threads
@@ -341,4 +350,26 @@ fn render_inner(
         return Err(StreamError::Rows(e));
     }
     Ok(film)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RenderError;
+
+    /// A pool that could not start names the count asked for, or rayon's default for 0.
+    #[test]
+    fn a_thread_pool_failure_names_the_threads_asked_for() {
+        let e = |threads| {
+            RenderError::Threads {
+                threads,
+                message: "no".into(),
+            }
+            .to_string()
+        };
+        assert_eq!(e(3), "could not start 3 render threads: no");
+        assert_eq!(
+            e(0),
+            "could not start the default number of render threads: no"
+        );
+    }
 }
