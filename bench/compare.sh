@@ -42,8 +42,11 @@ cd "$repo" || exit 2
 
 note() { echo "compare.sh: $*" >&2; }
 
-now() {
-  if [ -n "${EPOCHREALTIME:-}" ]; then printf '%s\n' "$EPOCHREALTIME"; else date +%s.%N; fi
+# Sets the variable named $1 to the time now, in seconds. No subshell: a command
+# substitution's fork would fall inside the interval timed.
+stamp() {
+  if [ -n "${EPOCHREALTIME:-}" ]; then printf -v "$1" '%s' "$EPOCHREALTIME"
+  else printf -v "$1" '%s' "$(date +%s.%N)"; fi
 }
 
 # Median of the numbers given as arguments, 3 decimals.
@@ -80,10 +83,12 @@ marcher_run() {
   local log="$1" png="$2" t0 t1 rc said render
   shift 2
   rm -f "$png"
-  t0="$(now)"
-  said="$("$marcher" render "$@" -o "$png" --quiet --timings 2>&1)"
+  # Into a file, not a command substitution: that would add a fork to the time taken.
+  stamp t0
+  "$marcher" render "$@" -o "$png" --quiet --timings >"$out/said.txt" 2>&1
   rc=$?
-  t1="$(now)"
+  stamp t1
+  said="$(cat "$out/said.txt")"
   printf '%s\n' "$said" >>"$log"
   if [ "$rc" -ne 0 ] || [ ! -s "$png" ]; then
     note "marcher render $* -o $png failed (exit $rc, log: $log):"
