@@ -12,7 +12,8 @@
 # peer's PNG.
 # Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write), and
 # REPS renders of the first scene with precision = "f64".
-# Prints medians (sort/awk) as a plain-text table.
+# Prints medians (sort/awk) as a plain-text table, then the 1 -> N thread scaling of each
+# scene: of the whole process, and of the render alone (its time from --timings).
 #
 # Usage:  bench/compare.sh
 # Env:    REPS        timed runs per measurement (default 7)
