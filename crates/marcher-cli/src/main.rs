@@ -239,7 +239,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     // One pool for the render and the PNG's rows, sized by --threads (rayon's default, every
     // core, without it). Built first, so its threads start while the scene is read.
     let t0 = Instant::now();
-    let pool = marcher_render::thread_pool(Some(args.threads.unwrap_or(0))).map_err(runtime)?;
+    let pool = marcher_render::pool_of(args.threads.unwrap_or(0)).map_err(runtime)?;
     let t_pool = t0.elapsed();
     let t0 = Instant::now();
     let loaded = load(&args.scene, args.quiet)?;
@@ -337,10 +337,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         }
         Ok((elapsed, streamed, start.elapsed()))
     };
-    let (elapsed, streamed, t_exr) = match &pool {
-        None => job()?,
-        Some(pool) => pool.install(job)?,
-    };
+    let (elapsed, streamed, t_exr) = pool.install(job)?;
     if !args.quiet {
         let rays = w as f64 * h as f64 * (n * n) as f64;
         let secs = elapsed.as_secs_f64();

@@ -231,21 +231,22 @@ pub(crate) fn checked_region(scene: &Scene, opts: &RenderOptions) -> Result<Regi
     Ok(region)
 }
 
-/// A rayon pool of `threads` threads (`Some(0)`: rayon's default, every core or
-/// `RAYON_NUM_THREADS`), or `None` (use the current pool) for `None`: what
-/// [`RenderOptions::threads`] asks for, for callers that run more than the render in it.
+/// A rayon pool of `threads` threads, or `None` (use the current pool) for `None`: what
+/// [`RenderOptions::threads`] asks for.
 pub fn thread_pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>, RenderError> {
-    threads
-        .map(|n| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| RenderError::Threads {
-                    threads: n,
-                    message: e.to_string(),
-                })
+    threads.map(pool_of).transpose()
+}
+
+/// A rayon pool of `threads` threads (0: rayon's default, every core or
+/// `RAYON_NUM_THREADS`), for callers that run more than the render in it.
+pub fn pool_of(threads: usize) -> Result<rayon::ThreadPool, RenderError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RenderError::Threads {
+            threads,
+            message: e.to_string(),
         })
-        .transpose()
 }
 
 fn render_inner(
