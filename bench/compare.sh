@@ -12,8 +12,11 @@
 # peer's PNG.
 # Plus REPS 16x12 Marcher renders (fixed costs: start-up, scene parse, PNG write), and
 # REPS renders of the first scene with precision = "f64".
+# Plus REPS rounds of each scene at 1280x960 on every core and on one thread (thread
+# scaling where the process's fixed costs weigh less).
 # Prints medians (sort/awk) as a plain-text table, then the 1 -> N thread scaling of each
-# scene: of the whole process, and of the render alone (its time from --timings).
+# scene: of the whole process, and of the render alone (its time from --timings), and of
+# the whole process at 1280x960.
 #
 # Usage:  bench/compare.sh
 # Env:    REPS        timed runs per measurement (default 7)
@@ -272,6 +275,29 @@ if [ "$status" = 0 ]; then
   fi
 fi
 
+# Thread scaling of the whole process at 1280x960 (4x the pixels, so the process's fixed
+# costs weigh a quarter as much): interleaved rounds of every core and one thread, per
+# scene, REPS+1 rounds, the first a warm-up.
+big_scaling=()
+if [ "$status" = 0 ]; then
+  for s in "${scenes[@]}"; do
+    note "$s at 1280x960: $((reps + 1)) rounds of marcher (every core, one thread)"
+    b_all=() b_one=()
+    for ((round = 0; round <= reps; round++)); do
+      if ! a="$(marcher_run "$out/big.marcher.log" "$out/$s.1280.marcher.png" "scenes/peers/$s.toml" --width 1280 --height 960)" ||
+         ! o="$(marcher_run "$out/big.marcher.log" "$out/$s.1280.marcher-1t.png" "scenes/peers/$s.toml" --width 1280 --height 960 --threads 1)"; then
+        status=1
+        break 2
+      fi
+      [ "$round" -gt 0 ] && b_all+=("${a%% *}") && b_one+=("${o%% *}")
+    done
+    b_m_all="$(median "${b_all[@]}")"
+    b_m_one="$(median "${b_one[@]}")"
+    samples+=("$s 1280x960 marcher:${b_all[*]}" "$s 1280x960 marcher-1t:${b_one[*]}")
+    big_scaling+=("$s $(ratio "$b_m_one" "$b_m_all" 2) $b_m_one $b_m_all")
+  done
+fi
+
 # ---------------------------------------------------------------- report
 ncpu="$(nproc 2>/dev/null || echo '?')"
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)"
@@ -299,6 +325,11 @@ for r in "${scaling[@]}"; do
   read -r -a f <<<"$r"
   printf 'thread scaling %s, 1 -> %s threads (1-thread median / %s-thread median): whole process %s, render alone %s\n' \
     "${f[0]}" "$ncpu" "$ncpu" "${f[1]}" "${f[2]}"
+done
+for r in "${big_scaling[@]}"; do
+  read -r -a f <<<"$r"
+  printf 'thread scaling %s at 1280x960, 1 -> %s threads: whole process %s (%s s / %s s)\n' \
+    "${f[0]}" "$ncpu" "${f[1]}" "${f[2]}" "${f[3]}"
 done
 if [ "$tiny" = "-" ]; then
   echo "marcher fixed cost (16x12): not measured (a render failed)"

@@ -3,7 +3,7 @@
 use crate::Film;
 use marcher_core::scene::Encoding;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -75,15 +75,15 @@ pub struct WriteTimes {
 /// `path`; on any error the temporary file is removed and `path` is left untouched.
 fn write_atomically(
     path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+    fill: impl FnOnce(&mut BufWriter<Writeback>) -> std::io::Result<()>,
 ) -> std::io::Result<WriteTimes> {
     let tmp = temp_sibling(path);
     let result = (|| {
         let start = Instant::now();
-        let mut w = BufWriter::new(File::create(&tmp)?);
+        let mut w = BufWriter::new(Writeback::new(File::create(&tmp)?));
         fill(&mut w)?;
         let filled = Instant::now();
-        let file = w.into_inner().map_err(|e| e.into_error())?;
+        let file = w.into_inner().map_err(|e| e.into_error())?.file;
         let flushed = Instant::now();
         file.sync_all()?;
         let synced = Instant::now();
@@ -99,6 +99,60 @@ fn write_atomically(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// How many bytes a [`Writeback`] lets pile up before it starts writing them to the disk.
+const WRITEBACK_BYTES: u64 = 64 * 1024;
+
+/// A file that starts writing its data to the disk while it is still being written (on
+/// Linux, `sync_file_range` without waiting, every [`WRITEBACK_BYTES`]), so the `fsync`
+/// that makes it durable has little data left to wait for: a streamed PNG's rows go out
+/// during the render instead of after it.
+pub(crate) struct Writeback {
+    file: File,
+    unsynced: u64,
+}
+
+impl Writeback {
+    fn new(file: File) -> Self {
+        Writeback { file, unsynced: 0 }
+    }
+
+    /// Starts the disk write of every dirty page of the file; returns without waiting.
+    /// Only a hint: where it fails (or off Linux) the `fsync` at the end still does it all.
+    fn start_writeback(&self) {
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::fd::AsRawFd;
+            // SAFETY: a plain system call on a file descriptor this struct owns; it reads
+            // and writes no memory of this process.
+            unsafe {
+                libc::sync_file_range(self.file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+            }
+        }
+    }
+}
+
+impl Write for Writeback {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.unsynced += n as u64;
+        if self.unsynced >= WRITEBACK_BYTES {
+            self.unsynced = 0;
+            self.start_writeback();
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl Seek for Writeback {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(pos)
+    }
 }
 
 fn temp_sibling(path: &Path) -> PathBuf {
@@ -369,6 +423,28 @@ pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file written through `Writeback`, past several write-back points and with a seek
+    /// back into what was already handed to the disk, holds exactly what was written.
+    #[test]
+    fn a_writeback_file_holds_what_was_written() {
+        let path = std::env::temp_dir().join(format!("marcher-writeback-{}", std::process::id()));
+        let bytes: Vec<u8> = (0..3 * WRITEBACK_BYTES as usize + 123)
+            .map(|i| (i * 7 % 251) as u8)
+            .collect();
+        let mut w = Writeback::new(File::create(&path).unwrap());
+        for piece in bytes.chunks(10_000) {
+            w.write_all(piece).unwrap();
+        }
+        assert_eq!(w.seek(SeekFrom::Start(5)).unwrap(), 5);
+        w.write_all(b"marcher").unwrap();
+        w.flush().unwrap();
+        drop(w);
+        let mut want = bytes;
+        want[5..12].copy_from_slice(b"marcher");
+        assert!(std::fs::read(&path).unwrap() == want, "the file differs");
+        std::fs::remove_file(&path).unwrap();
+    }
 
     /// The quantiser's rounding is `f32::round` on every value near a half (where a
     /// shortcut would go wrong) and on a spread of all the others, up to 16 bits.

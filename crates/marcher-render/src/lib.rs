@@ -305,43 +305,65 @@ fn render_inner(
         Some(sink) => {
             // Rows go to the sink in order, from the workers themselves: the worker that
             // finishes the next band in order writes it, and any after it that wait (no
-            // thread of its own, so `threads` is every thread the render uses).
-            struct Pending<'f, 's, 'k> {
+            // thread of its own, so `threads` is every thread the render uses). A worker
+            // that finishes a band while another writes leaves it in `waiting` and goes
+            // back to rendering: the writer takes it before it stops writing. Every
+            // decision is made under `order`'s lock, so no band is left unwritten; the
+            // sink has a lock of its own, held only by the one writer, so the lock the
+            // others take is held for no longer than a map's insert or remove.
+            struct Order<'f> {
                 waiting: std::collections::BTreeMap<u32, film::Band<'f>>,
                 next_y: u32,
-                sink: &'s mut RowSink<'k>,
-                error: Option<std::io::Error>,
+                writing: bool,
+                failed: bool,
             }
-            let pending = std::sync::Mutex::new(Pending {
+            let order = std::sync::Mutex::new(Order {
                 waiting: std::collections::BTreeMap::new(),
                 next_y: 0,
-                sink,
-                error: None,
+                writing: false,
+                failed: false,
             });
+            let writer = std::sync::Mutex::new((sink, None::<std::io::Error>));
+            let lock = || order.lock().unwrap_or_else(|e| e.into_inner());
             in_pool(&|| {
                 take_bands(&queue, &stopped, &work, &|b| {
-                    let mut guard = pending.lock().unwrap_or_else(|e| e.into_inner());
-                    let p = &mut *guard;
-                    if p.error.is_some() {
+                    let mut o = lock();
+                    if o.failed {
                         return;
                     }
-                    p.waiting.insert(b.y, b);
-                    while let Some(b) = p.waiting.remove(&p.next_y) {
-                        p.next_y += b.len() as u32;
-                        for row in b.colors() {
-                            if let Err(e) = (p.sink)(row) {
-                                stop.store(true, Ordering::Relaxed);
-                                p.error = Some(e);
-                                return;
-                            }
+                    o.waiting.insert(b.y, b);
+                    if o.writing {
+                        return;
+                    }
+                    o.writing = true;
+                    loop {
+                        let next_y = o.next_y;
+                        let Some(b) = o.waiting.remove(&next_y) else {
+                            o.writing = false;
+                            return;
+                        };
+                        o.next_y += b.len() as u32;
+                        drop(o);
+                        let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
+                        let (sink, error) = &mut *w;
+                        let written = b.colors().try_for_each(&mut **sink);
+                        drop(b);
+                        if let Err(e) = written {
+                            stop.store(true, Ordering::Relaxed);
+                            *error = Some(e);
+                            drop(w);
+                            let mut o = lock();
+                            o.failed = true;
+                            o.writing = false;
+                            o.waiting.clear();
+                            return;
                         }
+                        drop(w);
+                        o = lock();
                     }
                 })
             });
-            sink_error = pending
-                .into_inner()
-                .unwrap_or_else(|e| e.into_inner())
-                .error;
+            sink_error = writer.into_inner().unwrap_or_else(|e| e.into_inner()).1;
         }
     }
     if cancelled() {
