@@ -53,13 +53,15 @@ stamp() {
   else printf -v "$1" '%s' "$(date +%s.%N)"; fi
 }
 
-# Median of the numbers given as arguments, 3 decimals.
+# Median of the numbers given as arguments, with as many decimals as the most precise
+# of them (at least 3).
 median() {
   printf '%s\n' "$@" | sort -g |
-    awk '{ a[NR] = $1 }
+    awk '{ a[NR] = $1; d = index($1, ".") ? length($1) - index($1, ".") : 0
+           if (d > dec) dec = d }
          END { if (NR == 0) exit 1
                m = (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2
-               printf "%.3f\n", m }'
+               printf "%.*f\n", (dec > 3 ? dec : 3), m }'
 }
 
 # Peer median / Marcher median as "12.3x" (the third argument, if any, is the decimals),
@@ -100,7 +102,9 @@ marcher_run() {
     return 1
   fi
   render="$(printf '%s\n' "$said" | sed -n 's/^timings (ms):.* render \([0-9.]*\),.*/\1/p')"
-  awk -v a="$t0" -v b="$t1" -v r="${render:--}" 'BEGIN { printf "%.3f %s\n", b - a, r }'
+  # Seconds to 0.1 ms: a 640x480 render takes under 20 ms, so whole milliseconds would
+  # move a ratio of two medians by several per cent.
+  awk -v a="$t0" -v b="$t1" -v r="${render:--}" 'BEGIN { printf "%.4f %s\n", b - a, r }'
 }
 
 # REPS timed Marcher renders; the times go into the global array runs.
