@@ -163,9 +163,10 @@ pub enum StreamError {
 
 /// Renders like [`render`], and hands each row's colour to `rows`, top to bottom, as soon
 /// as it and every row above it are done — so the rows can be encoded while the rest
-/// renders (see [`write_png_while_rendering`]). `rows` runs on the render's workers (one
-/// at a time: the one that finished the next band in order). An error from `rows` stops
-/// the render and is returned.
+/// renders (see [`write_png_while_rendering`]). `rows` runs on the render's workers, one
+/// at a time (the one that finished the next band in order, or the one already writing),
+/// while the others go on rendering. An error from `rows` stops the render and is
+/// returned.
 pub fn render_streaming(
     scene: &Scene,
     opts: &RenderOptions,
