@@ -186,6 +186,11 @@ pub(crate) fn stream_rows(
     render_inner(scene, opts, Some(rows), false).map(|_| ())
 }
 
+/// How many finished bands per render thread may wait for a streaming render's row sink
+/// before the workers that finish more wait for it too (a sink slower than the render,
+/// such as a slow disk, would otherwise hold the whole image in waiting bands).
+const WAITING_BANDS_PER_THREAD: usize = 4;
+
 /// Runs one worker per thread of the current pool, each taking the next band from `queue`
 /// until it is empty or `stopped`, rendering it with `work`, then handing it to `done`.
 fn take_bands<B: Send>(
@@ -311,7 +316,9 @@ fn render_inner(
             // back to rendering: the writer takes it before it stops writing. Every
             // decision is made under `order`'s lock, so no band is left unwritten; the
             // sink has a lock of its own, held only by the one writer, so the lock the
-            // others take is held for no longer than a map's insert or remove.
+            // others take is held for no longer than a map's insert or remove. A worker
+            // waits only where the writer has fallen [`WAITING_BANDS_PER_THREAD`] bands
+            // per thread behind (a slow disk), so that memory stays bounded.
             struct Order<'f> {
                 waiting: std::collections::BTreeMap<u32, film::Band<'f>>,
                 next_y: u32,
@@ -325,10 +332,15 @@ fn render_inner(
                 failed: false,
             });
             let writer = std::sync::Mutex::new((sink, None::<std::io::Error>));
+            let room = std::sync::Condvar::new();
             let lock = || order.lock().unwrap_or_else(|e| e.into_inner());
             in_pool(&|| {
+                let most_waiting = WAITING_BANDS_PER_THREAD * rayon::current_num_threads().max(1);
                 take_bands(&queue, &stopped, &work, &|b| {
                     let mut o = lock();
+                    while !o.failed && o.writing && o.waiting.len() >= most_waiting {
+                        o = room.wait(o).unwrap_or_else(|e| e.into_inner());
+                    }
                     if o.failed {
                         return;
                     }
@@ -341,8 +353,10 @@ fn render_inner(
                         let next_y = o.next_y;
                         let Some(b) = o.waiting.remove(&next_y) else {
                             o.writing = false;
+                            room.notify_all();
                             return;
                         };
+                        room.notify_all();
                         o.next_y += b.len() as u32;
                         drop(o);
                         let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
@@ -357,6 +371,7 @@ fn render_inner(
                             o.failed = true;
                             o.writing = false;
                             o.waiting.clear();
+                            room.notify_all();
                             return;
                         }
                         drop(w);
@@ -378,7 +393,64 @@ fn render_inner(
 
 #[cfg(test)]
 mod tests {
-    use super::RenderError;
+    use super::*;
+    use std::sync::{Condvar, Mutex};
+    use std::time::Duration;
+
+    /// While the row sink is busy the other workers go on rendering instead of waiting for
+    /// it, but only so far: at most `WAITING_BANDS_PER_THREAD` bands per thread wait for
+    /// it, beside the one each worker has in hand. Here the sink's first call holds on
+    /// until the other worker has rendered three bands, then watches it stop.
+    #[test]
+    fn a_slow_row_sink_holds_no_worker_until_bands_pile_up() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/julia.toml");
+        let mut s = marcher_scene::load(&path).unwrap();
+        (s.image.width, s.image.height) = (64, 480);
+        let band = simd::band_rows(Lanes::Auto) as usize;
+        let threads = 2;
+        let most = (WAITING_BANDS_PER_THREAD * threads + threads) * band;
+        assert!(most < 480, "the image is too short to show the bound");
+        let rendered = Mutex::new(0);
+        let more = Condvar::new();
+        let progress = |rows: usize, _| {
+            let mut r = rendered.lock().unwrap();
+            *r = rows.max(*r);
+            more.notify_all();
+        };
+        let opts = RenderOptions {
+            threads: Some(threads),
+            progress: Some(&progress),
+            ..Default::default()
+        };
+        let mut seen = None;
+        let mut rows = 0;
+        stream_rows(&s, &opts, &mut |_| {
+            if seen.is_none() {
+                let wait = |enough: usize, time| {
+                    let (r, t) = more
+                        .wait_timeout_while(rendered.lock().unwrap(), time, |r| *r < enough)
+                        .unwrap();
+                    (*r, t.timed_out())
+                };
+                let ahead = wait(3 * band, Duration::from_secs(20));
+                let held = wait(most + 1, Duration::from_millis(500));
+                seen = Some((ahead, held));
+            }
+            rows += 1;
+            Ok(())
+        })
+        .unwrap();
+        let ((ahead, blocked), (held, went_on)) = seen.unwrap();
+        assert!(
+            !blocked && ahead >= 3 * band,
+            "the other worker waited for the sink: {ahead} rows rendered"
+        );
+        assert!(
+            went_on && held <= most,
+            "{held} rows rendered ahead of a busy sink, more than {most}"
+        );
+        assert_eq!(rows, 480, "rows lost");
+    }
 
     /// A pool that could not start names the count asked for, or rayon's default for 0.
     #[test]

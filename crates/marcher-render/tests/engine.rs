@@ -431,52 +431,6 @@ fn the_row_sink_runs_on_the_workers_in_order() {
     }
 }
 
-/// A worker that finishes a band while another is in the row sink goes back to rendering
-/// instead of waiting for the sink: here the sink's first call waits until every row has
-/// been rendered, which only the other worker can do.
-#[test]
-fn a_slow_row_sink_does_not_hold_the_other_workers() {
-    let mut s = small_julia();
-    s.image.height = 96;
-    let done = std::sync::Mutex::new(0);
-    let all_done = std::sync::Condvar::new();
-    let progress = |rows: usize, total: usize| {
-        if rows == total {
-            *done.lock().unwrap() = rows;
-            all_done.notify_all();
-        }
-    };
-    let whole = marcher_render::render(&s, &RenderOptions::default()).unwrap();
-    let opts = RenderOptions {
-        threads: Some(2),
-        progress: Some(&progress),
-        ..Default::default()
-    };
-    let mut rows = Vec::new();
-    let mut waited = None;
-    marcher_render::render_streaming(&s, &opts, &mut |row| {
-        if waited.is_none() {
-            let (rendered, timeout) = all_done
-                .wait_timeout_while(
-                    done.lock().unwrap(),
-                    std::time::Duration::from_secs(20),
-                    |rows| *rows == 0,
-                )
-                .unwrap();
-            waited = Some((*rendered, timeout.timed_out()));
-        }
-        rows.extend_from_slice(row);
-        Ok(())
-    })
-    .unwrap();
-    assert_eq!(
-        waited,
-        Some((96, false)),
-        "the other worker did not render the rest while the sink was busy"
-    );
-    assert!(rows == whole.color, "rows out of order");
-}
-
 /// A row sink that fails stops the render and its error comes back; a cancelled or failed
 /// streaming write leaves no file (and no temporary one) behind.
 #[test]
