@@ -284,6 +284,7 @@ fi
 # scene, REPS+1 rounds, the first a warm-up.
 big_scaling=()
 if [ "$status" = 0 ]; then
+  : >"$out/big.marcher.log"
   for s in "${scenes[@]}"; do
     note "$s at 1280x960: $((reps + 1)) rounds of marcher (every core, one thread)"
     b_all=() b_one=()
@@ -351,7 +352,7 @@ echo "n/a = peer not available, - = no such peer scene, failed = peer run failed
 echo
 echo "runs (s):"
 for x in "${samples[@]}"; do
-  printf '  %-26s %s\n' "${x%%:*}" "${x#*:}"
+  printf '  %-32s %s\n' "${x%%:*}" "${x#*:}"
 done
 echo "images and logs: $out"
 if [ "$install_hint" = 1 ]; then

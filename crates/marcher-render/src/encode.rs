@@ -118,7 +118,8 @@ impl Writeback {
         Writeback { file, unsynced: 0 }
     }
 
-    /// Starts the disk write of every dirty page of the file; returns without waiting.
+    /// Starts the disk write of every dirty page of the file; normally returns without
+    /// waiting for the disk (it can block while the device's queue is full).
     /// Only a hint: where it fails (or off Linux) the `fsync` at the end still does it all.
     fn start_writeback(&self) {
         #[cfg(target_os = "linux")]

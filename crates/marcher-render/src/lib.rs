@@ -191,6 +191,17 @@ pub(crate) fn stream_rows(
 /// such as a slow disk, would otherwise hold the whole image in waiting bands).
 const WAITING_BANDS_PER_THREAD: usize = 4;
 
+/// Calls its function when dropped by a panic's unwinding (and not otherwise).
+struct OnUnwind<F: Fn()>(F);
+
+impl<F: Fn()> Drop for OnUnwind<F> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            (self.0)();
+        }
+    }
+}
+
 /// Runs one worker per thread of the current pool, each taking the next band from `queue`
 /// until it is empty or `stopped`, rendering it with `work`, then handing it to `done`.
 fn take_bands<B: Send>(
@@ -316,9 +327,11 @@ fn render_inner(
             // back to rendering: the writer takes it before it stops writing. Every
             // decision is made under `order`'s lock, so no band is left unwritten; the
             // sink has a lock of its own, held only by the one writer, so the lock the
-            // others take is held for no longer than a map's insert or remove. A worker
-            // waits only where the writer has fallen [`WAITING_BANDS_PER_THREAD`] bands
-            // per thread behind (a slow disk), so that memory stays bounded.
+            // others take is held for no longer than a map's insert or remove. Only where
+            // the writer has fallen [`WAITING_BANDS_PER_THREAD`] bands per thread behind
+            // (a slow disk) do the workers that finish more wait for it, so that a slow
+            // sink holds no more than that (with a film the waiting bands are views of it,
+            // costing nothing, so none waits).
             struct Order<'f> {
                 waiting: std::collections::BTreeMap<u32, film::Band<'f>>,
                 next_y: u32,
@@ -334,8 +347,22 @@ fn render_inner(
             let writer = std::sync::Mutex::new((sink, None::<std::io::Error>));
             let room = std::sync::Condvar::new();
             let lock = || order.lock().unwrap_or_else(|e| e.into_inner());
+            // Ends the writing for good (the sink failed or panicked): the render stops,
+            // nothing more reaches the sink, and the workers waiting for room are woken.
+            let give_up = || {
+                stop.store(true, Ordering::Relaxed);
+                let mut o = lock();
+                o.failed = true;
+                o.writing = false;
+                o.waiting.clear();
+                room.notify_all();
+            };
             in_pool(&|| {
-                let most_waiting = WAITING_BANDS_PER_THREAD * rayon::current_num_threads().max(1);
+                let most_waiting = if keep_film {
+                    usize::MAX
+                } else {
+                    WAITING_BANDS_PER_THREAD * rayon::current_num_threads().max(1)
+                };
                 take_bands(&queue, &stopped, &work, &|b| {
                     let mut o = lock();
                     while !o.failed && o.writing && o.waiting.len() >= most_waiting {
@@ -351,30 +378,28 @@ fn render_inner(
                     o.writing = true;
                     loop {
                         let next_y = o.next_y;
-                        let Some(b) = o.waiting.remove(&next_y) else {
+                        // A cancelled render writes no more (its file is removed anyway).
+                        let next = (!stopped()).then(|| o.waiting.remove(&next_y)).flatten();
+                        room.notify_all();
+                        let Some(b) = next else {
                             o.writing = false;
-                            room.notify_all();
                             return;
                         };
-                        room.notify_all();
                         o.next_y += b.len() as u32;
                         drop(o);
+                        let unwinding = OnUnwind(&give_up);
                         let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
                         let (sink, error) = &mut *w;
                         let written = b.colors().try_for_each(&mut **sink);
                         drop(b);
                         if let Err(e) = written {
-                            stop.store(true, Ordering::Relaxed);
                             *error = Some(e);
                             drop(w);
-                            let mut o = lock();
-                            o.failed = true;
-                            o.writing = false;
-                            o.waiting.clear();
-                            room.notify_all();
+                            give_up();
                             return;
                         }
                         drop(w);
+                        drop(unwinding);
                         o = lock();
                     }
                 })
@@ -397,28 +422,67 @@ mod tests {
     use std::sync::{Condvar, Mutex};
     use std::time::Duration;
 
-    /// While the row sink is busy the other workers go on rendering instead of waiting for
-    /// it, but only so far: at most `WAITING_BANDS_PER_THREAD` bands per thread wait for
-    /// it, beside the one each worker has in hand. Here the sink's first call holds on
-    /// until the other worker has rendered three bands, then watches it stop.
-    #[test]
-    fn a_slow_row_sink_holds_no_worker_until_bands_pile_up() {
+    /// A 64×480 julia scene (120 bands of the widest packets), the band height, and the
+    /// rows a 2-thread render holds at most while its sink is busy: the writer's band,
+    /// `WAITING_BANDS_PER_THREAD` per thread waiting, and the other worker's in hand.
+    fn tall_scene() -> (marcher_core::Scene, usize, usize) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/julia.toml");
         let mut s = marcher_scene::load(&path).unwrap();
         (s.image.width, s.image.height) = (64, 480);
         let band = simd::band_rows(Lanes::Auto) as usize;
-        let threads = 2;
-        let most = (WAITING_BANDS_PER_THREAD * threads + threads) * band;
-        assert!(most < 480, "the image is too short to show the bound");
-        let rendered = Mutex::new(0);
-        let more = Condvar::new();
-        let progress = |rows: usize, _| {
-            let mut r = rendered.lock().unwrap();
+        let most = (WAITING_BANDS_PER_THREAD * 2 + 2) * band;
+        assert!(
+            most + 2 * band < 480,
+            "the image is too short to show the bound"
+        );
+        (s, band, most)
+    }
+
+    /// Rows rendered so far, as the progress callback reports them, and a wait for more.
+    struct Rendered {
+        rows: Mutex<usize>,
+        more: Condvar,
+    }
+
+    impl Rendered {
+        fn new() -> Self {
+            Rendered {
+                rows: Mutex::new(0),
+                more: Condvar::new(),
+            }
+        }
+
+        fn progress(&self, rows: usize) {
+            let mut r = self.rows.lock().unwrap();
             *r = rows.max(*r);
-            more.notify_all();
-        };
+            self.more.notify_all();
+        }
+
+        fn now(&self) -> usize {
+            *self.rows.lock().unwrap()
+        }
+
+        /// Waits until `enough` rows are rendered or `time` passes: (rows, timed out).
+        fn wait(&self, enough: usize, time: Duration) -> (usize, bool) {
+            let (r, t) = self
+                .more
+                .wait_timeout_while(self.rows.lock().unwrap(), time, |r| *r < enough)
+                .unwrap();
+            (*r, t.timed_out())
+        }
+    }
+
+    /// While the row sink is busy the other workers go on rendering instead of waiting for
+    /// it, but only so far: at most `WAITING_BANDS_PER_THREAD` bands per thread wait for
+    /// it, beside the one each worker has in hand. Here the sink's first call holds on
+    /// until the other worker has rendered two more bands, then watches it stop.
+    #[test]
+    fn a_slow_row_sink_holds_no_worker_until_bands_pile_up() {
+        let (s, band, most) = tall_scene();
+        let rendered = Rendered::new();
+        let progress = |rows: usize, _| rendered.progress(rows);
         let opts = RenderOptions {
-            threads: Some(threads),
+            threads: Some(2),
             progress: Some(&progress),
             ..Default::default()
         };
@@ -426,30 +490,118 @@ mod tests {
         let mut rows = 0;
         stream_rows(&s, &opts, &mut |_| {
             if seen.is_none() {
-                let wait = |enough: usize, time| {
-                    let (r, t) = more
-                        .wait_timeout_while(rendered.lock().unwrap(), time, |r| *r < enough)
-                        .unwrap();
-                    (*r, t.timed_out())
-                };
-                let ahead = wait(3 * band, Duration::from_secs(20));
-                let held = wait(most + 1, Duration::from_millis(500));
-                seen = Some((ahead, held));
+                // Rows rendered before the sink began (more than the bound only where the
+                // first band's worker was held up while the other raced ahead unchecked).
+                let before = rendered.now();
+                let ahead = (before + 2 * band <= most)
+                    .then(|| rendered.wait(before + 2 * band, Duration::from_secs(20)));
+                let bound = most.max(before + band);
+                let held = rendered.wait(bound + 1, Duration::from_millis(500));
+                seen = Some((before, ahead, bound, held));
             }
             rows += 1;
             Ok(())
         })
         .unwrap();
-        let ((ahead, blocked), (held, went_on)) = seen.unwrap();
+        let (before, ahead, bound, (held, went_on)) = seen.unwrap();
+        if let Some((ahead, blocked)) = ahead {
+            assert!(
+                !blocked,
+                "the other worker waited for the sink: {ahead} rows rendered, {before} before it"
+            );
+        }
         assert!(
-            !blocked && ahead >= 3 * band,
-            "the other worker waited for the sink: {ahead} rows rendered"
-        );
-        assert!(
-            went_on && held <= most,
-            "{held} rows rendered ahead of a busy sink, more than {most}"
+            went_on && held <= bound,
+            "{held} rows rendered ahead of a busy sink, more than {bound}"
         );
         assert_eq!(rows, 480, "rows lost");
+    }
+
+    /// With a film kept, the waiting bands are views of it and cost nothing, so a slow sink
+    /// holds no worker at all: the whole image renders while its first call waits.
+    #[test]
+    fn with_a_film_a_slow_row_sink_holds_no_worker() {
+        let (s, _, _) = tall_scene();
+        let rendered = Rendered::new();
+        let progress = |rows: usize, _| rendered.progress(rows);
+        let opts = RenderOptions {
+            threads: Some(2),
+            progress: Some(&progress),
+            ..Default::default()
+        };
+        let mut first = None;
+        render_streaming(&s, &opts, &mut |_| {
+            first.get_or_insert_with(|| rendered.wait(480, Duration::from_secs(20)));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(first, Some((480, false)), "workers waited for the sink");
+    }
+
+    /// A row sink that panics makes the render panic, rather than leave the workers that
+    /// wait for room waiting for ever.
+    #[test]
+    fn a_panicking_row_sink_panics_the_render_instead_of_hanging_it() {
+        let (s, band, most) = tall_scene();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let rendered = Rendered::new();
+            let progress = |rows: usize, _| rendered.progress(rows);
+            let opts = RenderOptions {
+                threads: Some(2),
+                progress: Some(&progress),
+                ..Default::default()
+            };
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                stream_rows(&s, &opts, &mut |_| {
+                    // Let the other worker fill the waiting bands first.
+                    rendered.wait(most, Duration::from_secs(20));
+                    panic!("the sink broke");
+                })
+            }));
+            let _ = tx.send((outcome.is_err(), rendered.now()));
+        });
+        let (panicked, rows) = rx
+            .recv_timeout(Duration::from_secs(60))
+            .expect("the render hung after its sink panicked");
+        assert!(panicked, "the sink's panic did not reach the caller");
+        assert!(
+            rows >= most - band,
+            "the waiting bands were never full: {rows} rows"
+        );
+    }
+
+    /// A render cancelled from its row sink writes no band after the one being written,
+    /// even with bands waiting.
+    #[test]
+    fn a_cancel_stops_the_writer_at_its_band() {
+        let (s, band, _) = tall_scene();
+        let rendered = Rendered::new();
+        let progress = |rows: usize, _| rendered.progress(rows);
+        let cancel = AtomicBool::new(false);
+        let opts = RenderOptions {
+            threads: Some(2),
+            progress: Some(&progress),
+            cancel: Some(&cancel),
+            ..Default::default()
+        };
+        let mut rows = 0;
+        let mut waiting = 0;
+        let e = stream_rows(&s, &opts, &mut |_| {
+            if rows == 0 {
+                waiting = rendered.wait(4 * band, Duration::from_secs(20)).0 / band - 1;
+                cancel.store(true, Ordering::Relaxed);
+            }
+            rows += 1;
+            Ok(())
+        })
+        .unwrap_err();
+        assert!(
+            matches!(e, StreamError::Render(RenderError::Cancelled)),
+            "{e}"
+        );
+        assert!(waiting >= 3, "only {waiting} bands were waiting");
+        assert_eq!(rows, band, "rows written after the cancel");
     }
 
     /// A pool that could not start names the count asked for, or rayon's default for 0.
