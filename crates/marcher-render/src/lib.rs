@@ -166,7 +166,7 @@ pub enum StreamError {
 /// renders (see [`write_png_while_rendering`]). `rows` runs on the render's workers, one
 /// at a time (the one that finished the next band in order, or the one already writing),
 /// while the others go on rendering. An error from `rows` stops the render and is
-/// returned.
+/// returned. `rows` must not wait on work in the render's own thread pool.
 pub fn render_streaming(
     scene: &Scene,
     opts: &RenderOptions,
@@ -296,6 +296,9 @@ fn render_inner(
     // order and a row sink waits on few of them.
     let queue = std::sync::Mutex::new(bands.into_iter());
     let work = |b: &mut film::Band<'_>| {
+        // A panic here (or in `progress`) stops the other workers at their band: the band
+        // it leaves out would hold every later one back from the sink until the end.
+        let _stop_on_panic = OnUnwind(|| stop.store(true, Ordering::Relaxed));
         let (y0, rows) = (region.y + b.y, b.len());
         b.with_rows(|rows| {
             simd::render_band(
@@ -571,6 +574,54 @@ mod tests {
         );
     }
 
+    /// A panic while rendering a band (here in the progress callback) stops the other
+    /// workers at their band instead of letting them render the rest of the image. The
+    /// other worker waits until the panic has unwound out of the callback, then goes on
+    /// slowly (1 ms a band), so it would render most of the image if nothing stopped it.
+    #[test]
+    fn a_panic_in_a_band_stops_the_other_workers() {
+        let (s, band, _) = tall_scene();
+        struct Unwound<'a>(&'a (Mutex<bool>, Condvar));
+        impl Drop for Unwound<'_> {
+            fn drop(&mut self) {
+                *self.0.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                self.0.1.notify_all();
+            }
+        }
+        let unwound = (Mutex::new(false), Condvar::new());
+        let first = AtomicBool::new(true);
+        let after = AtomicUsize::new(0);
+        let progress = |_, _| {
+            if first.swap(false, Ordering::Relaxed) {
+                let _unwound = Unwound(&unwound);
+                panic!("a band broke");
+            }
+            let flag = unwound.0.lock().unwrap_or_else(|e| e.into_inner());
+            drop(
+                unwound
+                    .1
+                    .wait_timeout_while(flag, Duration::from_secs(20), |u| !*u)
+                    .unwrap_or_else(|e| e.into_inner()),
+            );
+            after.fetch_add(1, Ordering::Relaxed);
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        let opts = RenderOptions {
+            threads: Some(2),
+            progress: Some(&progress),
+            ..Default::default()
+        };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            stream_rows(&s, &opts, &mut |_| Ok(()))
+        }));
+        assert!(outcome.is_err(), "the panic did not reach the caller");
+        let (after, bands) = (after.into_inner(), 480 / band);
+        assert!(
+            after <= bands / 4,
+            "{after} of {bands} bands rendered after the panic"
+        );
+    }
+
     /// A render cancelled from its row sink writes no band after the one being written,
     /// even with bands waiting.
     #[test]
@@ -589,7 +640,8 @@ mod tests {
         let mut waiting = 0;
         let e = stream_rows(&s, &opts, &mut |_| {
             if rows == 0 {
-                waiting = rendered.wait(4 * band, Duration::from_secs(20)).0 / band - 1;
+                // Less this band and the other worker's, reported but maybe not yet waiting.
+                waiting = rendered.wait(5 * band, Duration::from_secs(20)).0 / band - 2;
                 cancel.store(true, Ordering::Relaxed);
             }
             rows += 1;
