@@ -441,6 +441,15 @@ mod tests {
         (s, band, most)
     }
 
+    /// Options for a 2-thread render that reports its progress to `progress`.
+    fn two_threads<'a>(progress: &'a (dyn Fn(usize, usize) + Sync)) -> RenderOptions<'a> {
+        RenderOptions {
+            threads: Some(2),
+            progress: Some(progress),
+            ..Default::default()
+        }
+    }
+
     /// Rows rendered so far, as the progress callback reports them, and a wait for more.
     struct Rendered {
         rows: Mutex<usize>,
@@ -484,11 +493,7 @@ mod tests {
         let (s, band, most) = tall_scene();
         let rendered = Rendered::new();
         let progress = |rows: usize, _| rendered.progress(rows);
-        let opts = RenderOptions {
-            threads: Some(2),
-            progress: Some(&progress),
-            ..Default::default()
-        };
+        let opts = two_threads(&progress);
         let mut seen = None;
         let mut rows = 0;
         stream_rows(&s, &opts, &mut |_| {
@@ -527,11 +532,7 @@ mod tests {
         let (s, _, _) = tall_scene();
         let rendered = Rendered::new();
         let progress = |rows: usize, _| rendered.progress(rows);
-        let opts = RenderOptions {
-            threads: Some(2),
-            progress: Some(&progress),
-            ..Default::default()
-        };
+        let opts = two_threads(&progress);
         let mut first = None;
         render_streaming(&s, &opts, &mut |_| {
             first.get_or_insert_with(|| rendered.wait(480, Duration::from_secs(20)));
@@ -550,11 +551,7 @@ mod tests {
         std::thread::spawn(move || {
             let rendered = Rendered::new();
             let progress = |rows: usize, _| rendered.progress(rows);
-            let opts = RenderOptions {
-                threads: Some(2),
-                progress: Some(&progress),
-                ..Default::default()
-            };
+            let opts = two_threads(&progress);
             let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 stream_rows(&s, &opts, &mut |_| {
                     // Let the other worker fill the waiting bands first.
@@ -606,11 +603,7 @@ mod tests {
             after.fetch_add(1, Ordering::Relaxed);
             std::thread::sleep(Duration::from_millis(1));
         };
-        let opts = RenderOptions {
-            threads: Some(2),
-            progress: Some(&progress),
-            ..Default::default()
-        };
+        let opts = two_threads(&progress);
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             stream_rows(&s, &opts, &mut |_| Ok(()))
         }));
@@ -631,10 +624,8 @@ mod tests {
         let progress = |rows: usize, _| rendered.progress(rows);
         let cancel = AtomicBool::new(false);
         let opts = RenderOptions {
-            threads: Some(2),
-            progress: Some(&progress),
             cancel: Some(&cancel),
-            ..Default::default()
+            ..two_threads(&progress)
         };
         let mut rows = 0;
         let mut waiting = 0;
