@@ -7,7 +7,7 @@
 //! Unknown keys are warnings with their line; bad values are errors with the file, the
 //! line, the key and the expected form.
 
-use crate::SceneError;
+use crate::{Format, Loaded, SceneError};
 use marcher_core::Scene;
 use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
 use marcher_core::fractal::{
@@ -31,17 +31,6 @@ impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}:{}: warning: {}", self.file, self.line, self.message)
     }
-}
-
-/// A legacy file's scene with what was said along the way.
-#[derive(Clone, Debug)]
-pub struct Legacy {
-    /// The scene.
-    pub scene: Scene,
-    /// Unknown keys and approximations.
-    pub warnings: Vec<Warning>,
-    /// `Window: 1` asked for the interactive window.
-    pub window: bool,
 }
 
 const CONFIG_KEYS: [&str; 15] = [
@@ -194,9 +183,25 @@ struct Config {
     c2: Option<[f32; 4]>,
 }
 
-/// Reads a configuration file (or a bare scene file) at `path` with content `text`.
-pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
-    let name = path.display().to_string();
+/// Reads a configuration file (or a bare scene file) at `path` with content `text`; the
+/// scene file it names is read from the disk (a regular file of at most
+/// [`MAX_TEXT_BYTES`](crate::input::MAX_TEXT_BYTES)).
+pub fn read(path: &Path, text: &str) -> Result<Loaded, SceneError> {
+    read_with(path, text, |p| {
+        let bytes = crate::input::read_regular(p, crate::input::MAX_TEXT_BYTES, "scene file")
+            .map_err(|e| e.to_string())?;
+        String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())
+    })
+}
+
+/// [`read`] with the scene file that the configuration names read by `read_scene` (which
+/// says in words why it could not be): the reader without the disk, for tests and fuzzing.
+pub fn read_with(
+    path: &Path,
+    text: &str,
+    read_scene: impl FnOnce(&Path) -> Result<String, String>,
+) -> Result<Loaded, SceneError> {
+    let name = crate::input::shown(path);
     let dir = path.parent().unwrap_or(Path::new(""));
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let r = Reader { file: &name };
@@ -243,9 +248,21 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
                     return Err(r.error(&l, format!("expected a width and a height from 1 to 65535, got {} {}", n[0], n[1])));
                 }
                 cfg.size = Some((n[0] as u32, n[1] as u32));
+                origins.push(Origin {
+                    prefix: "image".into(),
+                    file: name.clone(),
+                    line: line.number,
+                });
             }
             "shadow" => cfg.shadow = Some(r.switch(&line)?),
-            "antialiasingsidesamples" => cfg.samples = Some(r.integer(&line, 1, 32, "a whole number from 1 to 32")? as u32),
+            "antialiasingsidesamples" => {
+                cfg.samples = Some(r.integer(&line, 1, 32, "a whole number from 1 to 32")? as u32);
+                origins.push(Origin {
+                    prefix: "image.samples".into(),
+                    file: name.clone(),
+                    line: line.number,
+                });
+            }
             "raymarchingiterations" => {
                 cfg.iterations = Some(r.integer(&line, 1, 1_000_000, "a whole number from 1 to 1000000")? as u32)
             }
@@ -279,15 +296,21 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
         }
     }
 
+    let mut inputs = vec![path.to_path_buf()];
     if let Some((scene_path, number)) = &cfg.scene {
-        let scene_text = std::fs::read_to_string(scene_path).map_err(|e| SceneError::Invalid {
+        let scene_text = read_scene(scene_path).map_err(|e| SceneError::Invalid {
             file: name.clone(),
             line: *number,
             column: 1,
             field: Some("Scene".into()),
-            message: format!("cannot read the scene file {}: {e}", scene_path.display()),
+            message: format!(
+                "cannot read the scene file {}: {}",
+                crate::input::shown(scene_path),
+                crate::input::shorten(&e)
+            ),
         })?;
-        let scene_name = scene_path.display().to_string();
+        inputs.push(scene_path.clone());
+        let scene_name = crate::input::shown(scene_path);
         let sr = Reader { file: &scene_name };
         let scene_text = scene_text.strip_prefix('\u{feff}').unwrap_or(&scene_text);
         for line in lines(scene_text) {
@@ -327,23 +350,18 @@ pub fn read(path: &Path, text: &str) -> Result<Legacy, SceneError> {
     if let Err(v) = crate::validate(&scene) {
         // Name the line that set the field; the configuration's own values are checked as
         // they are read, so what is left came from a scene line.
-        let origin = origins
-            .iter()
-            .rev()
-            .find(|o| v.field.starts_with(&o.prefix));
-        let (file, line) = origin.map_or((name, 1), |o| (o.file.clone(), o.line));
-        return Err(SceneError::Invalid {
-            file,
-            line,
-            column: 1,
-            field: Some(v.field),
-            message: v.message,
-        });
+        return Err(locate(&origins, &name, &v.field, v.message));
     }
-    Ok(Legacy {
+    Ok(Loaded {
         scene,
+        format: Format::Seed,
         warnings,
         window: cfg.window,
+        inputs,
+        source: crate::Source::Seed {
+            file: name,
+            origins,
+        },
     })
 }
 
@@ -354,8 +372,22 @@ struct CameraAspect {
     aspect: f64,
 }
 
+/// The error for `field`, at the last line that set it (or the start of `file`).
+pub(crate) fn locate(origins: &[Origin], file: &str, field: &str, message: String) -> SceneError {
+    let origin = origins.iter().rev().find(|o| field.starts_with(&o.prefix));
+    let (file, line) = origin.map_or((file.to_string(), 1), |o| (o.file.clone(), o.line));
+    SceneError::Invalid {
+        file,
+        line,
+        column: 1,
+        field: Some(field.to_string()),
+        message,
+    }
+}
+
 /// Which line set the scene fields under `prefix`, for validation messages.
-struct Origin {
+#[derive(Clone, Debug)]
+pub(crate) struct Origin {
     prefix: String,
     file: String,
     line: usize,
@@ -383,6 +415,16 @@ fn scene_line(
     });
     match key {
         "light" => {
+            if scene.lights.len() == crate::validate::MAX_LIGHTS {
+                return Err(r.error(
+                    line,
+                    format!(
+                        "at most {} lights, and this is light {}",
+                        crate::validate::MAX_LIGHTS,
+                        crate::validate::MAX_LIGHTS + 1
+                    ),
+                ));
+            }
             let n = r.numbers(
                 line,
                 &[7],

@@ -123,7 +123,7 @@ fn a_png_without_a_scene_is_named() {
     ));
     assert!(matches!(
         load(&dir.join("missing.toml")),
-        Err(SceneError::Io { .. })
+        Err(SceneError::Input(input::InputError::Io { .. }))
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -9,6 +9,10 @@ pub const MAX_SAMPLES: u32 = 32;
 pub const MAX_LIGHTS: usize = 64;
 /// Most pixels per side of an image.
 pub const MAX_SIDE: u32 = 65_535;
+/// Largest camera coordinate (of the eye, the target and the up vector), in scene units:
+/// far beyond any fractal (whose march ends at `march.max_distance` ≤ 1e9), and small
+/// enough that the camera's arithmetic cannot overflow.
+pub const MAX_COORDINATE: f64 = 1.0e9;
 
 /// A field that fails its check.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,6 +51,19 @@ fn finite3(field: &str, v: [f64; 3]) -> Result<(), Violation> {
     }
 }
 
+/// A point or vector whose every component is finite and at most `limit` in size.
+fn within(field: &str, v: [f64; 3], limit: f64) -> Result<(), Violation> {
+    finite3(field, v)?;
+    if v.iter().all(|x| x.abs() <= limit) {
+        Ok(())
+    } else {
+        fail(
+            field,
+            format!("each component must be between -{limit:e} and {limit:e}, got {v:?}"),
+        )
+    }
+}
+
 fn colour(field: &str, v: [f64; 3]) -> Result<(), Violation> {
     finite3(field, v)?;
     if v.iter().all(|&x| (0.0..=1.0e6).contains(&x)) {
@@ -81,9 +98,9 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
     in_range("image.samples", img.samples, 1, MAX_SAMPLES)?;
 
     let cam = &scene.camera;
-    finite3("camera.eye", cam.eye)?;
-    finite3("camera.target", cam.target)?;
-    finite3("camera.up", cam.up)?;
+    within("camera.eye", cam.eye, MAX_COORDINATE)?;
+    within("camera.target", cam.target, MAX_COORDINATE)?;
+    within("camera.up", cam.up, MAX_COORDINATE)?;
     if !(cam.fov_y_deg > 0.0 && cam.fov_y_deg < 179.0) {
         return fail(
             "camera.fov_y_deg",
@@ -175,9 +192,13 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
     }
 
     if scene.lights.len() > MAX_LIGHTS {
+        // Named by the first light too many, so the message points at its table.
         return fail(
-            "light",
-            format!("at most {MAX_LIGHTS} lights, got {}", scene.lights.len()),
+            format!("light[{MAX_LIGHTS}]"),
+            format!(
+                "at most {MAX_LIGHTS} lights, and the scene has {}",
+                scene.lights.len()
+            ),
         );
     }
     for (i, l) in scene.lights.iter().enumerate() {

@@ -23,16 +23,10 @@ pub struct Opened {
 /// with an embedded scene. The message names the file, line, column and field.
 pub fn open(path: &Path) -> Result<Opened, String> {
     let loaded = marcher_scene::load_with_notes(path).map_err(|e| e.to_string())?;
-    let bytes_are_png = std::fs::read(path)
-        .map(|b| b.starts_with(b"\x89PNG"))
-        .unwrap_or(false);
-    let is_legacy = std::fs::read_to_string(path)
-        .map(|t| marcher_scene::legacy::is_legacy(&t))
-        .unwrap_or(false);
     Ok(Opened {
         scene: loaded.scene,
         path: path.to_path_buf(),
-        is_toml: !bytes_are_png && !is_legacy,
+        is_toml: loaded.format == marcher_scene::Format::Toml,
         warnings: loaded.warnings.iter().map(ToString::to_string).collect(),
     })
 }
