@@ -327,7 +327,8 @@ mod serde_impl {
         Ok(())
     }
 
-    /// A member as written: its fractal's table plus its transform.
+    /// A member as written: its fractal's table, its `placement` and, for a combination,
+    /// its own members.
     struct MemberOut<'a>(&'a Member);
 
     impl Serialize for MemberOut<'_> {
@@ -335,9 +336,7 @@ mod serde_impl {
             let (f, t) = (self.0.fractal(), self.0.transform());
             let mut m = s.serialize_map(None)?;
             write_params(f, &mut m)?;
-            m.serialize_entry("offset", &t.offset.to_value())?;
-            m.serialize_entry("rotation_deg", &t.rotation_deg.to_value())?;
-            m.serialize_entry("scale", &t.scale.to_value())?;
+            m.serialize_entry("placement", &PlacementOut(t))?;
             if let Fractal::Combine(c) = f {
                 m.serialize_entry(
                     "member",
@@ -348,11 +347,54 @@ mod serde_impl {
         }
     }
 
-    /// A fractal table as read, before it is checked: `type`, the values, the members.
+    /// A member's transform as its `placement` table.
+    struct PlacementOut<'a>(&'a Transform);
+
+    impl Serialize for PlacementOut<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut m = s.serialize_map(Some(PLACEMENT_KEYS.len()))?;
+            m.serialize_entry("offset", &self.0.offset.to_value())?;
+            m.serialize_entry("rotation_deg", &self.0.rotation_deg.to_value())?;
+            m.serialize_entry("scale", &self.0.scale.to_value())?;
+            m.end()
+        }
+    }
+
+    /// The keys of a member's `placement` table, which files before it had beside the
+    /// formula's parameters (and may still have where the formula has no parameter of
+    /// that name).
+    const PLACEMENT_KEYS: [&str; 3] = ["offset", "rotation_deg", "scale"];
+
+    /// A fractal table as read, before it is checked: `type`, the values, the placement
+    /// (of a member), the members.
     struct Table {
         tag: Option<String>,
         entries: Vec<(String, ParamValue)>,
+        placement: Option<Vec<(String, ParamValue)>>,
         members: Option<Vec<Table>>,
+    }
+
+    /// The entries of a `placement` table.
+    struct PlacementIn(Vec<(String, ParamValue)>);
+
+    impl<'de> Deserialize<'de> for PlacementIn {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = PlacementIn;
+                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                    write!(f, "a table of `offset`, `rotation_deg` and `scale`")
+                }
+                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<PlacementIn, A::Error> {
+                    let mut out = Vec::new();
+                    while let Some(key) = map.next_key::<String>()? {
+                        out.push((key, map.next_value()?));
+                    }
+                    Ok(PlacementIn(out))
+                }
+            }
+            d.deserialize_map(V)
+        }
     }
 
     impl<'de> Deserialize<'de> for Table {
@@ -367,12 +409,14 @@ mod serde_impl {
                     let mut t = Table {
                         tag: None,
                         entries: Vec::new(),
+                        placement: None,
                         members: None,
                     };
                     while let Some(key) = map.next_key::<String>()? {
                         match key.as_str() {
                             "type" => t.tag = Some(map.next_value()?),
                             "member" => t.members = Some(map.next_value()?),
+                            "placement" => t.placement = Some(map.next_value::<PlacementIn>()?.0),
                             _ => t.entries.push((key, map.next_value()?)),
                         }
                     }
@@ -383,11 +427,67 @@ mod serde_impl {
         }
     }
 
+    /// The transform of member `m` (at `at`): its `placement` table, and the placement keys
+    /// written beside its parameters where its formula has no parameter of that name (the
+    /// spelling before `placement`), which are taken out of its entries.
+    fn placement(m: &mut Table, at: &str) -> Result<Transform, String> {
+        let tag = m.tag.as_deref().unwrap_or(Fractal::default().tag());
+        let formula = Fractal::from_tag(tag);
+        let is_param = |key: &str| {
+            formula
+                .as_ref()
+                .is_some_and(|f| f.params().iter().any(|p| p.name == key))
+        };
+        let mut given: Vec<(String, String, ParamValue)> = Vec::new();
+        for (key, value) in m.placement.take().unwrap_or_default() {
+            given.push((format!("{at}.placement.{key}"), key, value));
+        }
+        let mut rest = Vec::new();
+        for (key, value) in m.entries.drain(..) {
+            if PLACEMENT_KEYS.contains(&key.as_str()) && !is_param(&key) {
+                if given.iter().any(|(_, k, _)| *k == key) {
+                    return Err(format!("{at}.{key}: given twice, here and in `placement`"));
+                }
+                given.push((format!("{at}.{key}"), key, value));
+            } else {
+                rest.push((key, value));
+            }
+        }
+        m.entries = rest;
+        let mut transform = Transform::default();
+        for (path, key, value) in given {
+            let err = |e: ParamError| format!("{path}: {e}");
+            match key.as_str() {
+                "offset" => {
+                    transform.offset = <[f32; 3]>::from_value(&value, -1e6, 1e6).map_err(err)?
+                }
+                "rotation_deg" => {
+                    transform.rotation_deg =
+                        <[f32; 3]>::from_value(&value, -1e4, 1e4).map_err(err)?
+                }
+                "scale" => transform.scale = f32::from_value(&value, 1e-4, 1e4).map_err(err)?,
+                _ => {
+                    return Err(format!(
+                        "{path}: unknown field: a placement has {}",
+                        PLACEMENT_KEYS.map(|k| format!("`{k}`")).join(", ")
+                    ));
+                }
+            }
+        }
+        Ok(transform)
+    }
+
     /// Most levels of combinations inside combinations.
     const MAX_DEPTH: usize = 4;
 
     /// Builds the fractal of `table`, found at `path` (for messages: `fractal.member[1]`).
     fn build(table: Table, path: &str, depth: usize) -> Result<Fractal, String> {
+        // A member's placement was taken out of its table by `placement`.
+        if table.placement.is_some() {
+            return Err(format!(
+                "{path}.placement: only a member of a union, intersection or difference has a placement"
+            ));
+        }
         let tag = table
             .tag
             .unwrap_or_else(|| Fractal::default().tag().to_owned());
@@ -402,29 +502,19 @@ mod serde_impl {
                     "{path}.{key}: unknown field: `{tag}` has only `member` tables"
                 ));
             }
+            let tables = table.members.unwrap_or_default();
+            if tables.len() > super::combine::MAX_MEMBERS {
+                return Err(format!(
+                    "{path}.member[{}]: at most {} members, and this is member {}",
+                    super::combine::MAX_MEMBERS,
+                    super::combine::MAX_MEMBERS,
+                    super::combine::MAX_MEMBERS + 1
+                ));
+            }
             let mut members = Vec::new();
-            for (i, mut m) in table.members.unwrap_or_default().into_iter().enumerate() {
+            for (i, mut m) in tables.into_iter().enumerate() {
                 let at = format!("{path}.member[{i}]");
-                let mut transform = Transform::default();
-                let mut rest = Vec::new();
-                for (key, value) in m.entries.drain(..) {
-                    let err = |e: ParamError| format!("{at}.{key}: {e}");
-                    match key.as_str() {
-                        "offset" => {
-                            transform.offset =
-                                <[f32; 3]>::from_value(&value, -1e6, 1e6).map_err(err)?
-                        }
-                        "rotation_deg" => {
-                            transform.rotation_deg =
-                                <[f32; 3]>::from_value(&value, -1e4, 1e4).map_err(err)?
-                        }
-                        "scale" => {
-                            transform.scale = f32::from_value(&value, 1e-4, 1e4).map_err(err)?
-                        }
-                        _ => rest.push((key, value)),
-                    }
-                }
-                m.entries = rest;
+                let transform = placement(&mut m, &at)?;
                 members.push(Member::new(build(m, &at, depth + 1)?, transform));
             }
             return Combination::new(op, members)
@@ -443,6 +533,7 @@ mod serde_impl {
                 "{path}.member: only union, intersection and difference have members"
             ));
         }
+
         for (key, value) in &table.entries {
             fractal
                 .set(key, value)
