@@ -21,6 +21,7 @@ use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, MarchMethod, Precision, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, phong_lanes, soft_shadow};
 use crate::simd::{Lanes, MAX_LANES};
+use core::sync::atomic::AtomicBool;
 use glam::{DVec3, Vec3};
 
 /// One pixel's result.
@@ -289,8 +290,8 @@ impl Kernel {
     pub fn pixel(&self, px: u32, py: u32) -> PixelValue {
         let mut out = [PixelValue::default()];
         match self.precision {
-            Precision::F32 => self.pixels::<f32>(Tile::single(px, py), &mut out),
-            Precision::F64 => self.pixels::<f64>(Tile::single(px, py), &mut out),
+            Precision::F32 => self.pixels::<f32>(Tile::single(px, py), &mut out, None),
+            Precision::F64 => self.pixels::<f64>(Tile::single(px, py), &mut out, None),
         }
         out[0]
     }
@@ -298,9 +299,10 @@ impl Kernel {
     /// The pixels of `tile`, traced `T::LANES` at a time (lane k at column k mod
     /// `tile.cols`, row k div `tile.cols`): each the mean of its N×N samples, its AOVs
     /// from the sample nearest its centre. `out` holds the tile's `w`×`h` pixels row by
-    /// row.
+    /// row. Once `stop` is set the tile ends at its next sample, its pixels incomplete (a
+    /// cancelled render's tiles are thrown away).
     #[inline(always)]
-    pub fn pixels<T: Lanes>(&self, tile: Tile, out: &mut [PixelValue]) {
+    pub fn pixels<T: Lanes>(&self, tile: Tile, out: &mut [PixelValue], stop: Option<&AtomicBool>) {
         let Tile { x0, y0, cols, w, h } = tile;
         let count = w as u64 * h as u64;
         assert!(
@@ -330,7 +332,7 @@ impl Kernel {
             for k in 0..T::LANES {
                 if let Some(j) = slot(k) {
                     let (px, py) = at(k);
-                    out[j] = self.plane_pixel(view, px, py);
+                    out[j] = self.plane_pixel(view, px, py, stop);
                 }
             }
             return;
@@ -341,6 +343,9 @@ impl Kernel {
         let mut sum = V3::splat(Vec3::ZERO);
         let mut aov = None;
         for i in 0..n * n {
+            if crate::simd::stopped(stop) {
+                return;
+            }
             let (dx, dy) = grid_offset(i, n);
             let seed = |k: usize| {
                 let (px, py) = at(k);
@@ -374,7 +379,13 @@ impl Kernel {
 
     /// Pixel (`px`, `py`) of a formula of the complex plane: the mean colour of its N×N
     /// samples; depth 0 where the centre sample lies in the set, +∞ where it escaped.
-    fn plane_pixel(&self, view: PlaneView, px: u32, py: u32) -> PixelValue {
+    fn plane_pixel(
+        &self,
+        view: PlaneView,
+        px: u32,
+        py: u32,
+        stop: Option<&AtomicBool>,
+    ) -> PixelValue {
         let n = self.samples;
         let middle = (n / 2) * n + n / 2;
         let scale = view.width as f64 / self.width as f64;
@@ -382,6 +393,9 @@ impl Kernel {
         let mut sum = Vec3::ZERO;
         let mut inside_at_centre = false;
         for i in 0..n * n {
+            if crate::simd::stopped(stop) {
+                break;
+            }
             let (dx, dy) = grid_offset(i, n);
             let x = view.center[0] as f64 + (px as f64 + dx as f64 - half_w) * scale;
             let y = view.center[1] as f64 - (py as f64 + dy as f64 - half_h) * scale;

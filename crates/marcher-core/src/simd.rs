@@ -14,6 +14,7 @@ use crate::lane::{Mask, Real, V3, ln_f32};
 use crate::pixel::{Kernel, PixelValue, Tile};
 use crate::scene::Precision;
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
+use core::sync::atomic::AtomicBool;
 
 /// The widest packet any path uses.
 pub const MAX_LANES: usize = 32;
@@ -511,6 +512,7 @@ pub fn render_band(
     rows: u32,
     xs: (u32, u32),
     width: Width,
+    stop: Option<&AtomicBool>,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     let (cols, most) = shape(width);
@@ -528,6 +530,7 @@ pub fn render_band(
                     rows,
                     xs,
                     cols: cols / 2,
+                    stop,
                 };
                 return unsafe { avx::band_f64_16(kernel, band, set) };
             }
@@ -538,14 +541,21 @@ pub fn render_band(
                     rows,
                     xs,
                     cols: cols / 2,
+                    stop,
                 };
                 return unsafe { avx::band_f64_8(kernel, band, set) };
             }
             _ => {}
         }
-        return render_f64(kernel, y0, rows, xs, set);
+        return render_f64(kernel, y0, rows, xs, stop, set);
     }
-    let band = Band { y0, rows, xs, cols };
+    let band = Band {
+        y0,
+        rows,
+        xs,
+        cols,
+        stop,
+    };
     #[cfg(target_arch = "x86_64")]
     match width {
         // SAFETY (all four): the CPU has what the entry point is compiled for, checked in
@@ -575,24 +585,36 @@ fn render_f64(
     y0: u32,
     rows: u32,
     (x0, x1): (u32, u32),
+    stop: Option<&AtomicBool>,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     let mut value = [PixelValue::default()];
     for r in 0..rows {
         for x in x0..x1 {
-            kernel.pixels::<f64>(Tile::single(x, y0 + r), &mut value);
+            if stopped(stop) {
+                return;
+            }
+            kernel.pixels::<f64>(Tile::single(x, y0 + r), &mut value, stop);
             set((x - x0) as usize, r as usize, &value);
         }
     }
 }
 
-/// Rows `y0..y0 + rows`, pixels `xs`, in tiles `cols` wide.
+/// Rows `y0..y0 + rows`, pixels `xs`, in tiles `cols` wide; `stop`, once set, ends the
+/// band at the next tile or sample (its pixels are then incomplete).
 #[derive(Clone, Copy, Debug)]
-struct Band {
+struct Band<'a> {
     y0: u32,
     rows: u32,
     xs: (u32, u32),
     cols: u32,
+    stop: Option<&'a AtomicBool>,
+}
+
+/// Whether `stop` is set.
+#[inline(always)]
+pub(crate) fn stopped(stop: Option<&AtomicBool>) -> bool {
+    stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
 }
 
 #[inline(always)]
@@ -606,10 +628,11 @@ fn render_tiles<T: Lanes>(
         rows,
         xs: (x0, x1),
         cols,
+        stop,
     } = band;
     let mut values = [PixelValue::default(); MAX_LANES];
     let mut x = x0;
-    while x < x1 {
+    while x < x1 && !stopped(stop) {
         let w = (x1 - x).min(cols);
         let tile = Tile {
             x0: x,
@@ -619,7 +642,7 @@ fn render_tiles<T: Lanes>(
             h: rows,
         };
         let out = &mut values[..(w * rows) as usize];
-        kernel.pixels::<T>(tile, out);
+        kernel.pixels::<T>(tile, out, stop);
         for (r, line) in out.chunks_exact(w as usize).enumerate() {
             set((x - x0) as usize, r, line);
         }

@@ -52,16 +52,18 @@ impl Lanes {
 }
 
 /// Renders pixels `xs` of the rows of `band` with `lanes`, handing each pixel to `set` with
-/// its column from `xs.0` and its row in the band.
+/// its column from `xs.0` and its row in the band; once `stop` is set it ends at the next
+/// tile or sample.
 pub(crate) fn render_band(
     kernel: &Kernel,
     y0: u32,
     rows: u32,
     xs: (u32, u32),
     lanes: Lanes,
+    stop: Option<&std::sync::atomic::AtomicBool>,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
-    core_band(kernel, y0, rows, xs, lanes.width(), set)
+    core_band(kernel, y0, rows, xs, lanes.width(), stop, set)
 }
 
 /// Rows rendered together with `lanes` on this CPU.
