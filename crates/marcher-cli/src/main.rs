@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_core::FORMULAS;
 use marcher_core::fractal::DeKind;
+use marcher_render::output::{OutputError, Target};
 use marcher_render::{RenderError, RenderOptions, StreamError, Streamed};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -95,6 +96,13 @@ struct RenderArgs {
     /// for measuring.
     #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
     lanes: LanesArg,
+    /// Keep a checkpoint of the finished rows beside the output (`.OUT.png.resume`), and
+    /// continue from the one there when it is of this very render (same scene, size,
+    /// samples and outputs): a render killed at any point and run again with --resume
+    /// gives the bytes it would have given. The checkpoint is removed once the output is
+    /// written.
+    #[arg(long)]
+    resume: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -209,7 +217,7 @@ fn compare(a: &Path, b: &Path) -> Result<(), Failure> {
 }
 
 /// Loads a scene, printing the warnings of the seed's files.
-fn load(path: &Path, quiet: bool) -> Result<marcher_scene::legacy::Legacy, Failure> {
+fn load(path: &Path, quiet: bool) -> Result<marcher_scene::Loaded, Failure> {
     let loaded = marcher_scene::load_with_notes(path).map_err(bad_input)?;
     if !quiet {
         for w in &loaded.warnings {
@@ -219,13 +227,78 @@ fn load(path: &Path, quiet: bool) -> Result<marcher_scene::legacy::Legacy, Failu
     Ok(loaded)
 }
 
+/// Where `out` leads, refused (exit 2) where it is a directory, a block device or a socket,
+/// and a runtime failure (exit 1) where its folder does not exist.
+fn target_of(out: &Path) -> Result<Target, Failure> {
+    Target::of(out).map_err(|e| match e {
+        OutputError::Unusable { .. } => runtime(e),
+        e => bad_input(e),
+    })
+}
+
+/// Refuses (exit 2) outputs that are inputs of the run, or one file twice.
+fn check_distinct(loaded: &marcher_scene::Loaded, outputs: &[&Path]) -> Result<(), Failure> {
+    marcher_render::output::check_distinct(&loaded.inputs, outputs).map_err(bad_input)
+}
+
 fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
     let loaded = load(input, false)?;
-    let text =
-        marcher_scene::legacy::to_commented_toml(&loaded.scene, &input.display().to_string());
-    check_writable_dir(output)?;
-    marcher_render::write_bytes_atomically(output, text.as_bytes())
-        .map_err(|e| runtime(format!("{}: cannot write: {e}", output.display())))
+    check_distinct(&loaded, &[output])?;
+    let target = target_of(output)?;
+    let text = marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input));
+    let written =
+        marcher_render::output::stage(&target, |w| std::io::Write::write_all(w, text.as_bytes()))
+            .and_then(|(staged, _)| staged.commit());
+    written
+        .map(|_| ())
+        .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(output))))
+}
+
+fn shown(path: &Path) -> String {
+    marcher_scene::input::shown(path)
+}
+
+/// The scene to render: the file's, with the flags' overrides, validated; a violation is
+/// named by the flag that caused it, or located in the file that set the field.
+fn scene_of(
+    loaded: &marcher_scene::Loaded,
+    args: &RenderArgs,
+) -> Result<marcher_core::Scene, Failure> {
+    let mut scene = loaded.scene.clone();
+    let overrides = [
+        ("--width", args.width),
+        ("--height", args.height),
+        ("--samples", args.samples),
+    ];
+    scene.image.width = args.width.unwrap_or(scene.image.width);
+    scene.image.height = args.height.unwrap_or(scene.image.height);
+    scene.image.samples = args.samples.unwrap_or(scene.image.samples);
+    let flag_of = |field: &str| {
+        overrides
+            .iter()
+            .find(|(f, set)| set.is_some() && field.ends_with(&f[2..]))
+            .map(|(f, _)| *f)
+    };
+    if let Err(v) = marcher_scene::validate(&scene) {
+        return Err(bad_input(match flag_of(&v.field) {
+            Some(flag) => format!("{flag}: {}", v.message),
+            None => loaded.error_at(&v.field, v.message).to_string(),
+        }));
+    }
+    let (w, h) = (scene.image.width, scene.image.height);
+    if let Err(e) = marcher_render::check_budget(w, h, args.aovs.is_some()) {
+        // The larger side is blamed: the one that took the image past the budget.
+        let field = if w >= h {
+            "image.width"
+        } else {
+            "image.height"
+        };
+        return Err(bad_input(match flag_of(field) {
+            Some(flag) => format!("{flag}: {e}"),
+            None => loaded.error_at(field, e.to_string()).to_string(),
+        }));
+    }
+    Ok(scene)
 }
 
 fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
@@ -246,36 +319,20 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     if loaded.window && !args.quiet {
         eprintln!(
             "marcher: {}: `Window: 1` asks for the interactive window: `marcher view {}` opens it; rendering to {}",
-            args.scene.display(),
-            args.scene.display(),
-            args.output.display()
+            shown(&args.scene),
+            shown(&args.scene),
+            shown(&args.output)
         );
     }
-    let mut scene = loaded.scene;
-    let overrides = [
-        ("--width", args.width),
-        ("--height", args.height),
-        ("--samples", args.samples),
-    ];
-    scene.image.width = args.width.unwrap_or(scene.image.width);
-    scene.image.height = args.height.unwrap_or(scene.image.height);
-    scene.image.samples = args.samples.unwrap_or(scene.image.samples);
-    if let Err(v) = marcher_scene::validate(&scene) {
-        let flag = overrides
-            .iter()
-            .find(|(f, set)| set.is_some() && v.field.ends_with(&f[2..]))
-            .map(|(f, _)| *f);
-        return Err(bad_input(format!(
-            "{}: {}",
-            flag.unwrap_or(&v.field),
-            v.message
-        )));
-    }
+    let scene = scene_of(&loaded, &args)?;
     let (w, h, n) = (scene.image.width, scene.image.height, scene.image.samples);
-    marcher_render::check_budget(w, h, args.aovs.is_some()).map_err(bad_input)?;
-    check_writable_dir(&args.output)?;
+    let mut outputs = vec![args.output.as_path()];
+    outputs.extend(args.aovs.as_deref());
+    check_distinct(&loaded, &outputs)?;
+    let png_target = target_of(&args.output)?;
+    // The EXR's path is checked now too, so that a bad one fails before the render.
     if let Some(exr) = &args.aovs {
-        check_writable_dir(exr)?;
+        target_of(exr)?;
     }
 
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -294,14 +351,19 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         }
     };
     let toml = marcher_scene::to_toml_string(&scene);
+    let checkpoint = if args.resume {
+        Some(open_checkpoint(&png_target, &toml, h, &args)?)
+    } else {
+        None
+    };
     let t_scene = t0.elapsed();
     catch_interrupts();
     let job = || -> Result<(Duration, Streamed, Duration), Failure> {
         let start = Instant::now();
         // The PNG is encoded as rows finish, while the rest renders; the film is kept only
         // for the EXR of the AOVs.
-        let streamed = marcher_render::write_png_while_rendering(
-            &args.output,
+        let (mut streamed, png) = marcher_render::stage_png_while_rendering(
+            &png_target,
             &scene,
             &RenderOptions {
                 threads: None,
@@ -310,6 +372,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
                 cancel: Some(&INTERRUPTED),
                 lanes: args.lanes.into(),
                 region: None,
+                checkpoint: checkpoint.as_ref(),
             },
             scene.output.encoding,
             scene.output.bit_depth,
@@ -317,33 +380,54 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         )
         .map_err(|e| match e {
             StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
-            StreamError::Render(RenderError::Cancelled) => Failure {
-                code: 130,
-                message: format!("interrupted; {} was not written", args.output.display()),
-            },
+            StreamError::Render(RenderError::Cancelled) => interrupted(&args),
             StreamError::Render(e) => runtime(e),
-            StreamError::Rows(e) => {
-                runtime(format!("{}: cannot write: {e}", args.output.display()))
-            }
+            StreamError::Rows(e) => runtime(format!("{}: cannot write: {e}", shown(&args.output))),
         })?;
         let elapsed = start.elapsed();
         if let Some(b) = &bar {
             b.finish_and_clear();
         }
         let start = Instant::now();
-        if let (Some(exr), Some(film)) = (&args.aovs, &streamed.film) {
-            marcher_render::write_exr(exr, film)
-                .map_err(|e| runtime(format!("{}: cannot write: {e}", exr.display())))?;
+        // Every output is complete before any is put in place: a failing EXR leaves the
+        // earlier PNG as it was.
+        let exr = match (&args.aovs, &streamed.film) {
+            (Some(exr), Some(film)) => Some(
+                marcher_render::stage_exr(exr, film)
+                    .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(exr))))?,
+            ),
+            _ => None,
+        };
+        let t_exr = start.elapsed();
+        if INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(interrupted(&args));
         }
-        Ok((elapsed, streamed, start.elapsed()))
+        streamed.write.rename = png
+            .commit()
+            .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(&args.output))))?;
+        if let (Some(staged), Some(path)) = (exr, &args.aovs) {
+            staged
+                .commit()
+                .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(path))))?;
+        }
+        Ok((elapsed, streamed, t_exr))
     };
     let (elapsed, streamed, t_exr) = pool.install(job)?;
+    if let Some(c) = checkpoint {
+        let path = c.path().to_path_buf();
+        if let Err(e) = c.remove() {
+            eprintln!(
+                "marcher: {}: cannot remove the checkpoint: {e}",
+                shown(&path)
+            );
+        }
+    }
     if !args.quiet {
         let rays = w as f64 * h as f64 * (n * n) as f64;
         let secs = elapsed.as_secs_f64();
         println!(
             "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
-            args.output.display(),
+            shown(&args.output),
             rays / secs.max(1e-9) / 1e6
         );
     }
@@ -366,6 +450,51 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The checkpoint of `--resume` for the output `target` (a regular file), saying how much
+/// of the render it already holds.
+fn open_checkpoint(
+    target: &Target,
+    toml: &str,
+    height: u32,
+    args: &RenderArgs,
+) -> Result<marcher_render::resume::Checkpoint, Failure> {
+    let Target::Replace(file) = target else {
+        return Err(bad_input(format!(
+            "--resume: {} is not a regular file, so no checkpoint can be kept beside it",
+            shown(&args.output)
+        )));
+    };
+    let name = file.file_name().unwrap_or_default().to_string_lossy();
+    let path = file.with_file_name(format!(".{name}.resume"));
+    // What decides the pixels kept: the complete scene and whether the AOVs are.
+    let aovs = args.aovs.is_some();
+    let (checkpoint, found) = marcher_render::resume::Checkpoint::open(&path, toml, aovs)
+        .map_err(|e| runtime(format!("{}: cannot keep a checkpoint: {e}", shown(&path))))?;
+    if !args.quiet {
+        use marcher_render::resume::Found;
+        match found {
+            Found::Rows(rows) => eprintln!(
+                "marcher: resuming from {}: {rows} of {height} rows done",
+                shown(&path)
+            ),
+            Found::Other => eprintln!(
+                "marcher: {} was the checkpoint of another render; starting over",
+                shown(&path)
+            ),
+            Found::Nothing => {}
+        }
+    }
+    Ok(checkpoint)
+}
+
+/// The failure of an interrupted render (exit 130).
+fn interrupted(args: &RenderArgs) -> Failure {
+    Failure {
+        code: 130,
+        message: format!("interrupted; {} was not written", shown(&args.output)),
+    }
 }
 
 fn view(args: ViewArgs) -> Result<(), Failure> {
@@ -406,20 +535,4 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         log: std::env::var_os("MARCHER_VIEW_LOG").is_some_and(|v| v == "1"),
     })
     .map_err(|e| runtime(format!("view: on display {display}: {e}")))
-}
-
-/// Fails early (before rendering) when the output's folder does not exist.
-fn check_writable_dir(out: &Path) -> Result<(), Failure> {
-    let dir = out
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(runtime(format!(
-            "{}: cannot write: folder {} does not exist",
-            out.display(),
-            dir.display()
-        )));
-    }
-    Ok(())
 }

@@ -219,16 +219,16 @@ fn an_output_in_a_missing_folder_exits_1_and_creates_nothing() {
 }
 
 #[test]
-fn an_output_that_is_a_directory_exits_1_and_leaves_no_temporary_file() {
+fn an_output_that_is_a_directory_exits_2_and_leaves_no_temporary_file() {
     let dir = TempDir::new("output_is_dir");
     let out = dir.path("taken");
     fs::create_dir(&out).unwrap();
     let mut args = vec!["render", JULIA, "-o", s(&out)];
     args.extend_from_slice(&TINY);
     let o = marcher(&args);
-    assert_code(&o, 1);
+    assert_code(&o, 2);
     let err = stderr(&o);
-    assert!(err.contains("cannot write"), "says why: {err}");
+    assert!(err.contains("is a directory"), "says why: {err}");
     assert!(out.is_dir(), "the directory is untouched");
     assert_eq!(
         fs::read_dir(&out).unwrap().count(),

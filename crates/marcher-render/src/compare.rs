@@ -15,18 +15,27 @@ pub struct Rgb8 {
 }
 
 impl Rgb8 {
-    /// Reads any PNG (grey, RGB, with or without alpha, 8 or 16 bits) as 8-bit RGB.
+    /// Reads any PNG (grey, RGB, with or without alpha, 8 or 16 bits) as 8-bit RGB: a
+    /// regular file of at most [`MAX_PIXELS`](crate::MAX_PIXELS) pixels.
     pub fn read_png(path: &Path) -> Result<Self, String> {
-        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let shown = marcher_scene::input::shown(path);
+        let file = marcher_scene::input::open_regular(path).map_err(|e| e.to_string())?;
         let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
         decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-        let mut reader = decoder
-            .read_info()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut buf = vec![0; reader.output_buffer_size().ok_or("image too large")?];
-        let info = reader
-            .next_frame(&mut buf)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let fail = |e| format!("{shown}: {}", marcher_scene::png_message(e));
+        let mut reader = decoder.read_info().map_err(fail)?;
+        let (w, h) = (reader.info().width, reader.info().height);
+        if w as u64 * h as u64 > crate::MAX_PIXELS {
+            return Err(format!(
+                "{shown}: {w}×{h} is more than the {} pixels an image may have",
+                crate::MAX_PIXELS
+            ));
+        }
+        let size = reader
+            .output_buffer_size()
+            .ok_or_else(|| format!("{shown}: {w}×{h} is too large to decode"))?;
+        let mut buf = vec![0; size];
+        let info = reader.next_frame(&mut buf).map_err(fail)?;
         let channels = info.color_type.samples();
         let data = buf[..info.buffer_size()]
             .chunks(channels)

@@ -1,10 +1,10 @@
-//! PNG and EXR encoders, writing through a temporary file renamed into place.
+//! PNG and EXR encoders, writing their files as [`output`](crate::output) says.
 
 use crate::Film;
+use crate::output::{Staged, Target, WriteTimes, stage, write_atomically};
 use marcher_core::scene::Encoding;
-use std::fs::File;
-use std::io::{BufWriter, Seek, SeekFrom, Write};
-use std::path::{Path, PathBuf};
+use std::io::Write;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// The sRGB transfer curve (IEC 61966-2-1) of a linear value in [0, 1].
@@ -50,118 +50,10 @@ fn encode_value(v: f32, encoding: Encoding) -> f32 {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary sibling renamed into place, so `path` is
-/// either the complete new file or untouched.
+/// Writes `bytes` to `path` as [`output`](crate::output) puts a file in place: a regular
+/// file is either the complete new file or untouched.
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_atomically(path, |w| w.write_all(bytes)).map(|_| ())
-}
-
-/// How long the parts of a file write took: filling the temporary file (for a streamed
-/// PNG, the render and its encoding), flushing it, making it durable (`fsync`), and
-/// renaming it into place.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WriteTimes {
-    /// Writing the content into the temporary file, up to its last buffered byte.
-    pub fill: Duration,
-    /// Flushing the buffered bytes to the file.
-    pub flush: Duration,
-    /// `fsync`: until the file's data and size are on the disk.
-    pub sync: Duration,
-    /// Renaming the temporary file over the output.
-    pub rename: Duration,
-}
-
-/// Writes `path` by calling `fill` on a temporary sibling file, then renaming it over
-/// `path`; on any error the temporary file is removed and `path` is left untouched.
-fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut BufWriter<Writeback>) -> std::io::Result<()>,
-) -> std::io::Result<WriteTimes> {
-    let tmp = temp_sibling(path);
-    let result = (|| {
-        let start = Instant::now();
-        let mut w = BufWriter::new(Writeback::new(File::create(&tmp)?));
-        fill(&mut w)?;
-        let filled = Instant::now();
-        let file = w.into_inner().map_err(|e| e.into_error())?.file;
-        let flushed = Instant::now();
-        file.sync_all()?;
-        let synced = Instant::now();
-        std::fs::rename(&tmp, path)?;
-        Ok(WriteTimes {
-            fill: filled - start,
-            flush: flushed - filled,
-            sync: synced - flushed,
-            rename: synced.elapsed(),
-        })
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// How many bytes a [`Writeback`] lets pile up before it starts writing them to the disk.
-const WRITEBACK_BYTES: u64 = 64 * 1024;
-
-/// A file that starts writing its data to the disk while it is still being written (on
-/// Linux, `sync_file_range` without waiting, every [`WRITEBACK_BYTES`]), so the `fsync`
-/// that makes it durable has little data left to wait for: a streamed PNG's rows go out
-/// during the render instead of after it.
-pub(crate) struct Writeback {
-    file: File,
-    unsynced: u64,
-}
-
-impl Writeback {
-    fn new(file: File) -> Self {
-        Writeback { file, unsynced: 0 }
-    }
-
-    /// Starts the disk write of every dirty page of the file; normally returns without
-    /// waiting for the disk (it can block while the device's queue is full).
-    /// Only a hint: where it fails (or off Linux) the `fsync` at the end still does it all.
-    fn start_writeback(&self) {
-        #[cfg(target_os = "linux")]
-        {
-            use std::os::fd::AsRawFd;
-            // SAFETY: a plain system call on a file descriptor this struct owns; it reads
-            // and writes no memory of this process.
-            unsafe {
-                libc::sync_file_range(self.file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
-            }
-        }
-    }
-}
-
-impl Write for Writeback {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.file.write(buf)?;
-        self.unsynced += n as u64;
-        if self.unsynced >= WRITEBACK_BYTES {
-            self.unsynced = 0;
-            self.start_writeback();
-        }
-        Ok(n)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file.flush()
-    }
-}
-
-impl Seek for Writeback {
-    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
-        self.file.seek(pos)
-    }
-}
-
-fn temp_sibling(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 fn io_other(e: impl std::fmt::Display) -> std::io::Error {
@@ -313,6 +205,24 @@ pub fn write_png_while_rendering(
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> Result<Streamed, crate::StreamError> {
+    let target = Target::of(path)
+        .map_err(|e| crate::StreamError::Rows(std::io::Error::other(e.to_string())))?;
+    let (mut streamed, staged) =
+        stage_png_while_rendering(&target, scene, opts, encoding, bit_depth, scene_toml)?;
+    streamed.write.rename = staged.commit().map_err(crate::StreamError::Rows)?;
+    Ok(streamed)
+}
+
+/// [`write_png_while_rendering`] up to the rename: the PNG is complete (and durable) but
+/// not yet in place, so that it can be committed together with the run's other outputs.
+pub fn stage_png_while_rendering(
+    target: &Target,
+    scene: &marcher_core::Scene,
+    opts: &crate::RenderOptions,
+    encoding: Encoding,
+    bit_depth: u32,
+    scene_toml: Option<&str>,
+) -> Result<(Streamed, Staged), crate::StreamError> {
     let region = crate::checked_region(scene, opts)?;
     let format = PngFormat {
         width: region.width,
@@ -321,7 +231,7 @@ pub fn write_png_while_rendering(
         sixteen: bit_depth == 16,
     };
     let mut outcome = None;
-    let written = write_atomically(path, |w| {
+    let written = stage(target, |w| {
         png_stream(w, format, scene_toml, |stream| {
             let mut samples = vec![0u8; format.row_bytes()];
             let mut write = |row: &[[f32; 3]]| {
@@ -344,11 +254,14 @@ pub fn write_png_while_rendering(
         })
     });
     match (outcome, written) {
-        (Some(Ok((film, render))), Ok(write)) => Ok(Streamed {
-            film,
-            render,
-            write,
-        }),
+        (Some(Ok((film, render))), Ok((staged, write))) => Ok((
+            Streamed {
+                film,
+                render,
+                write,
+            },
+            staged,
+        )),
         (Some(Err(e)), _) => Err(e),
         (_, Err(e)) => Err(crate::StreamError::Rows(e)),
         (None, Ok(_)) => unreachable!("the rows were written"),
@@ -397,6 +310,11 @@ fn quantise(values: &[f32], out: &mut [u8], f: impl Fn(f32) -> u8) {
 /// Writes the film as a float32 EXR: linear `R`, `G`, `B`, and — when the film has AOVs —
 /// `Z` (ray distance, +∞ for misses), `N.X`, `N.Y`, `N.Z` (world normal) and `steps`.
 pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
+    stage_exr(path, film)?.commit().map(|_| ())
+}
+
+/// [`write_exr`] up to the rename (see [`stage_png_while_rendering`]).
+pub fn stage_exr(path: &Path, film: &Film) -> std::io::Result<Staged> {
     use exr::prelude::*;
     let channel = |name: &str, data: Vec<f32>| AnyChannel::new(name, FlatSamples::F32(data));
     let c = |i: usize| film.color.iter().map(|p| p[i]).collect::<Vec<f32>>();
@@ -414,38 +332,31 @@ pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
     let layer = Layer::new(
         (film.width as usize, film.height as usize),
         LayerAttributes::named("marcher"),
-        exr::image::Encoding::FAST_LOSSLESS,
+        // Chunks in increasing order: compressed in parallel, they would otherwise be
+        // written as they finish, and the same film would give different bytes.
+        exr::image::Encoding {
+            line_order: LineOrder::Increasing,
+            ..exr::image::Encoding::FAST_LOSSLESS
+        },
         AnyChannels::sort(SmallVec::from_vec(list)),
     );
     let image = Image::from_layer(layer);
-    write_atomically(path, |w| image.write().to_buffered(w).map_err(io_other)).map(|_| ())
+    let target = Target::of(path).map_err(std::io::Error::other)?;
+    let (staged, _) = stage(&target, |w| match target {
+        Target::Replace(_) => image.write().to_buffered(w).map_err(io_other),
+        // A pipe cannot seek back to the offset tables: the file is made in memory first.
+        Target::Direct(_) => {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            image.write().to_buffered(&mut bytes).map_err(io_other)?;
+            w.write_all(bytes.get_ref())
+        }
+    })?;
+    Ok(staged)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A file written through `Writeback`, past several write-back points and with a seek
-    /// back into what was already handed to the disk, holds exactly what was written.
-    #[test]
-    fn a_writeback_file_holds_what_was_written() {
-        let path = std::env::temp_dir().join(format!("marcher-writeback-{}", std::process::id()));
-        let bytes: Vec<u8> = (0..3 * WRITEBACK_BYTES as usize + 123)
-            .map(|i| (i * 7 % 251) as u8)
-            .collect();
-        let mut w = Writeback::new(File::create(&path).unwrap());
-        for piece in bytes.chunks(10_000) {
-            w.write_all(piece).unwrap();
-        }
-        assert_eq!(w.seek(SeekFrom::Start(5)).unwrap(), 5);
-        w.write_all(b"marcher").unwrap();
-        w.flush().unwrap();
-        drop(w);
-        let mut want = bytes;
-        want[5..12].copy_from_slice(b"marcher");
-        assert!(std::fs::read(&path).unwrap() == want, "the file differs");
-        std::fs::remove_file(&path).unwrap();
-    }
 
     /// The quantiser's rounding is `f32::round` on every value near a half (where a
     /// shortcut would go wrong) and on a spread of all the others, up to 16 bits.

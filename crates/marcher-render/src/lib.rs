@@ -7,14 +7,17 @@
 mod compare;
 mod encode;
 mod film;
+pub mod output;
+pub mod resume;
 mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{
-    Streamed, WriteTimes, encode_u8, linear_to_srgb, png_bytes, write_bytes_atomically, write_exr,
-    write_png, write_png_while_rendering,
+    Streamed, encode_u8, linear_to_srgb, png_bytes, stage_exr, stage_png_while_rendering,
+    write_bytes_atomically, write_exr, write_png, write_png_while_rendering,
 };
 pub use film::{Aovs, Film};
+pub use output::WriteTimes;
 pub use simd::Lanes;
 
 use marcher_core::{Kernel, Scene};
@@ -107,6 +110,9 @@ pub struct RenderOptions<'a> {
     /// Render only this rectangle of the scene's image (a tile); the film is the
     /// rectangle's size and its pixels are bitwise those of the whole image.
     pub region: Option<Region>,
+    /// Take the bands this checkpoint holds from it instead of rendering them, and add
+    /// every band rendered to it (see [`resume`]): the same pixels either way.
+    pub checkpoint: Option<&'a resume::Checkpoint>,
 }
 
 /// A rectangle of pixels of the scene's image, from its top-left corner.
@@ -300,15 +306,42 @@ fn render_inner(
         // it leaves out would hold every later one back from the sink until the end.
         let _stop_on_panic = OnUnwind(|| stop.store(true, Ordering::Relaxed));
         let (y0, rows) = (region.y + b.y, b.len());
+        let width = region.width as usize;
+        let restored = opts
+            .checkpoint
+            .and_then(|c| c.restore(y0, rows as u32, region.width));
         b.with_rows(|rows| {
+            if let Some(values) = &restored {
+                for (row, values) in rows.iter_mut().zip(values.chunks(width.max(1))) {
+                    row.set_run(0, values);
+                }
+                return;
+            }
+            // With a checkpoint the band's pixels are kept for it too.
+            let mut kept = opts
+                .checkpoint
+                .map(|_| vec![marcher_core::PixelValue::default(); width * rows.len()]);
             simd::render_band(
                 &kernel,
                 y0,
                 rows.len() as u32,
                 xs,
                 opts.lanes,
-                &mut |x, r, run| rows[r].set_run(x, run),
-            )
+                // A cancel is seen within the band, at its next tile or sample.
+                opts.cancel,
+                &mut |x, r, run| {
+                    rows[r].set_run(x, run);
+                    if let Some(k) = &mut kept {
+                        k[r * width + x..][..run.len()].copy_from_slice(run);
+                    }
+                },
+            );
+            // A band cut short by a cancel is incomplete: it is not saved.
+            if let (Some(c), Some(k)) = (opts.checkpoint, kept)
+                && !cancelled()
+            {
+                c.save(y0, rows.len() as u32, &k);
+            }
         });
         let done_rows = rows_done.fetch_add(rows, Ordering::Relaxed) + rows;
         if let Some(p) = opts.progress {

@@ -73,6 +73,31 @@ fn progress_counts_every_row() {
     assert!(calls.into_inner() >= 48 / 8);
 }
 
+/// Its chunks are compressed in parallel but written in order: the same film gives the same
+/// bytes every time (they once came out in the order they finished).
+#[test]
+fn the_same_film_gives_the_same_exr_bytes() {
+    let mut s = small_julia();
+    s.image.width = 320;
+    s.image.height = 240;
+    let film = common::render(&s, None, true);
+    let dir = std::env::temp_dir().join(format!("marcher-exr-same-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("aovs.exr");
+    let pool = marcher_render::pool_of(2).unwrap();
+    let mut first = None;
+    for _ in 0..6 {
+        pool.install(|| marcher_render::write_exr(&path, &film))
+            .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        match &first {
+            None => first = Some(bytes),
+            Some(f) => assert!(*f == bytes, "two writes of one film differ"),
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn the_exr_holds_colour_depth_normal_and_steps() {
     let s = small_julia();

@@ -1,0 +1,264 @@
+//! Checkpoints of a long render, so that one killed (even by SIGKILL, or a power cut after
+//! its last write-back) resumes where it was and gives the bytes it would have given.
+//!
+//! A checkpoint is a file of the bands already rendered, each appended as it finishes: a
+//! header naming what is rendered (the complete scene, the region, whether the AOVs are
+//! kept), then records of `y`, `rows`, `width`, the pixels and a CRC-32 of it all. Every
+//! pixel is a function of the scene and its coordinates alone, so a band read back is the
+//! band that would be rendered, to the bit, whatever the thread count or packet width of
+//! either run. A record cut short by a kill, or damaged, ends the file: it and anything
+//! after it are rendered again.
+
+use marcher_core::PixelValue;
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+const MAGIC: &[u8; 16] = b"marcher resume 1";
+
+/// Bytes of one pixel in a record: colour, and with AOVs depth, normal and steps.
+fn pixel_bytes(aovs: bool) -> usize {
+    if aovs { 32 } else { 12 }
+}
+
+/// The finished bands of a render, read from its checkpoint file, and the file that the
+/// bands finished from now on are appended to.
+pub struct Checkpoint {
+    path: PathBuf,
+    aovs: bool,
+    file: Mutex<File>,
+    saved: Mutex<HashMap<u32, (u32, Vec<u8>)>>,
+    restored_rows: std::sync::atomic::AtomicUsize,
+}
+
+impl std::fmt::Debug for Checkpoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Checkpoint")
+            .field("path", &self.path)
+            .finish()
+    }
+}
+
+/// What a checkpoint file held when it was opened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Found {
+    /// No checkpoint was there; a new one was started.
+    Nothing,
+    /// A checkpoint of this very render: this many rows of it are done.
+    Rows(usize),
+    /// A checkpoint of another scene, size or set of outputs, now replaced by a new one.
+    Other,
+}
+
+impl Checkpoint {
+    /// The checkpoint of rendering `key` (the complete scene and what else decides the
+    /// pixels: the caller's description, compared byte for byte) at `path`, with its
+    /// finished bands, or a new empty one where there is none, or one of something else.
+    pub fn open(path: &Path, key: &str, aovs: bool) -> std::io::Result<(Checkpoint, Found)> {
+        let mut header = MAGIC.to_vec();
+        header.push(aovs as u8);
+        header.extend_from_slice(&(key.len() as u64).to_le_bytes());
+        header.extend_from_slice(key.as_bytes());
+        let existing = match marcher_scene::input::open_regular(path) {
+            Ok(f) => Some(f),
+            Err(marcher_scene::input::InputError::Io { source, .. })
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                None
+            }
+            Err(e) => return Err(std::io::Error::other(e.to_string())),
+        };
+        let mut saved = HashMap::new();
+        let mut found = Found::Nothing;
+        let mut good_end = 0u64;
+        if let Some(mut f) = existing {
+            let mut head = vec![0u8; header.len()];
+            if f.read_exact(&mut head).is_ok() && head == header {
+                good_end = header.len() as u64;
+                let mut rows_done = 0;
+                while let Some((y, rows, data, end)) = read_record(&mut f, good_end, aovs) {
+                    rows_done += rows as usize;
+                    saved.insert(y, (rows, data));
+                    good_end = end;
+                }
+                found = Found::Rows(rows_done);
+            } else {
+                found = Found::Other;
+            }
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)?;
+        if good_end == 0 {
+            file.set_len(0)?;
+            file.write_all(&header)?;
+        } else {
+            // Whatever follows the last whole record (one cut short) is dropped.
+            file.set_len(good_end)?;
+            file.seek(SeekFrom::End(0))?;
+        }
+        Ok((
+            Checkpoint {
+                path: path.to_path_buf(),
+                aovs,
+                file: Mutex::new(file),
+                saved: Mutex::new(saved),
+                restored_rows: 0.into(),
+            },
+            found,
+        ))
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Rows taken from the checkpoint instead of being rendered, so far.
+    pub fn restored_rows(&self) -> usize {
+        self.restored_rows
+            .load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// The pixels of the band of `rows` rows of `width` pixels at `y`, if the checkpoint
+    /// has it (taken out of it: each band is restored once).
+    pub(crate) fn restore(&self, y: u32, rows: u32, width: u32) -> Option<Vec<PixelValue>> {
+        let mut saved = self.saved.lock().unwrap_or_else(|e| e.into_inner());
+        let (r, data) = saved.get(&y)?;
+        let n = rows as usize * width as usize;
+        if *r != rows || data.len() != n * pixel_bytes(self.aovs) {
+            return None;
+        }
+        let (_, data) = saved.remove(&y)?;
+        drop(saved);
+        self.restored_rows
+            .fetch_add(rows as usize, std::sync::atomic::Ordering::Relaxed);
+        let f = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        Some(
+            data.chunks_exact(pixel_bytes(self.aovs))
+                .map(|p| {
+                    let mut v = PixelValue {
+                        color: glam::Vec3::new(f(&p[0..]), f(&p[4..]), f(&p[8..])),
+                        ..Default::default()
+                    };
+                    if self.aovs {
+                        v.depth = f(&p[12..]);
+                        v.normal = glam::Vec3::new(f(&p[16..]), f(&p[20..]), f(&p[24..]));
+                        v.steps = u32::from_le_bytes([p[28], p[29], p[30], p[31]]);
+                    }
+                    v
+                })
+                .collect(),
+        )
+    }
+
+    /// Appends the finished band at `y` (`rows` rows of `values.len() / rows` pixels).
+    /// A failure to write is only a checkpoint lost: the render goes on.
+    pub(crate) fn save(&self, y: u32, rows: u32, values: &[PixelValue]) {
+        let width = (values.len() / rows.max(1) as usize) as u32;
+        let mut record = Vec::with_capacity(16 + values.len() * pixel_bytes(self.aovs));
+        for v in [y, rows, width] {
+            record.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in values {
+            for c in v.color.to_array() {
+                record.extend_from_slice(&c.to_le_bytes());
+            }
+            if self.aovs {
+                record.extend_from_slice(&v.depth.to_le_bytes());
+                for c in v.normal.to_array() {
+                    record.extend_from_slice(&c.to_le_bytes());
+                }
+                record.extend_from_slice(&v.steps.to_le_bytes());
+            }
+        }
+        let crc = crc32fast::hash(&record);
+        record.extend_from_slice(&crc.to_le_bytes());
+        let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
+        // One write per record: a kill leaves a prefix of it at most, which `open` drops.
+        let _ = file.write_all(&record);
+    }
+
+    /// Removes the checkpoint file (the render it served is complete).
+    pub fn remove(self) -> std::io::Result<()> {
+        drop(self.file);
+        std::fs::remove_file(&self.path)
+    }
+}
+
+/// The record at `at` of `f`, if it is whole and its CRC matches: (y, rows, pixel data,
+/// the offset after it).
+fn read_record(f: &mut File, at: u64, aovs: bool) -> Option<(u32, u32, Vec<u8>, u64)> {
+    f.seek(SeekFrom::Start(at)).ok()?;
+    let mut head = [0u8; 12];
+    f.read_exact(&mut head).ok()?;
+    let word = |i: usize| u32::from_le_bytes([head[i], head[i + 1], head[i + 2], head[i + 3]]);
+    let (y, rows, width) = (word(0), word(4), word(8));
+    let n = (rows as u64)
+        .checked_mul(width as u64)?
+        .checked_mul(pixel_bytes(aovs) as u64)?;
+    // A band is a few rows of at most 65535 pixels; anything larger is damage.
+    if rows == 0 || rows > 64 || width == 0 || width > 65_535 {
+        return None;
+    }
+    let mut data = vec![0u8; n as usize];
+    f.read_exact(&mut data).ok()?;
+    let mut crc = [0u8; 4];
+    f.read_exact(&mut crc).ok()?;
+    let mut h = crc32fast::Hasher::new();
+    h.update(&head);
+    h.update(&data);
+    (h.finalize() == u32::from_le_bytes(crc)).then_some((y, rows, data, at + 16 + n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bands_saved_are_restored_and_a_cut_record_is_dropped() {
+        let dir = std::env::temp_dir().join(format!("marcher-resume-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(".out.png.resume");
+        let _ = std::fs::remove_file(&path);
+        let values: Vec<PixelValue> = (0..8)
+            .map(|i| PixelValue {
+                color: glam::Vec3::splat(i as f32 / 7.0),
+                depth: i as f32,
+                normal: glam::Vec3::X,
+                steps: i,
+            })
+            .collect();
+        let (c, found) = Checkpoint::open(&path, "scene A", true).unwrap();
+        assert_eq!(found, Found::Nothing);
+        c.save(0, 2, &values);
+        c.save(2, 2, &values);
+        drop(c);
+        // A record cut short by a kill.
+        let len = std::fs::metadata(&path).unwrap().len();
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .unwrap()
+            .set_len(len - 5)
+            .unwrap();
+        let (c, found) = Checkpoint::open(&path, "scene A", true).unwrap();
+        assert_eq!(found, Found::Rows(2));
+        assert_eq!(c.restore(0, 2, 4).unwrap(), values);
+        assert!(c.restore(0, 2, 4).is_none(), "a band is restored once");
+        assert!(c.restore(2, 2, 4).is_none(), "the cut record was kept");
+        drop(c);
+        let (_, found) = Checkpoint::open(&path, "scene B", true).unwrap();
+        assert_eq!(found, Found::Other);
+        let (c, found) = Checkpoint::open(&path, "scene B", true).unwrap();
+        assert_eq!(found, Found::Rows(0));
+        c.remove().unwrap();
+        assert!(!path.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
