@@ -425,11 +425,17 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     if !args.quiet {
         let rays = w as f64 * h as f64 * (n * n) as f64;
         let secs = elapsed.as_secs_f64();
-        println!(
+        let summary = format!(
             "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
             shown(&args.output),
             rays / secs.max(1e-9) / 1e6
         );
+        // Where the PNG itself went to standard output, the summary must not follow it.
+        if is_stdout(&png_target) {
+            eprintln!("{summary}");
+        } else {
+            println!("{summary}");
+        }
     }
     if args.timings {
         let ms = |d: Duration| format!("{:.2}", d.as_secs_f64() * 1e3);
@@ -487,6 +493,25 @@ fn open_checkpoint(
         }
     }
     Ok(checkpoint)
+}
+
+/// Whether `target` is this process's standard output (`-o /dev/stdout`, or its terminal
+/// or pipe by another name).
+fn is_stdout(target: &Target) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let Target::Direct(path) = target else {
+        return false;
+    };
+    let Ok(out) = std::fs::metadata(path) else {
+        return false;
+    };
+    use std::os::fd::AsFd;
+    let Ok(fd) = std::io::stdout().as_fd().try_clone_to_owned() else {
+        return false;
+    };
+    std::fs::File::from(fd)
+        .metadata()
+        .is_ok_and(|m| m.dev() == out.dev() && m.ino() == out.ino())
 }
 
 /// The failure of an interrupted render (exit 130).

@@ -249,6 +249,31 @@ fn outputs_on_devices_pipes_and_links_are_written_through_not_replaced() {
     let streamed = reader.join().unwrap();
     assert!(streamed.starts_with(b"\x89PNG"), "the pipe got no PNG");
     assert!(fs::symlink_metadata(d.path("stdout")).unwrap().is_symlink());
+    // Standard output by a name of its own (as `/dev/stdout` is, a link to the process's
+    // descriptor 1): the PNG alone goes there, the summary to standard error.
+    std::os::unix::fs::symlink("/proc/self/fd/1", d.path("fd1")).unwrap();
+    let fd1 = d.path("fd1");
+    let o = run(&[
+        "render",
+        SPHERE,
+        "-o",
+        s(&fd1),
+        "--width",
+        "16",
+        "--height",
+        "12",
+    ]);
+    assert_code(&o, 0);
+    assert!(
+        o.stdout.starts_with(b"\x89PNG"),
+        "no PNG on standard output"
+    );
+    assert!(
+        o.stdout.ends_with(b"IEND\xaeB`\x82"),
+        "more than the PNG on standard output"
+    );
+    assert!(err(&o).contains("16×12"), "no summary: {}", err(&o));
+    assert!(fs::symlink_metadata(&fd1).unwrap().is_symlink());
     // Devices: a null device swallows the PNG, a full one fails; both stay devices.
     if let Some(null) = device_copy(&d.path("null"), 1, 3) {
         assert_code(&render_tiny(&null), 0);

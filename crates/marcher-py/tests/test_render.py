@@ -172,3 +172,40 @@ def test_save_png_takes_float64_arrays_and_aov_dicts(tmp_path, julia):
     marcher.save_png(tmp_path / "c.png", r["color"].astype(np.float64), small)
     a = (tmp_path / "a.png").read_bytes()
     assert a == (tmp_path / "b.png").read_bytes() == (tmp_path / "c.png").read_bytes()
+
+
+def test_ctrl_c_stops_a_tiny_slow_image_within_its_band():
+    # One band of 16x12 pixels, each 32x32 samples of 100,000 iterations: the cancel must be
+    # seen inside the band, not after it.
+    code = (
+        "import marcher, signal\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "s = marcher.Scene.from_dict({'fractal': {'type': 'mandelbrot2d', 'iterations': 100000,"
+        " 'center': [-0.1, 0.0], 'view_width': 0.2}})\n"
+        "print('started', flush=True)\n"
+        "marcher.render(s, width=16, height=12, samples=32)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = p.communicate(timeout=60)
+        stopped_after = time.monotonic() - sent
+    finally:
+        p.kill()
+    assert "KeyboardInterrupt" in err
+    assert stopped_after < 5, f"{stopped_after:.1f} s after Ctrl-C"
+
+
+def test_save_png_writes_through_a_link_and_refuses_a_directory(tmp_path, julia):
+    img = marcher.render(julia, width=8, height=6)
+    (tmp_path / "real.png").write_bytes(b"old")
+    (tmp_path / "link.png").symlink_to("real.png")
+    marcher.save_png(str(tmp_path / "link.png"), img, julia)
+    assert (tmp_path / "link.png").is_symlink()
+    assert (tmp_path / "real.png").read_bytes().startswith(b"\x89PNG")
+    (tmp_path / "folder").mkdir()
+    with pytest.raises(OSError, match="is a directory"):
+        marcher.save_png(str(tmp_path / "folder"), img, julia)

@@ -1,5 +1,6 @@
 """Scenes from files, TOML and dicts, round trips, errors and metadata."""
 
+import os
 import pickle
 import subprocess
 from pathlib import Path
@@ -108,3 +109,12 @@ def test_the_package_ships_type_information():
     assert (pkg / "py.typed").exists()
     assert (pkg / "_marcher.pyi").exists()
     assert marcher.__version__
+
+
+def test_special_files_are_refused_at_once(tmp_path):
+    fifo = tmp_path / "scene.fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(marcher.SceneError, match="not a regular file"):
+        marcher.Scene.load(str(fifo))
+    with pytest.raises(marcher.SceneError, match="is a directory"):
+        marcher.Scene.load(str(tmp_path))
