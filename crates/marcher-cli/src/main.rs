@@ -9,6 +9,8 @@ use marcher_render::{RenderError, RenderOptions, StreamError, Streamed};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Renders deterministic 3D fractals by sphere tracing with distance estimators.
@@ -135,25 +137,19 @@ struct Failure {
     message: String,
 }
 
-/// Set by the first Ctrl-C (SIGINT) or SIGTERM during a render: the render stops at its next
-/// band and its temporary file is removed, then the process exits 130.
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-extern "C" fn on_interrupt(signal: libc::c_int) {
-    INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed);
-    // A second signal ends the process at once. `signal` is async-signal-safe.
-    // SAFETY: restoring the default disposition from a handler is allowed.
-    unsafe { libc::signal(signal, libc::SIG_DFL) };
-}
-
-/// Routes SIGINT and SIGTERM to [`INTERRUPTED`] for the rest of the process.
-fn catch_interrupts() {
-    let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        // SAFETY: the handler only stores to an atomic and calls `signal`, both
-        // async-signal-safe.
-        unsafe { libc::signal(signal, handler) };
+/// A flag set by the first Ctrl-C (SIGINT) or SIGTERM from now on: the render stops within
+/// its band and its temporary file is removed, then the process exits 130. A second signal,
+/// once the flag is set, ends the process at once (the default action).
+fn catch_interrupts() -> Result<Arc<AtomicBool>, Failure> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // The conditional default goes first, so that it sees the flag as the earlier
+        // signal left it.
+        signal_hook::flag::register_conditional_default(signal, flag.clone())
+            .and_then(|_| signal_hook::flag::register(signal, flag.clone()))
+            .map_err(|e| runtime(format!("cannot catch Ctrl-C: {e}")))?;
     }
+    Ok(flag)
 }
 
 fn bad_input(message: impl ToString) -> Failure {
@@ -357,7 +353,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         None
     };
     let t_scene = t0.elapsed();
-    catch_interrupts();
+    let stop = catch_interrupts()?;
     let job = || -> Result<(Duration, Streamed, Duration), Failure> {
         let start = Instant::now();
         // The PNG is encoded as rows finish, while the rest renders; the film is kept only
@@ -369,7 +365,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
                 threads: None,
                 aovs: args.aovs.is_some(),
                 progress: Some(&progress),
-                cancel: Some(&INTERRUPTED),
+                cancel: Some(&stop),
                 lanes: args.lanes.into(),
                 region: None,
                 checkpoint: checkpoint.as_ref(),
@@ -399,7 +395,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             _ => None,
         };
         let t_exr = start.elapsed();
-        if INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+        if stop.load(Ordering::Relaxed) {
             return Err(interrupted(&args));
         }
         streamed.write.rename = png
