@@ -1,6 +1,10 @@
-//! Turning byte offsets and field paths into line:column positions of the source.
+//! Turning byte offsets and field paths into line:column positions of the source, from the
+//! spans the toml crate's own parser gives every key and value.
 
 use crate::SceneError;
+use std::ops::Range;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 /// 1-based line and column of byte `offset` in `bytes`.
 pub(crate) fn line_col_of_bytes(bytes: &[u8], offset: usize) -> (usize, usize) {
@@ -14,111 +18,67 @@ pub(crate) fn line_col_of_bytes(bytes: &[u8], offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// One `key = value` line or table header, with the dotted path it defines.
-struct Entry {
-    path: String,
-    line: usize,
-    column: usize,
-    offset: usize,
+/// One step of a field path: a key, or an index into an array (`light[1]`).
+#[derive(Debug, PartialEq)]
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
 }
 
-/// The paths the lines of `src` define: `[table]` and `[[array]]` headers (array elements
-/// indexed as `name[i]`, nested arrays under their parent's current element) and
-/// `key = value` lines under them. Good enough for locating messages; the parser itself has
-/// already accepted the file.
-fn entries(src: &str) -> Vec<Entry> {
+/// `light[1].position` as `light`, `[1]`, `position`.
+fn steps(path: &str) -> Vec<Step<'_>> {
     let mut out = Vec::new();
-    let mut table = String::new();
-    // Elements seen so far of each array of tables, by its resolved path.
-    let mut arrays: std::collections::HashMap<String, usize> = Default::default();
-    // `a.b.c` with every segment that names an array of tables pointing at its last element.
-    let resolve = |name: &str, arrays: &std::collections::HashMap<String, usize>| {
-        let mut path = String::new();
-        for seg in name.split('.') {
-            if !path.is_empty() {
-                path.push('.');
-            }
-            path.push_str(seg);
-            if let Some(n) = arrays.get(&path) {
-                path = format!("{path}[{}]", n - 1);
-            }
+    for part in path.split('.') {
+        let (key, mut rest) = part.split_once('[').map_or((part, ""), |(k, r)| (k, r));
+        if !key.is_empty() {
+            out.push(Step::Key(key));
         }
-        path
-    };
-    let mut offset = 0;
-    for (i, raw) in src.split_inclusive('\n').enumerate() {
-        let line_start = offset;
-        offset += raw.len();
-        let indent = raw.len() - raw.trim_start().len();
-        let text = raw.trim();
-        let column = raw[..indent].chars().count() + 1;
-        if let Some(name) = text.strip_prefix("[[").and_then(|t| t.split("]]").next()) {
-            let name = clean_key(name);
-            let (parent, last) = name
-                .rsplit_once('.')
-                .map_or(("", name.as_str()), |(p, l)| (p, l));
-            let array = if parent.is_empty() {
-                last.to_string()
-            } else {
-                format!("{}.{last}", resolve(parent, &arrays))
-            };
-            let n = arrays.entry(array.clone()).or_insert(0);
-            table = format!("{array}[{n}]");
-            *n += 1;
-        } else if let Some(name) = text.strip_prefix('[').and_then(|t| t.split(']').next()) {
-            table = resolve(&clean_key(name), &arrays);
-        } else if let Some((key, _)) = text.split_once('=') {
-            if text.starts_with('#') {
-                continue;
+        while let Some((index, after)) = rest.split_once(']') {
+            match index.parse() {
+                Ok(i) => out.push(Step::Index(i)),
+                Err(_) => return out,
             }
-            let key = clean_key(key);
-            let path = if table.is_empty() {
-                key
-            } else {
-                format!("{table}.{key}")
-            };
-            out.push(Entry {
-                path,
-                line: i + 1,
-                column,
-                offset: line_start + indent,
-            });
-            continue;
-        } else {
-            continue;
+            rest = after.strip_prefix('[').unwrap_or(after);
         }
-        out.push(Entry {
-            path: table.clone(),
-            line: i + 1,
-            column,
-            offset: line_start + indent,
-        });
     }
     out
 }
 
-fn clean_key(key: &str) -> String {
-    key.split('.')
-        .map(|k| k.trim().trim_matches(['"', '\'']))
-        .collect::<Vec<_>>()
-        .join(".")
+/// Where the field at `path` is written in `table`: the key that sets it (for a table, its
+/// header; for an element of an array of tables, that element's header), or else the
+/// deepest part of the path that is written. `None` where not even its first key is.
+fn span_of(table: &DeTable<'_>, path: &str) -> Option<Range<usize>> {
+    let mut found = None;
+    let mut here: Option<&Spanned<DeValue<'_>>> = None;
+    for step in steps(path) {
+        let next = match (step, here.map(|v| v.get_ref())) {
+            (Step::Key(k), None) => table.get_key_value(k),
+            (Step::Key(k), Some(DeValue::Table(t))) => t.get_key_value(k),
+            (Step::Index(i), Some(DeValue::Array(a))) => {
+                let Some(v) = a.get(i) else { break };
+                found = Some(v.span());
+                here = Some(v);
+                continue;
+            }
+            _ => break,
+        };
+        let Some((key, value)) = next else { break };
+        // A table written as `[name]` is placed at its header, anything else at its key.
+        let is_header = matches!(value.get_ref(), DeValue::Table(_) | DeValue::Array(_))
+            && value.span().start < key.span().start;
+        found = Some(if is_header { value.span() } else { key.span() });
+        here = Some(value);
+    }
+    found
 }
 
-/// The error for field `path` of `src`, placed at the line that sets it (or, failing that,
+/// The error for field `path` of `src`, placed at the key that sets it (or, failing that,
 /// at its table's header, or the file's start).
 pub(crate) fn invalid(src: &str, file: &str, path: &str, message: String) -> SceneError {
-    let all = entries(src);
-    let mut prefix = path;
-    let found = loop {
-        if let Some(e) = all.iter().find(|e| e.path == prefix) {
-            break Some(e);
-        }
-        match prefix.rfind(['.', '[']) {
-            Some(i) => prefix = &prefix[..i],
-            None => break None,
-        }
-    };
-    let (line, column) = found.map_or((1, 1), |e| (e.line, e.column));
+    let span = DeTable::parse(src)
+        .ok()
+        .and_then(|t| span_of(t.get_ref(), path));
+    let (line, column) = span.map_or((1, 1), |s| line_col_of_bytes(src.as_bytes(), s.start));
     SceneError::Invalid {
         file: file.into(),
         line,
@@ -126,6 +86,54 @@ pub(crate) fn invalid(src: &str, file: &str, path: &str, message: String) -> Sce
         field: Some(path.into()),
         message,
     }
+}
+
+/// The dotted path of the innermost key or value of `table` whose span holds `offset`.
+fn path_at(table: &DeTable<'_>, offset: usize) -> Option<String> {
+    fn within(
+        entries: &mut dyn Iterator<Item = (String, &Spanned<DeValue<'_>>, Option<Range<usize>>)>,
+        offset: usize,
+        prefix: &str,
+    ) -> Option<String> {
+        for (name, value, key) in entries {
+            let path = match (prefix.is_empty(), name.starts_with('[')) {
+                (true, _) | (false, true) => format!("{prefix}{name}"),
+                (false, false) => format!("{prefix}.{name}"),
+            };
+            let deeper = match value.get_ref() {
+                DeValue::Table(t) => within(
+                    &mut t
+                        .iter()
+                        .map(|(k, v)| (k.get_ref().to_string(), v, Some(k.span()))),
+                    offset,
+                    &path,
+                ),
+                DeValue::Array(a) => within(
+                    &mut a
+                        .iter()
+                        .enumerate()
+                        .map(|(i, v)| (format!("[{i}]"), v, None)),
+                    offset,
+                    &path,
+                ),
+                _ => None,
+            };
+            if deeper.is_some() {
+                return deeper;
+            }
+            if key.is_some_and(|k| k.contains(&offset)) || value.span().contains(&offset) {
+                return Some(path);
+            }
+        }
+        None
+    }
+    within(
+        &mut table
+            .iter()
+            .map(|(k, v)| (k.get_ref().to_string(), v, Some(k.span()))),
+        offset,
+        "",
+    )
 }
 
 /// A TOML parse or type error, located, naming the field it concerns.
@@ -140,24 +148,11 @@ pub(crate) fn toml_error(src: &str, file: &str, e: &toml::de::Error) -> SceneErr
     }
     let offset = e.span().map_or(0, |s| s.start);
     let (line, column) = line_col_of_bytes(src.as_bytes(), offset);
-    // The field is the last entry starting at or before the error.
-    let field = entries(src)
-        .into_iter()
-        .rev()
-        .find(|en| en.offset <= offset)
-        .map(|en| en.path);
-    // An unknown key is a segment of the entry's path (a dotted key names it first), or
-    // sits inside the entry's value (an inline table).
-    let field = match unknown_field_name(&message) {
-        Some(name) => field.map(|f| {
-            let segments: Vec<&str> = f.split('.').collect();
-            match segments.iter().position(|s| *s == name) {
-                Some(i) => segments[..=i].join("."),
-                None => format!("{f}.{name}"),
-            }
-        }),
-        None => field,
-    };
+    // The field is the key or value the parser points at (none for a syntax error, where
+    // the file has no tree to point into).
+    let field = DeTable::parse(src)
+        .ok()
+        .and_then(|t| path_at(t.get_ref(), offset));
     SceneError::Invalid {
         file: file.into(),
         line,
@@ -167,7 +162,46 @@ pub(crate) fn toml_error(src: &str, file: &str, e: &toml::de::Error) -> SceneErr
     }
 }
 
-fn unknown_field_name(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
-    Some(rest.split('`').next()?.to_string())
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_split_into_keys_and_indices() {
+        assert_eq!(
+            steps("fractal.member[1].member[0].radius"),
+            [
+                Step::Key("fractal"),
+                Step::Key("member"),
+                Step::Index(1),
+                Step::Key("member"),
+                Step::Index(0),
+                Step::Key("radius")
+            ]
+        );
+        assert_eq!(steps("light[64]"), [Step::Key("light"), Step::Index(64)]);
+    }
+
+    #[test]
+    fn fields_are_found_in_headers_dotted_keys_and_inline_tables() {
+        let src = "version = 1\n[camera]\neye = [1, 2, 3]\n\n[[light]]\ncolor = [1, 1, 1]\n[[light]]\nradius = 2\n[fractal]\ntype = \"union\"\n[[fractal.member]]\nplacement = { offset = [1, 0, 0] }\nimage.width = 3\n";
+        let at = |path: &str| match invalid(src, "f", path, String::new()) {
+            SceneError::Invalid { line, column, .. } => (line, column),
+            e => panic!("{e}"),
+        };
+        assert_eq!(at("camera.eye"), (3, 1));
+        assert_eq!(at("camera.up"), (2, 1), "a field not written: its table");
+        assert_eq!(at("light[1]"), (7, 1));
+        assert_eq!(at("light[1].radius"), (8, 1));
+        assert_eq!(at("light[1].color"), (7, 1));
+        assert_eq!(at("fractal.member[0].placement.offset"), (12, 15));
+        assert_eq!(at("fractal.member[0].image.width"), (13, 7));
+        assert_eq!(at("nothing.here"), (1, 1));
+        let t = DeTable::parse(src).unwrap();
+        let offset = src.find("radius").unwrap();
+        assert_eq!(
+            path_at(t.get_ref(), offset).as_deref(),
+            Some("light[1].radius")
+        );
+    }
 }
