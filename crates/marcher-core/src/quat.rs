@@ -258,6 +258,40 @@ mod tests {
         assert!((q * q.conj()).i.abs() < 1e-12);
     }
 
+    /// q² + c in its regrouped form is the Hamilton product plus c: exactly for values
+    /// whose products are exact, and to rounding over a spread of others, in f32 and f64.
+    #[test]
+    fn square_add_is_the_square_plus_c() {
+        let q = Q::new(0.5, -1.25, 0.75, 2.0);
+        let c = Q::new(-0.25, 0.5, 0.125, -1.0);
+        let want = q * q + c;
+        assert_eq!(q.square_add(c), want, "dyadic values are exact");
+        let mut x = 0.37f32;
+        for _ in 0..1000 {
+            let mut next = || {
+                x = (x * 3.7 + 0.11).fract() * 4.0 - 2.0;
+                x
+            };
+            let (q, c) = (
+                Quat::new(next(), next(), next(), next()),
+                Quat::new(next(), next(), next(), next()),
+            );
+            let (got, want) = (q.square_add(c), q * q + c);
+            let scale = q.norm2() + c.norm();
+            for (g, w) in [
+                (got.r, want.r),
+                (got.i, want.i),
+                (got.j, want.j),
+                (got.k, want.k),
+            ] {
+                assert!(
+                    (g - w).abs() <= 4.0 * f32::EPSILON * scale,
+                    "{q:?}² + {c:?}: {g} vs {w}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn product_does_not_commute() {
         let (a, b) = (Q::new(1.0, 2.0, 3.0, 4.0), Q::new(-1.0, 0.5, 2.0, 1.0));

@@ -113,20 +113,30 @@ def test_bad_arguments_are_clear_errors(julia):
 
 
 def test_the_gil_is_released_while_rendering(julia):
-    ticks = 0
-    done = threading.Event()
+    # The main thread keeps a clock while another thread renders. Were the GIL held through
+    # the render, the clock would stop for the whole render: its longest gap would be the
+    # render's time. Released, its gaps are Python's thread switches (milliseconds).
+    started = threading.Event()
+    times = {}
 
     def work():
-        marcher.render(julia, width=400, height=300, threads=1)
-        done.set()
+        started.set()
+        t0 = time.perf_counter()
+        marcher.render(julia, width=1000, height=750, samples=3, threads=1)
+        times["render"] = (t0, time.perf_counter())
 
     t = threading.Thread(target=work)
     t.start()
-    while not done.is_set():
-        ticks += 1
+    started.wait()
+    stamps = []
+    while "render" not in times:
+        stamps.append(time.perf_counter())
     t.join()
-    # With the GIL held through the render, this loop could not have run at all.
-    assert ticks > 10_000
+    t0, t1 = times["render"]
+    inside = [s for s in stamps if t0 <= s <= t1]
+    assert t1 - t0 > 0.05, "the render is too short to tell"
+    gaps = [b - a for a, b in zip([t0] + inside, inside + [t1])]
+    assert max(gaps) < 0.5 * (t1 - t0), f"the clock stopped for {max(gaps):.3f} of {t1 - t0:.3f} s"
 
 
 def test_ctrl_c_cancels_a_render_promptly(julia_path):
