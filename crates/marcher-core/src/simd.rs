@@ -207,6 +207,27 @@ impl<const N: usize> Real for Pack<N> {
 mod tests {
     use super::*;
 
+    /// Says on the test's output which register packets `test` could not check on this CPU
+    /// (it checks the others), so that a pass on a CPU without them is not read as theirs.
+    pub(super) fn report_skips(test: &str) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if !x86::has_avx512() {
+                eprintln!(
+                    "{test}: skipped the AVX-512 packets: this CPU lacks AVX-512 F, VL or DQ"
+                );
+            }
+            if !x86::has_avx2() {
+                eprintln!("{test}: skipped the AVX2 packets: this CPU lacks AVX2 or FMA");
+            }
+            if !x86::has_fma() {
+                eprintln!("{test}: the FMA entry points ran as the portable code: no FMA here");
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        eprintln!("{test}: skipped the AVX2 and AVX-512 packets: not an x86-64 CPU");
+    }
+
     /// The FMA probe computes what it claims: rounds of x ← x·m + a, fused, in every lane
     /// of every chain.
     #[test]
@@ -226,6 +247,7 @@ mod tests {
     /// Every formula's DE in packets equals the scalar DE lane by lane, bit for bit.
     #[test]
     fn packets_and_scalars_agree_to_the_bit_for_every_formula() {
+        report_skips("packets_and_scalars_agree_to_the_bit_for_every_formula");
         for info in crate::FORMULAS {
             let f = Fractal::from_tag(info.tag).unwrap();
             for base in 0..64 {
@@ -302,6 +324,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn f64_packets_and_f64_scalars_agree_to_the_bit_for_every_formula() {
+        report_skips("f64_packets_and_f64_scalars_agree_to_the_bit_for_every_formula");
         let mut checked = 0;
         for info in crate::FORMULAS {
             let f = Fractal::from_tag(info.tag).unwrap();

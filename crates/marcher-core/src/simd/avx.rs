@@ -1116,6 +1116,7 @@ pub(super) mod tests {
                 }
             }
         }
+        super::super::tests::report_skips("a_masked_compare_is_the_mask_and_the_compare");
         if super::super::x86::has_avx512() {
             check::<F32x16>();
             check::<F64x8>();
