@@ -4,7 +4,8 @@
 //! R, flies with W, asks the window to close (the viewer must ask about the unsaved
 //! change), cancels with Esc, saves with Ctrl+S, copies the scene with Ctrl+Shift+C and
 //! pastes it back over X11, flies again, closes, answers N, and
-//! expects a clean exit with the file as saved.
+//! expects a clean exit with the file as saved. Another test destroys the window from
+//! another X11 client and expects a clean exit with a message, not a panic.
 //!
 //! Needs `Xvfb` (and Mesa for OpenGL); `scripts/test` installs both when run as root.
 //! Without Xvfb the test fails and says so, unless `MARCHER_SKIP_VIEW_TEST=1`.
@@ -642,6 +643,59 @@ fn the_viewer_shows_the_fractal_reacts_to_input_and_closes_cleanly() {
         saved,
         "N must not save"
     );
+}
+
+/// Whether a frame line is of the last pass of its request (`pass=N/N`).
+fn last_pass(line: &str) -> bool {
+    frame_request(line).is_some()
+        && line
+            .split(' ')
+            .find_map(|w| w.strip_prefix("pass="))
+            .and_then(|p| p.split_once('/'))
+            .is_some_and(|(a, b)| a == b)
+}
+
+#[test]
+fn the_viewer_exits_cleanly_when_another_client_destroys_its_window() {
+    let expected =
+        "marcher: view: the window was closed from outside (destroyed by another X11 client)";
+    // Destroyed while the viewer still refines the picture and repaints, and once it is
+    // idle: either way winit's next request about the window fails (`GetGeometry`,
+    // `TranslateCoordinates`), where it panicked, and aborted in release builds.
+    for idle in [false, true] {
+        let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("view-destroyed");
+        let _ = std::fs::remove_dir_all(&out);
+        std::fs::create_dir_all(&out).unwrap();
+        let scene = out.join("small.toml");
+        std::fs::write(&scene, SMALL).unwrap();
+        let Some(session) = Session::start(&out, &[scene.to_str().unwrap()]) else {
+            return;
+        };
+        if idle {
+            session
+                .log
+                .wait_for("the last pass", Duration::from_secs(90), last_pass);
+            std::thread::sleep(Duration::from_millis(500));
+        } else {
+            session.log.wait_for_full_frame(0);
+        }
+        let (conn, _, window) = session.window();
+        conn.destroy_window(window).unwrap();
+        conn.flush().unwrap();
+        let status = session.wait_exit(Duration::from_secs(20));
+        let log = session.log.dump();
+        let when = if idle { "once idle" } else { "while refining" };
+        assert_eq!(
+            status.code(),
+            Some(1),
+            "destroyed {when}: exit status {status}:\n{log}"
+        );
+        assert!(
+            log.lines().any(|l| l == expected),
+            "destroyed {when}: no message:\n{log}"
+        );
+        assert!(!log.contains("panicked"), "destroyed {when}:\n{log}");
+    }
 }
 
 #[test]
