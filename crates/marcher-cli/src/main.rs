@@ -254,57 +254,50 @@ fn shown(path: &Path) -> String {
     marcher_scene::input::shown(path)
 }
 
-/// The scene to render: the file's, with the flags' overrides, validated; a violation is
-/// named by the flag that caused it, or located in the file that set the field.
+/// The scene to render: the file's, with the flags' overrides, validated and within the
+/// pixel budget; a refusal is named by the flag that caused it, or placed in the file at the
+/// line that set the field.
 fn scene_of(
     loaded: &marcher_scene::Loaded,
     args: &RenderArgs,
 ) -> Result<marcher_core::Scene, Failure> {
-    let mut scene = loaded.scene.clone();
-    let overrides = [
-        ("--width", args.width),
-        ("--height", args.height),
-        ("--samples", args.samples),
-    ];
-    scene.image.width = args.width.unwrap_or(scene.image.width);
-    scene.image.height = args.height.unwrap_or(scene.image.height);
-    scene.image.samples = args.samples.unwrap_or(scene.image.samples);
-    let flag_of = |field: &str| {
-        overrides
-            .iter()
-            .find(|(f, set)| set.is_some() && field.ends_with(&f[2..]))
-            .map(|(f, _)| *f)
+    use marcher_render::setup::{Overrides, SetupError};
+    let overrides = Overrides {
+        width: args.width,
+        height: args.height,
+        samples: args.samples,
     };
-    if let Err(v) = marcher_scene::validate(&scene) {
-        return Err(bad_input(match flag_of(&v.field) {
-            Some(flag) => format!("{flag}: {}", v.message),
-            None => loaded.error_at(&v.field, v.message).to_string(),
-        }));
-    }
-    let (w, h) = (scene.image.width, scene.image.height);
-    if let Err(e) = marcher_render::check_budget(w, h, args.aovs.is_some()) {
-        // The larger side is blamed: the one that took the image past the budget.
-        let field = if w >= h {
-            "image.width"
-        } else {
-            "image.height"
-        };
-        return Err(bad_input(match flag_of(field) {
-            Some(flag) => format!("{flag}: {e}"),
-            None => loaded.error_at(field, e.to_string()).to_string(),
-        }));
-    }
-    Ok(scene)
+    marcher_render::setup::prepare(&loaded.scene, &overrides, args.aovs.is_some()).map_err(|e| {
+        bad_input(match e {
+            SetupError::Invalid {
+                violation,
+                by: Some(flag),
+            } => {
+                format!("--{flag}: {}", violation.message)
+            }
+            SetupError::Invalid {
+                violation,
+                by: None,
+            } => loaded
+                .error_at(&violation.field, violation.message)
+                .to_string(),
+            SetupError::TooLarge {
+                by: Some(flag),
+                error,
+                ..
+            } => format!("--{flag}: {error}"),
+            SetupError::TooLarge {
+                field,
+                by: None,
+                error,
+            } => loaded.error_at(field, error.to_string()).to_string(),
+        })
+    })
 }
 
 fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
-    if let Some(t) = args.threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(bad_input(format!(
-            "--threads: must be between 1 and 1024, got {t}"
-        )));
-    }
+    marcher_render::setup::check_threads(args.threads)
+        .map_err(|e| bad_input(format!("--threads: {e}")))?;
     // One pool for the render and the PNG's rows, sized by --threads (rayon's default, every
     // core, without it). Built first, so its threads start while the scene is read.
     let t0 = Instant::now();

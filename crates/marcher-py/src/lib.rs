@@ -266,29 +266,29 @@ fn render<'py>(
         )),
         None => None,
     };
-    let mut s = scene.inner.clone();
-    s.image.width = width.unwrap_or(s.image.width);
-    s.image.height = height.unwrap_or(s.image.height);
-    s.image.samples = samples.unwrap_or(s.image.samples);
-    marcher_scene::validate(&s).map_err(|v| {
-        let name = v.field.rsplit('.').next().unwrap_or(&v.field);
-        let overridden = [("width", width), ("height", height), ("samples", samples)]
-            .iter()
-            .any(|(n, o)| *n == name && o.is_some());
-        SceneError::new_err(if overridden {
-            format!("{name}: {}", v.message)
-        } else {
-            format!("{}: {}", v.field, v.message)
-        })
-    })?;
-    if let Some(t) = threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(PyValueError::new_err(format!(
-            "threads: must be between 1 and 1024, got {t}"
-        )));
-    }
-    let threads = threads.map(|t| t as usize);
+    let overrides = marcher_render::setup::Overrides {
+        width,
+        height,
+        samples,
+    };
+    let s =
+        marcher_render::setup::prepare(&scene.inner, &overrides, aovs).map_err(|e| match e {
+            marcher_render::setup::SetupError::Invalid { .. } => SceneError::new_err(e.to_string()),
+            marcher_render::setup::SetupError::TooLarge { .. } => {
+                PyValueError::new_err(e.to_string())
+            }
+        })?;
+    let threads = match threads {
+        Some(t) if t < 1 => {
+            return Err(PyValueError::new_err(format!(
+                "threads: must be between 1 and {}, got {t}",
+                marcher_render::setup::MAX_THREADS
+            )));
+        }
+        t => t.map(|t| usize::try_from(t).unwrap_or(usize::MAX)),
+    };
+    marcher_render::setup::check_threads(threads)
+        .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
     let region = region.map(|(x, y, width, height)| Region {
         x,
         y,
@@ -364,18 +364,15 @@ fn save_png(
         color,
         aovs: None,
     };
-    let (encoding, bits, toml) = match scene {
-        Some(s) => (
-            s.inner.output.encoding,
-            s.inner.output.bit_depth,
-            Some(marcher_scene::to_toml_string(&s.inner)),
-        ),
-        None => (marcher_core::scene::Encoding::Srgb, 8, None),
+    let written = match scene {
+        Some(s) => py.detach(|| marcher_render::setup::write_scene_png(&path, &film, &s.inner)),
+        None => py.detach(|| {
+            marcher_render::write_png(&path, &film, marcher_core::scene::Encoding::Srgb, 8, None)
+        }),
     };
-    py.detach(|| marcher_render::write_png(&path, &film, encoding, bits, toml.as_deref()))
-        .map_err(|e| {
-            pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", path.display()))
-        })
+    written.map_err(|e| {
+        pyo3::exceptions::PyOSError::new_err(format!("{}: cannot write: {e}", path.display()))
+    })
 }
 
 /// Every formula: name, one-line summary, whether its distance is exact, and its

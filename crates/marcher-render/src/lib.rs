@@ -9,6 +9,7 @@ mod encode;
 mod film;
 pub mod output;
 pub mod resume;
+pub mod setup;
 mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};

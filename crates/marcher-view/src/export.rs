@@ -45,21 +45,10 @@ impl Export {
         path: PathBuf,
         notify: impl Fn() + Send + Sync + 'static,
     ) -> Result<Export, String> {
-        marcher_scene::validate(&scene).map_err(|v| format!("{}: {}", v.field, v.message))?;
+        let scene = marcher_render::setup::prepare(&scene, &Default::default(), false)
+            .map_err(|e| e.to_string())?;
         let (w, h) = (scene.image.width, scene.image.height);
-        marcher_render::check_budget(w, h, false).map_err(|e| e.to_string())?;
-        let dir = path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from("."));
-        if !dir.is_dir() {
-            return Err(format!(
-                "{}: cannot write: folder {} does not exist",
-                path.display(),
-                dir.display()
-            ));
-        }
+        marcher_render::output::Target::of(&path).map_err(|e| e.to_string())?;
         let cancel = Arc::new(AtomicBool::new(false));
         let rows = Arc::new(AtomicUsize::new(0));
         let worker = {
@@ -84,14 +73,7 @@ impl Export {
                         Err(RenderError::Cancelled) => Outcome::Cancelled,
                         Err(e) => Outcome::Failed(e.to_string()),
                         Ok(film) => {
-                            let toml = marcher_scene::to_toml_string(&scene);
-                            match marcher_render::write_png(
-                                &path,
-                                &film,
-                                scene.output.encoding,
-                                scene.output.bit_depth,
-                                Some(&toml),
-                            ) {
+                            match marcher_render::setup::write_scene_png(&path, &film, &scene) {
                                 Ok(()) => Outcome::Written {
                                     path,
                                     time: started.elapsed(),
