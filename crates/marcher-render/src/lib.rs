@@ -7,6 +7,7 @@
 mod compare;
 mod encode;
 mod film;
+mod handoff;
 pub mod output;
 pub mod resume;
 pub mod setup;
@@ -199,7 +200,7 @@ pub(crate) fn stream_rows(
 const WAITING_BANDS_PER_THREAD: usize = 4;
 
 /// Calls its function when dropped by a panic's unwinding (and not otherwise).
-struct OnUnwind<F: Fn()>(F);
+pub(crate) struct OnUnwind<F: Fn()>(pub(crate) F);
 
 impl<F: Fn()> Drop for OnUnwind<F> {
     fn drop(&mut self) {
@@ -357,91 +358,19 @@ fn render_inner(
     match sink {
         None => in_pool(&|| take_bands(&queue, &stopped, &work, &|_| {})),
         Some(sink) => {
-            // Rows go to the sink in order, from the workers themselves: the worker that
-            // finishes the next band in order writes it, and any after it that wait (no
-            // thread of its own, so `threads` is every thread the render uses). A worker
-            // that finishes a band while another writes leaves it in `waiting` and goes
-            // back to rendering: the writer takes it before it stops writing. Every
-            // decision is made under `order`'s lock, so no band is left unwritten; the
-            // sink has a lock of its own, held only by the one writer, so the lock the
-            // others take is held for no longer than a map's insert or remove. Only where
-            // the writer has fallen [`WAITING_BANDS_PER_THREAD`] bands per thread behind
-            // (a slow disk) do the workers that finish more wait for it, so that a slow
-            // sink holds no more than that (with a film the waiting bands are views of it,
-            // costing nothing, so none waits).
-            struct Order<'f> {
-                waiting: std::collections::BTreeMap<u32, film::Band<'f>>,
-                next_y: u32,
-                writing: bool,
-                failed: bool,
-            }
-            let order = std::sync::Mutex::new(Order {
-                waiting: std::collections::BTreeMap::new(),
-                next_y: 0,
-                writing: false,
-                failed: false,
-            });
-            let writer = std::sync::Mutex::new((sink, None::<std::io::Error>));
-            let room = std::sync::Condvar::new();
-            let lock = || order.lock().unwrap_or_else(|e| e.into_inner());
-            // Ends the writing for good (the sink failed or panicked): the render stops,
-            // nothing more reaches the sink, and the workers waiting for room are woken.
-            let give_up = || {
-                stop.store(true, Ordering::Relaxed);
-                let mut o = lock();
-                o.failed = true;
-                o.writing = false;
-                o.waiting.clear();
-                room.notify_all();
+            // With a film the waiting bands are views of it, costing nothing, so none
+            // waits for room (see `handoff`).
+            let threads = pool
+                .as_ref()
+                .map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+            let most_waiting = if keep_film {
+                usize::MAX
+            } else {
+                WAITING_BANDS_PER_THREAD * threads.max(1)
             };
-            in_pool(&|| {
-                let most_waiting = if keep_film {
-                    usize::MAX
-                } else {
-                    WAITING_BANDS_PER_THREAD * rayon::current_num_threads().max(1)
-                };
-                take_bands(&queue, &stopped, &work, &|b| {
-                    let mut o = lock();
-                    while !o.failed && o.writing && o.waiting.len() >= most_waiting {
-                        o = room.wait(o).unwrap_or_else(|e| e.into_inner());
-                    }
-                    if o.failed {
-                        return;
-                    }
-                    o.waiting.insert(b.y, b);
-                    if o.writing {
-                        return;
-                    }
-                    o.writing = true;
-                    loop {
-                        let next_y = o.next_y;
-                        // A cancelled render writes no more (its file is removed anyway).
-                        let next = (!stopped()).then(|| o.waiting.remove(&next_y)).flatten();
-                        room.notify_all();
-                        let Some(b) = next else {
-                            o.writing = false;
-                            return;
-                        };
-                        o.next_y += b.len() as u32;
-                        drop(o);
-                        let unwinding = OnUnwind(&give_up);
-                        let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
-                        let (sink, error) = &mut *w;
-                        let written = b.colors().try_for_each(&mut **sink);
-                        drop(b);
-                        if let Err(e) = written {
-                            *error = Some(e);
-                            drop(w);
-                            give_up();
-                            return;
-                        }
-                        drop(w);
-                        drop(unwinding);
-                        o = lock();
-                    }
-                })
-            });
-            sink_error = writer.into_inner().unwrap_or_else(|e| e.into_inner()).1;
+            let handoff = handoff::Handoff::new(sink, most_waiting, &stop);
+            in_pool(&|| take_bands(&queue, &stopped, &work, &|b| handoff.deliver(b, &stopped)));
+            sink_error = handoff.into_error();
         }
     }
     if cancelled() {
