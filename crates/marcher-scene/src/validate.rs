@@ -80,8 +80,22 @@ fn len(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// Checks every field of `scene`; the first violation is returned.
+/// Checks every field of `scene`, a section at a time; the first violation is returned.
 pub fn validate(scene: &Scene) -> Result<(), Violation> {
+    version(scene)?;
+    image(&scene.image)?;
+    camera(&scene.camera)?;
+    march(&scene.march)?;
+    material(&scene.material)?;
+    lighting(scene.lighting.attenuation)?;
+    lights(&scene.lights)?;
+    clip(&scene.clip)?;
+    orbit_trap(&scene.orbit_trap)?;
+    background_and_output(scene)
+}
+
+/// The format's version.
+fn version(scene: &Scene) -> Result<(), Violation> {
     if scene.version != marcher_core::scene::SCENE_VERSION {
         return fail(
             "version",
@@ -92,12 +106,19 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
             ),
         );
     }
-    let img = &scene.image;
+    Ok(())
+}
+
+/// `[image]`.
+fn image(img: &marcher_core::scene::Image) -> Result<(), Violation> {
     in_range("image.width", img.width, 1, MAX_SIDE)?;
     in_range("image.height", img.height, 1, MAX_SIDE)?;
     in_range("image.samples", img.samples, 1, MAX_SAMPLES)?;
+    Ok(())
+}
 
-    let cam = &scene.camera;
+/// `[camera]`: the coordinates, the field of view, and a view direction and up vector that make a frame.
+fn camera(cam: &marcher_core::scene::CameraSpec) -> Result<(), Violation> {
     within("camera.eye", cam.eye, MAX_COORDINATE)?;
     within("camera.target", cam.target, MAX_COORDINATE)?;
     within("camera.up", cam.up, MAX_COORDINATE)?;
@@ -129,8 +150,11 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
             "must not be zero or parallel to the view direction (target − eye)",
         );
     }
+    Ok(())
+}
 
-    let m = &scene.march;
+/// `[march]`.
+fn march(m: &marcher_core::scene::MarchSpec) -> Result<(), Violation> {
     in_range("march.max_steps", m.max_steps, 1, 1_000_000)?;
     in_range("march.brute_steps", m.brute_steps, 1, 1_000_000)?;
     if !(m.epsilon > 0.0 && m.epsilon <= 1.0e3) {
@@ -168,8 +192,11 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
              trace in f32)",
         );
     }
+    Ok(())
+}
 
-    let mat = &scene.material;
+/// `[material]`.
+fn material(mat: &marcher_core::scene::Material) -> Result<(), Violation> {
     colour("material.ambient", mat.ambient)?;
     colour("material.diffuse", mat.diffuse)?;
     colour("material.specular", mat.specular)?;
@@ -179,8 +206,11 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
             format!("must be between 0 and 10000, got {}", mat.exponent),
         );
     }
+    Ok(())
+}
 
-    let att = scene.lighting.attenuation;
+/// `[lighting]`.
+fn lighting(att: [f64; 3]) -> Result<(), Violation> {
     finite3("lighting.attenuation", att)?;
     if !att.iter().all(|&a| (0.0..=1.0).contains(&a)) {
         return fail(
@@ -190,18 +220,22 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
             ),
         );
     }
+    Ok(())
+}
 
-    if scene.lights.len() > MAX_LIGHTS {
+/// `[[light]]`: their number, then each.
+fn lights(lights: &[marcher_core::scene::Light]) -> Result<(), Violation> {
+    if lights.len() > MAX_LIGHTS {
         // Named by the first light too many, so the message points at its table.
         return fail(
             format!("light[{MAX_LIGHTS}]"),
             format!(
                 "at most {MAX_LIGHTS} lights, and the scene has {}",
-                scene.lights.len()
+                lights.len()
             ),
         );
     }
-    for (i, l) in scene.lights.iter().enumerate() {
+    for (i, l) in lights.iter().enumerate() {
         let f = |name: &str| format!("light[{i}].{name}");
         colour(&f("color"), l.color)?;
         if !(0.0..=1.0e6).contains(&l.intensity) {
@@ -253,18 +287,25 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
             }
         }
     }
+    Ok(())
+}
 
-    if scene.clip.enabled {
-        finite3("clip.normal", scene.clip.normal)?;
-        if len(scene.clip.normal) < 1e-9 {
+/// `[clip]`.
+fn clip(clip: &marcher_core::scene::Clip) -> Result<(), Violation> {
+    if clip.enabled {
+        finite3("clip.normal", clip.normal)?;
+        if len(clip.normal) < 1e-9 {
             return fail("clip.normal", "must not be zero");
         }
-        if !scene.clip.offset.is_finite() {
+        if !clip.offset.is_finite() {
             return fail("clip.offset", "must be a finite number");
         }
     }
+    Ok(())
+}
 
-    let trap = &scene.orbit_trap;
+/// `[orbit_trap]`.
+fn orbit_trap(trap: &marcher_core::scene::OrbitTrap) -> Result<(), Violation> {
     finite3("orbit_trap.point", trap.point)?;
     if !(trap.scale.is_finite() && trap.scale > 0.0 && trap.scale <= 1.0e6) {
         return fail(
@@ -277,7 +318,11 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
     for (name, v) in [("a", p.a), ("b", p.b), ("c", p.c), ("d", p.d)] {
         finite3(&format!("orbit_trap.palette.{name}"), v)?;
     }
+    Ok(())
+}
 
+/// `[background]` and `[output]`.
+fn background_and_output(scene: &Scene) -> Result<(), Violation> {
     colour("background.color", scene.background.color)?;
     if let Some(top) = scene.background.top {
         colour("background.top", top)?;
