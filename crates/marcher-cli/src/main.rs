@@ -314,7 +314,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         );
     }
     let scene = scene_of(&loaded, &args)?;
-    let (w, h, n) = (scene.image.width, scene.image.height, scene.image.samples);
+    let (w, h) = (scene.image.width, scene.image.height);
     let mut outputs = vec![args.output.as_path()];
     outputs.extend(args.aovs.as_deref());
     check_distinct(&loaded, &outputs)?;
@@ -324,16 +324,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         target_of(exr)?;
     }
 
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = ProgressBar::new(h as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} [{bar:40}] {percent:>3}%  ETA {eta}  {msg}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_message(format!("{w}×{h}"));
-        bar
-    });
+    let bar = progress_bar(&args, w, h);
     let progress = |done: usize, _total: usize| {
         if let Some(b) = &bar {
             b.set_position(done as u64);
@@ -347,61 +338,22 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     };
     let t_scene = t0.elapsed();
     let stop = catch_interrupts()?;
-    let job = || -> Result<(Duration, Streamed, Duration), Failure> {
-        let start = Instant::now();
-        // The PNG is encoded as rows finish, while the rest renders; the film is kept only
-        // for the EXR of the AOVs.
-        let (mut streamed, png) = marcher_render::stage_png_while_rendering(
-            &png_target,
-            &scene,
-            &RenderOptions {
-                threads: None,
-                aovs: args.aovs.is_some(),
-                progress: Some(&progress),
-                cancel: Some(&stop),
-                lanes: args.lanes.into(),
-                region: None,
-                checkpoint: checkpoint.as_ref(),
-            },
-            scene.output.encoding,
-            scene.output.bit_depth,
-            Some(&toml),
-        )
-        .map_err(|e| match e {
-            StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
-            StreamError::Render(RenderError::Cancelled) => interrupted(&args),
-            StreamError::Render(e) => runtime(e),
-            StreamError::Rows(e) => runtime(format!("{}: cannot write: {e}", shown(&args.output))),
-        })?;
-        let elapsed = start.elapsed();
-        if let Some(b) = &bar {
-            b.finish_and_clear();
-        }
-        let start = Instant::now();
-        // Every output is complete before any is put in place: a failing EXR leaves the
-        // earlier PNG as it was.
-        let exr = match (&args.aovs, &streamed.film) {
-            (Some(exr), Some(film)) => Some(
-                marcher_render::stage_exr(exr, film)
-                    .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(exr))))?,
-            ),
-            _ => None,
-        };
-        let t_exr = start.elapsed();
-        if stop.load(Ordering::Relaxed) {
-            return Err(interrupted(&args));
-        }
-        streamed.write.rename = png
-            .commit()
-            .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(&args.output))))?;
-        if let (Some(staged), Some(path)) = (exr, &args.aovs) {
-            staged
-                .commit()
-                .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(path))))?;
-        }
-        Ok((elapsed, streamed, t_exr))
+    let opts = RenderOptions {
+        threads: None,
+        aovs: args.aovs.is_some(),
+        progress: Some(&progress),
+        cancel: Some(&stop),
+        lanes: args.lanes.into(),
+        region: None,
+        checkpoint: checkpoint.as_ref(),
     };
-    let (elapsed, streamed, t_exr) = pool.install(job)?;
+    let run = Run {
+        args: &args,
+        scene: &scene,
+        toml: &toml,
+        png: &png_target,
+    };
+    let (elapsed, streamed, t_exr) = pool.install(|| run.write_outputs(&opts, bar.as_ref()))?;
     if let Some(c) = checkpoint {
         let path = c.path().to_path_buf();
         if let Err(e) = c.remove() {
@@ -412,19 +364,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         }
     }
     if !args.quiet {
-        let rays = w as f64 * h as f64 * (n * n) as f64;
-        let secs = elapsed.as_secs_f64();
-        let summary = format!(
-            "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
-            shown(&args.output),
-            rays / secs.max(1e-9) / 1e6
-        );
-        // Where the PNG itself went to standard output, the summary must not follow it.
-        if is_stdout(&png_target) {
-            eprintln!("{summary}");
-        } else {
-            println!("{summary}");
-        }
+        run.print_summary(elapsed);
     }
     if args.timings {
         let ms = |d: Duration| format!("{:.2}", d.as_secs_f64() * 1e3);
@@ -445,6 +385,99 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The progress bar of a render of `h` rows, on a terminal's standard error unless
+/// `--quiet`.
+fn progress_bar(args: &RenderArgs, w: u32, h: u32) -> Option<ProgressBar> {
+    (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(h as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} [{bar:40}] {percent:>3}%  ETA {eta}  {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(format!("{w}×{h}"));
+        bar
+    })
+}
+
+/// One `marcher render`: what it renders and where the PNG goes.
+struct Run<'a> {
+    args: &'a RenderArgs,
+    scene: &'a marcher_core::Scene,
+    toml: &'a str,
+    png: &'a Target,
+}
+
+impl Run<'_> {
+    /// Renders, writing the PNG as rows finish (the film is kept only for the EXR of the
+    /// AOVs), then the EXR; every output is complete before any is put in place, so a
+    /// failing EXR leaves the earlier PNG as it was. Returns the render's time, what the
+    /// PNG's writing took, and the EXR's time.
+    fn write_outputs(
+        &self,
+        opts: &RenderOptions,
+        bar: Option<&ProgressBar>,
+    ) -> Result<(Duration, Streamed, Duration), Failure> {
+        let (args, scene) = (self.args, self.scene);
+        let start = Instant::now();
+        let cannot_write =
+            |path: &Path, e: std::io::Error| runtime(format!("{}: cannot write: {e}", shown(path)));
+        let (mut streamed, png) = marcher_render::stage_png_while_rendering(
+            self.png,
+            scene,
+            opts,
+            scene.output.encoding,
+            scene.output.bit_depth,
+            Some(self.toml),
+        )
+        .map_err(|e| match e {
+            StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
+            StreamError::Render(RenderError::Cancelled) => interrupted(args),
+            StreamError::Render(e) => runtime(e),
+            StreamError::Rows(e) => cannot_write(&args.output, e),
+        })?;
+        let elapsed = start.elapsed();
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let start = Instant::now();
+        let exr = match (&args.aovs, &streamed.film) {
+            (Some(exr), Some(film)) => {
+                Some(marcher_render::stage_exr(exr, film).map_err(|e| cannot_write(exr, e))?)
+            }
+            _ => None,
+        };
+        let t_exr = start.elapsed();
+        if opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(interrupted(args));
+        }
+        streamed.write.rename = png.commit().map_err(|e| cannot_write(&args.output, e))?;
+        if let (Some(staged), Some(path)) = (exr, &args.aovs) {
+            staged.commit().map_err(|e| cannot_write(path, e))?;
+        }
+        Ok((elapsed, streamed, t_exr))
+    }
+
+    /// The one-line summary: size, samples, time, rays per second; on standard error
+    /// where the PNG itself went to standard output.
+    fn print_summary(&self, elapsed: Duration) {
+        let i = &self.scene.image;
+        let (w, h, n) = (i.width, i.height, i.samples);
+        let rays = w as f64 * h as f64 * (n * n) as f64;
+        let secs = elapsed.as_secs_f64();
+        let summary = format!(
+            "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
+            shown(&self.args.output),
+            rays / secs.max(1e-9) / 1e6
+        );
+        if is_stdout(self.png) {
+            eprintln!("{summary}");
+        } else {
+            println!("{summary}");
+        }
+    }
 }
 
 /// The checkpoint of `--resume` for the output `target` (a regular file), saying how much
