@@ -53,6 +53,7 @@ const CONFIG_KEYS: [&str; 15] = [
 const SCENE_KEYS: [&str; 4] = ["light", "camera", "sp", "attenuation"];
 
 /// One meaningful line: its number, its key (as written) and the rest.
+#[derive(Clone, Copy)]
 struct Line<'a> {
     number: usize,
     key: &'a str,
@@ -204,31 +205,86 @@ pub fn read_with(
     let name = crate::input::shown(path);
     let dir = path.parent().unwrap_or(Path::new(""));
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let r = Reader { file: &name };
-    let mut warnings = Vec::new();
-    let mut cfg = Config {
-        scene: None,
-        window: false,
-        size: None,
-        shadow: None,
-        samples: None,
-        iterations: None,
-        epsilon: None,
-        estimator: 3,
-        trap: None,
-        trap_type: None,
-        rotation_before: [0.0; 3],
-        rotation_after: [0.0; 3],
-        scale_point: None,
-        c: None,
-        c2: None,
-    };
-    let mut scene = Scene::default();
-    scene.lights.clear();
-    let mut scene_lines_here = false;
-    let mut camera: Option<CameraAspect> = None;
-    let mut origins: Vec<Origin> = Vec::new();
+    let mut read = Reading::new(name.clone());
     for line in lines(text) {
+        read.config_line(&line, dir)?;
+    }
+    let mut inputs = vec![path.to_path_buf()];
+    if let Some((scene_path, number)) = read.cfg.scene.clone() {
+        let scene_text = read_scene(&scene_path).map_err(|e| SceneError::Invalid {
+            file: name.clone(),
+            line: number,
+            column: 1,
+            field: Some("Scene".into()),
+            message: format!(
+                "cannot read the scene file {}: {}",
+                crate::input::shown(&scene_path),
+                crate::input::shorten(&e)
+            ),
+        })?;
+        inputs.push(scene_path.clone());
+        read.scene_file(&crate::input::shown(&scene_path), &scene_text)?;
+    } else if !read.scene_lines_here {
+        read.warnings.push(Warning {
+            file: name.clone(),
+            line: 1,
+            message: "no `Scene:` file named: the default camera and one default light".into(),
+        });
+        read.scene.lights.push(Light::default());
+    }
+    apply(&read.cfg, &mut read.scene, dir, &name)?;
+    read.finish(inputs)
+}
+
+/// A configuration file being read: its settings, the scene its lines and its scene
+/// file's lines build, and what was said and where along the way.
+struct Reading {
+    name: String,
+    cfg: Config,
+    scene: Scene,
+    scene_lines_here: bool,
+    camera: Option<CameraAspect>,
+    origins: Vec<Origin>,
+    warnings: Vec<Warning>,
+}
+
+impl Reading {
+    fn new(name: String) -> Self {
+        let mut scene = Scene::default();
+        scene.lights.clear();
+        Reading {
+            name,
+            cfg: Config {
+                scene: None,
+                window: false,
+                size: None,
+                shadow: None,
+                samples: None,
+                iterations: None,
+                epsilon: None,
+                estimator: 3,
+                trap: None,
+                trap_type: None,
+                rotation_before: [0.0; 3],
+                rotation_after: [0.0; 3],
+                scale_point: None,
+                c: None,
+                c2: None,
+            },
+            scene,
+            scene_lines_here: false,
+            camera: None,
+            origins: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// One line of the configuration file (in folder `dir`).
+    #[rustfmt::skip]
+    fn config_line(&mut self, line: &Line<'_>, dir: &Path) -> Result<(), SceneError> {
+        let name = self.name.clone();
+        let r = Reader { file: &name };
+        let line = *line;
         let key = line.key.to_ascii_lowercase();
         match key.as_str() {
             "scene" => {
@@ -236,9 +292,9 @@ pub fn read_with(
                 if p.is_empty() {
                     return Err(r.error(&line, "expected the scene file's path, e.g. `Scene: scene.txt`".into()));
                 }
-                cfg.scene = Some((dir.join(p), line.number));
+                self.cfg.scene = Some((dir.join(p), line.number));
             }
-            "window" => cfg.window = r.switch(&line)?,
+            "window" => self.cfg.window = r.switch(&line)?,
             "windowsize" => {
                 let v = line.value.replace(['x', 'X'], " ");
                 let l = Line { value: &v, ..line };
@@ -247,122 +303,110 @@ pub fn read_with(
                 if !ok(n[0]) || !ok(n[1]) {
                     return Err(r.error(&l, format!("expected a width and a height from 1 to 65535, got {} {}", n[0], n[1])));
                 }
-                cfg.size = Some((n[0] as u32, n[1] as u32));
-                origins.push(Origin {
+                self.cfg.size = Some((n[0] as u32, n[1] as u32));
+                self.origins.push(Origin {
                     prefix: "image".into(),
                     file: name.clone(),
                     line: line.number,
                 });
             }
-            "shadow" => cfg.shadow = Some(r.switch(&line)?),
+            "shadow" => self.cfg.shadow = Some(r.switch(&line)?),
             "antialiasingsidesamples" => {
-                cfg.samples = Some(r.integer(&line, 1, 32, "a whole number from 1 to 32")? as u32);
-                origins.push(Origin {
+                self.cfg.samples = Some(r.integer(&line, 1, 32, "a whole number from 1 to 32")? as u32);
+                self.origins.push(Origin {
                     prefix: "image.samples".into(),
                     file: name.clone(),
                     line: line.number,
                 });
             }
             "raymarchingiterations" => {
-                cfg.iterations = Some(r.integer(&line, 1, 1_000_000, "a whole number from 1 to 1000000")? as u32)
+                self.cfg.iterations = Some(r.integer(&line, 1, 1_000_000, "a whole number from 1 to 1000000")? as u32)
             }
             "epsilonofdistanceestimator" => {
                 let e = r.numbers(&line, &[1], "a positive number, e.g. `0.001`")?[0];
                 if !(e > 0.0 && e <= 1.0) {
                     return Err(r.error(&line, format!("expected a number above 0 and at most 1, got {e}")));
                 }
-                cfg.epsilon = Some(e);
+                self.cfg.epsilon = Some(e);
             }
             "distanceestimator" => {
-                cfg.estimator = r.integer(
+                self.cfg.estimator = r.integer(
                     &line,
                     0,
                     4,
                     "0 (tetrahedron), 1 (tetrahedron with rotations), 2 (infinite spheres), 3 (Julia set) or 4 (mix of Julia sets)",
                 )? as u32
             }
-            "activateot" => cfg.trap = Some(r.switch(&line)?),
-            "ottype" => cfg.trap_type = Some((r.integer(&line, 0, 4, "an orbit-trap type from 0 to 4")? as u32, line.number)),
-            "rotationbf" => cfg.rotation_before = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
-            "rotationaf" => cfg.rotation_after = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
-            "scalepoint" => cfg.scale_point = Some(c4(&r.numbers(&line, &[3], "a point `(x, y, z)`")?)[..3].try_into().unwrap()),
-            "fractalc" => cfg.c = Some(c4(&r.numbers(&line, &[2, 4], "2 numbers (re, im) or 4 (re, i, j, k)")?)),
-            "fractalc2" => cfg.c2 = Some(c4(&r.numbers(&line, &[2, 4], "2 numbers (re, im) or 4 (re, i, j, k)")?)),
+            "activateot" => self.cfg.trap = Some(r.switch(&line)?),
+            "ottype" => self.cfg.trap_type = Some((r.integer(&line, 0, 4, "an orbit-trap type from 0 to 4")? as u32, line.number)),
+            "rotationbf" => self.cfg.rotation_before = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
+            "rotationaf" => self.cfg.rotation_after = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
+            "scalepoint" => self.cfg.scale_point = Some(c4(&r.numbers(&line, &[3], "a point `(x, y, z)`")?)[..3].try_into().unwrap()),
+            "fractalc" => self.cfg.c = Some(c4(&r.numbers(&line, &[2, 4], "2 numbers (re, im) or 4 (re, i, j, k)")?)),
+            "fractalc2" => self.cfg.c2 = Some(c4(&r.numbers(&line, &[2, 4], "2 numbers (re, im) or 4 (re, i, j, k)")?)),
             "light" | "camera" | "sp" | "attenuation" => {
-                scene_lines_here = true;
-                camera = scene_line(&r, &line, &key, &mut scene, &mut origins)?.or(camera);
+                self.scene_lines_here = true;
+                self.camera = scene_line(&r, &line, &key, &mut self.scene, &mut self.origins)?.or(self.camera.take());
             }
-            _ => warnings.push(Warning { file: name.clone(), line: line.number, message: format!("unknown key `{}` skipped", line.key) }),
+            _ => self.warnings.push(Warning { file: name.clone(), line: line.number, message: format!("unknown key `{}` skipped", line.key) }),
         }
+        Ok(())
     }
 
-    let mut inputs = vec![path.to_path_buf()];
-    if let Some((scene_path, number)) = &cfg.scene {
-        let scene_text = read_scene(scene_path).map_err(|e| SceneError::Invalid {
-            file: name.clone(),
-            line: *number,
-            column: 1,
-            field: Some("Scene".into()),
-            message: format!(
-                "cannot read the scene file {}: {}",
-                crate::input::shown(scene_path),
-                crate::input::shorten(&e)
-            ),
-        })?;
-        inputs.push(scene_path.clone());
-        let scene_name = crate::input::shown(scene_path);
-        let sr = Reader { file: &scene_name };
-        let scene_text = scene_text.strip_prefix('\u{feff}').unwrap_or(&scene_text);
-        for line in lines(scene_text) {
+    /// The scene file `scene_name` that the configuration names, with content `text`.
+    fn scene_file(&mut self, scene_name: &str, text: &str) -> Result<(), SceneError> {
+        let sr = Reader { file: scene_name };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        for line in lines(text) {
             let key = line.key.to_ascii_lowercase();
             if SCENE_KEYS.contains(&key.as_str()) {
-                camera = scene_line(&sr, &line, &key, &mut scene, &mut origins)?.or(camera);
+                self.camera = scene_line(&sr, &line, &key, &mut self.scene, &mut self.origins)?
+                    .or(self.camera.take());
             } else {
-                warnings.push(Warning {
-                    file: scene_name.clone(),
+                self.warnings.push(Warning {
+                    file: scene_name.to_string(),
                     line: line.number,
                     message: format!("unknown key `{}` skipped", line.key),
                 });
             }
         }
-    } else if !scene_lines_here {
-        warnings.push(Warning {
-            file: name.clone(),
-            line: 1,
-            message: "no `Scene:` file named: the default camera and one default light".into(),
-        });
-        scene.lights.push(Light::default());
+        Ok(())
     }
-    apply(&cfg, &mut scene, dir, &name)?;
-    if let Some(cam) = camera {
-        let image = scene.image.width as f64 / scene.image.height as f64;
-        if (cam.aspect / image - 1.0).abs() > 0.01 {
-            warnings.push(Warning {
-                file: cam.file,
-                line: cam.line,
-                message: format!(
-                    "|u|/|v| = {:.3} but the image is {}×{} ({image:.3}): the vertical field of view is kept and pixels stay square",
-                    cam.aspect, scene.image.width, scene.image.height
-                ),
-            });
+
+    /// The scene read, with a warning where the camera's aspect is not the image's, once
+    /// it validates (a failure named at the line that set the field).
+    fn finish(mut self, inputs: Vec<PathBuf>) -> Result<Loaded, SceneError> {
+        let scene = &self.scene;
+        if let Some(cam) = self.camera.take() {
+            let image = scene.image.width as f64 / scene.image.height as f64;
+            if (cam.aspect / image - 1.0).abs() > 0.01 {
+                self.warnings.push(Warning {
+                    file: cam.file,
+                    line: cam.line,
+                    message: format!(
+                        "|u|/|v| = {:.3} but the image is {}×{} ({image:.3}): the vertical field of view is kept and pixels stay square",
+                        cam.aspect, scene.image.width, scene.image.height
+                    ),
+                });
+            }
         }
+        if let Err(v) = crate::validate(&self.scene) {
+            // Name the line that set the field; the configuration's own values are checked
+            // as they are read, so what is left came from a scene line.
+            return Err(locate(&self.origins, &self.name, &v.field, v.message));
+        }
+        Ok(Loaded {
+            scene: self.scene,
+            format: Format::Seed,
+            warnings: self.warnings,
+            window: self.cfg.window,
+            inputs,
+            source: crate::Source::Seed {
+                file: self.name,
+                origins: self.origins,
+            },
+        })
     }
-    if let Err(v) = crate::validate(&scene) {
-        // Name the line that set the field; the configuration's own values are checked as
-        // they are read, so what is left came from a scene line.
-        return Err(locate(&origins, &name, &v.field, v.message));
-    }
-    Ok(Loaded {
-        scene,
-        format: Format::Seed,
-        warnings,
-        window: cfg.window,
-        inputs,
-        source: crate::Source::Seed {
-            file: name,
-            origins,
-        },
-    })
 }
 
 /// Where a CAMERA line set the image plane's width-to-height ratio |u|/|v|.
