@@ -139,16 +139,16 @@ def test_the_gil_is_released_while_rendering(julia):
     assert max(gaps) < 0.5 * (t1 - t0), f"the clock stopped for {max(gaps):.3f} of {t1 - t0:.3f} s"
 
 
-def test_ctrl_c_cancels_a_render_promptly(julia_path):
-    # A render that would take many minutes; SIGINT must stop it within seconds.
+def _seconds_from_ctrl_c_to_exit(render_line):
+    """Runs `render_line` in a child Python after loading `marcher`, sends SIGINT half a
+    second into it, and returns how long the child took to stop, with its stderr."""
     # Python leaves SIGINT ignored when it starts ignored (as under a background job of a
     # non-interactive shell), so the child puts back the handler a terminal would give it.
     code = (
-        "import marcher, signal, sys\n"
+        "import marcher, signal\n"
         "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
-        f"s = marcher.Scene.load({str(julia_path)!r})\n"
         "print('started', flush=True)\n"
-        "marcher.render(s, width=8000, height=6000, samples=4)\n"
+        f"{render_line}\n"
     )
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -161,8 +161,15 @@ def test_ctrl_c_cancels_a_render_promptly(julia_path):
     finally:
         p.kill()
     assert p.returncode != 0
+    return stopped_after, err
+
+
+def test_ctrl_c_cancels_a_render_promptly(julia_path):
+    # A render that would take many minutes; SIGINT must stop it within seconds.
+    stopped_after, err = _seconds_from_ctrl_c_to_exit(
+        f"marcher.render(marcher.Scene.load({str(julia_path)!r}), width=8000, height=6000, samples=4)"
+    )
     assert "KeyboardInterrupt" in err
-    # The render itself would take many minutes; it stops at its next row.
     assert stopped_after < 5, f"{stopped_after:.1f} s after Ctrl-C"
 
 
@@ -187,24 +194,11 @@ def test_save_png_takes_float64_arrays_and_aov_dicts(tmp_path, julia):
 def test_ctrl_c_stops_a_tiny_slow_image_within_its_band():
     # One band of 16x12 pixels, each 32x32 samples of 100,000 iterations: the cancel must be
     # seen inside the band, not after it.
-    code = (
-        "import marcher, signal\n"
-        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
-        "s = marcher.Scene.from_dict({'fractal': {'type': 'mandelbrot2d', 'iterations': 100000,"
-        " 'center': [-0.1, 0.0], 'view_width': 0.2}})\n"
-        "print('started', flush=True)\n"
-        "marcher.render(s, width=16, height=12, samples=32)\n"
+    stopped_after, err = _seconds_from_ctrl_c_to_exit(
+        "marcher.render(marcher.Scene.from_dict({'fractal': {'type': 'mandelbrot2d',"
+        " 'iterations': 100000, 'center': [-0.1, 0.0], 'view_width': 0.2}}),"
+        " width=16, height=12, samples=32)"
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout.readline().strip() == "started"
-        time.sleep(0.5)
-        p.send_signal(signal.SIGINT)
-        sent = time.monotonic()
-        _, err = p.communicate(timeout=60)
-        stopped_after = time.monotonic() - sent
-    finally:
-        p.kill()
     assert "KeyboardInterrupt" in err
     assert stopped_after < 5, f"{stopped_after:.1f} s after Ctrl-C"
 
