@@ -695,99 +695,90 @@ trait Ops: Sized {
     fn blend_v(m: Self::M, a: Self, b: Self) -> Self;
 }
 
-impl Ops for __m512 {
-    type M = M16;
-    #[inline(always)]
-    fn floor_v(self) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self) }
-    }
-    #[inline(always)]
-    fn cmp_v<const P: i32>(self, o: Self) -> M16 {
-        // SAFETY: see the module's safety note.
-        M16(unsafe { _mm512_cmp_ps_mask::<P>(self, o) })
-    }
-    #[inline(always)]
-    fn cmp_where_v<const P: i32>(self, o: Self, m: M16) -> M16 {
-        // SAFETY: see the module's safety note.
-        M16(unsafe { _mm512_mask_cmp_ps_mask::<P>(m.0, self, o) })
-    }
-    #[inline(always)]
-    fn blend_v(m: M16, a: Self, b: Self) -> Self {
-        // SAFETY: see the module's safety note. Set mask bits take the second operand.
-        unsafe { _mm512_mask_blend_ps(m.0, b, a) }
-    }
+/// The `Ops` of an AVX-512 register, whose masks are `k` registers: `$round` floors,
+/// `$cmp` and `$cmp_where` compare (the second under a mask), `$blend` selects.
+macro_rules! k_register_ops {
+    ($v:ty, $m:ident, $round:ident, $cmp:ident, $cmp_where:ident, $blend:ident) => {
+        impl Ops for $v {
+            type M = $m;
+            #[inline(always)]
+            fn floor_v(self) -> Self {
+                // SAFETY: see the module's safety note.
+                unsafe { $round::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self) }
+            }
+            #[inline(always)]
+            fn cmp_v<const P: i32>(self, o: Self) -> $m {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $cmp::<P>(self, o) })
+            }
+            #[inline(always)]
+            fn cmp_where_v<const P: i32>(self, o: Self, m: $m) -> $m {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $cmp_where::<P>(m.0, self, o) })
+            }
+            #[inline(always)]
+            fn blend_v(m: $m, a: Self, b: Self) -> Self {
+                // SAFETY: see the module's safety note. Set mask bits take the second
+                // operand.
+                unsafe { $blend(m.0, b, a) }
+            }
+        }
+    };
 }
 
-impl Ops for __m256 {
-    type M = M8;
-    #[inline(always)]
-    fn floor_v(self) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm256_floor_ps(self) }
-    }
-    #[inline(always)]
-    fn cmp_v<const P: i32>(self, o: Self) -> M8 {
-        // SAFETY: see the module's safety note.
-        M8(unsafe { _mm256_cmp_ps::<P>(self, o) })
-    }
-    #[inline(always)]
-    fn cmp_where_v<const P: i32>(self, o: Self, m: M8) -> M8 {
-        m & self.cmp_v::<P>(o)
-    }
-    #[inline(always)]
-    fn blend_v(m: M8, a: Self, b: Self) -> Self {
-        // SAFETY: see the module's safety note. Set mask lanes take the second operand.
-        unsafe { _mm256_blendv_ps(b, a, m.0) }
-    }
+/// The `Ops` of an AVX2 register, whose masks are vectors of all-ones or zero lanes.
+macro_rules! vector_register_ops {
+    ($v:ty, $m:ident, $floor:ident, $cmp:ident, $blend:ident) => {
+        impl Ops for $v {
+            type M = $m;
+            #[inline(always)]
+            fn floor_v(self) -> Self {
+                // SAFETY: see the module's safety note.
+                unsafe { $floor(self) }
+            }
+            #[inline(always)]
+            fn cmp_v<const P: i32>(self, o: Self) -> $m {
+                // SAFETY: see the module's safety note.
+                $m(unsafe { $cmp::<P>(self, o) })
+            }
+            #[inline(always)]
+            fn cmp_where_v<const P: i32>(self, o: Self, m: $m) -> $m {
+                m & self.cmp_v::<P>(o)
+            }
+            #[inline(always)]
+            fn blend_v(m: $m, a: Self, b: Self) -> Self {
+                // SAFETY: see the module's safety note. Set mask lanes take the second
+                // operand.
+                unsafe { $blend(b, a, m.0) }
+            }
+        }
+    };
 }
 
-impl Ops for __m512d {
-    type M = K8;
-    #[inline(always)]
-    fn floor_v(self) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC }>(self) }
-    }
-    #[inline(always)]
-    fn cmp_v<const P: i32>(self, o: Self) -> K8 {
-        // SAFETY: see the module's safety note.
-        K8(unsafe { _mm512_cmp_pd_mask::<P>(self, o) })
-    }
-    #[inline(always)]
-    fn cmp_where_v<const P: i32>(self, o: Self, m: K8) -> K8 {
-        // SAFETY: see the module's safety note.
-        K8(unsafe { _mm512_mask_cmp_pd_mask::<P>(m.0, self, o) })
-    }
-    #[inline(always)]
-    fn blend_v(m: K8, a: Self, b: Self) -> Self {
-        // SAFETY: see the module's safety note. Set mask bits take the second operand.
-        unsafe { _mm512_mask_blend_pd(m.0, b, a) }
-    }
-}
-
-impl Ops for __m256d {
-    type M = M4;
-    #[inline(always)]
-    fn floor_v(self) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { _mm256_floor_pd(self) }
-    }
-    #[inline(always)]
-    fn cmp_v<const P: i32>(self, o: Self) -> M4 {
-        // SAFETY: see the module's safety note.
-        M4(unsafe { _mm256_cmp_pd::<P>(self, o) })
-    }
-    #[inline(always)]
-    fn cmp_where_v<const P: i32>(self, o: Self, m: M4) -> M4 {
-        m & self.cmp_v::<P>(o)
-    }
-    #[inline(always)]
-    fn blend_v(m: M4, a: Self, b: Self) -> Self {
-        // SAFETY: see the module's safety note. Set mask lanes take the second operand.
-        unsafe { _mm256_blendv_pd(b, a, m.0) }
-    }
-}
+k_register_ops!(
+    __m512,
+    M16,
+    _mm512_roundscale_ps,
+    _mm512_cmp_ps_mask,
+    _mm512_mask_cmp_ps_mask,
+    _mm512_mask_blend_ps
+);
+vector_register_ops!(__m256, M8, _mm256_floor_ps, _mm256_cmp_ps, _mm256_blendv_ps);
+k_register_ops!(
+    __m512d,
+    K8,
+    _mm512_roundscale_pd,
+    _mm512_cmp_pd_mask,
+    _mm512_mask_cmp_pd_mask,
+    _mm512_mask_blend_pd
+);
+vector_register_ops!(
+    __m256d,
+    M4,
+    _mm256_floor_pd,
+    _mm256_cmp_pd,
+    _mm256_blendv_pd
+);
 
 #[inline(always)]
 fn floor<V: Ops>(v: V) -> V {
