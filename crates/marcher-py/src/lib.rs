@@ -104,7 +104,12 @@ impl PyScene {
         let table: toml::Table = text
             .parse()
             .map_err(|e| PyRuntimeError::new_err(format!("scene TOML did not parse: {e}")))?;
-        table_to_dict(py, &table)
+        // Through serde: the TOML table's strings, numbers, booleans, arrays and tables
+        // become Python's (the scene schema has no dates).
+        pythonize::pythonize(py, &table)
+            .map_err(|e| PyRuntimeError::new_err(format!("scene as a dict: {e}")))?
+            .cast_into::<PyDict>()
+            .map_err(|e| PyRuntimeError::new_err(format!("scene as a dict: {e}")))
     }
 
     /// Writes the scene as TOML, atomically.
@@ -419,6 +424,9 @@ fn param_to_py<'py>(py: Python<'py>, v: &ParamValue) -> PyResult<Bound<'py, PyAn
     })
 }
 
+/// A dict of the TOML schema as a TOML table. Not through serde (as `to_dict` is): a
+/// `None` value means "the default" and is left out, numpy scalars and arrays are taken as
+/// their Python values, and every error names the path of the key it concerns.
 fn dict_to_table(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
@@ -481,32 +489,6 @@ fn py_to_value(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
         "{DICT_NAME}: {path}: cannot hold a {}",
         v.get_type().name()?
     )))
-}
-
-fn table_to_dict<'py>(py: Python<'py>, t: &toml::Table) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (k, v) in t {
-        d.set_item(k, value_to_py(py, v)?)?;
-    }
-    Ok(d)
-}
-
-fn value_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
-    Ok(match v {
-        toml::Value::String(s) => PyString::new(py, s).into_any(),
-        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
-        toml::Value::Float(f) => f.into_pyobject(py)?.into_any(),
-        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
-        toml::Value::Datetime(dt) => PyString::new(py, &dt.to_string()).into_any(),
-        toml::Value::Array(a) => {
-            let l = PyList::empty(py);
-            for x in a {
-                l.append(value_to_py(py, x)?)?;
-            }
-            l.into_any()
-        }
-        toml::Value::Table(t) => table_to_dict(py, t)?.into_any(),
-    })
 }
 
 /// The native module `marcher._marcher`; the `marcher` package re-exports it.
