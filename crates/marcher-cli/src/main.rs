@@ -119,7 +119,7 @@ enum LanesArg {
     X16,
 }
 
-impl From<LanesArg> for marcher_render::Lanes {
+impl From<LanesArg> for marcher_render::LaneWidth {
     fn from(l: LanesArg) -> Self {
         match l {
             LanesArg::Auto => Self::Auto,

@@ -548,7 +548,7 @@ pub fn render_band(
             // SAFETY (both): the CPU has what the entry point is compiled for, checked in
             // the guard.
             Width::X16 if x86::has_avx512() => {
-                let band = Band {
+                let band = BandTiles {
                     y0,
                     rows,
                     xs,
@@ -559,7 +559,7 @@ pub fn render_band(
             }
             // With AVX2 alone, 16 lanes run as the 8-lane pairs (2×4 tiles either way).
             Width::X8 | Width::X16 if x86::has_avx2() => {
-                let band = Band {
+                let band = BandTiles {
                     y0,
                     rows,
                     xs,
@@ -572,7 +572,7 @@ pub fn render_band(
         }
         return render_f64(kernel, y0, rows, xs, stop, set);
     }
-    let band = Band {
+    let band = BandTiles {
         y0,
         rows,
         xs,
@@ -626,7 +626,7 @@ fn render_f64(
 /// Rows `y0..y0 + rows`, pixels `xs`, in tiles `cols` wide; `stop`, once set, ends the
 /// band at the next tile or sample (its pixels are then incomplete).
 #[derive(Clone, Copy, Debug)]
-struct Band<'a> {
+struct BandTiles<'a> {
     y0: u32,
     rows: u32,
     xs: (u32, u32),
@@ -643,10 +643,10 @@ pub(crate) fn stopped(stop: Option<&AtomicBool>) -> bool {
 #[inline(always)]
 fn render_tiles<T: Lanes>(
     kernel: &Kernel,
-    band: Band,
+    band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
-    let Band {
+    let BandTiles {
         y0,
         rows,
         xs: (x0, x1),
@@ -771,7 +771,7 @@ pub mod x86 {
             #[target_feature(enable = "fma")]
             pub(super) unsafe fn $name(
                 kernel: &Kernel,
-                band: Band,
+                band: BandTiles,
                 set: &mut dyn FnMut(usize, usize, &[PixelValue]),
             ) {
                 render_tiles::<$t>(kernel, band, set)

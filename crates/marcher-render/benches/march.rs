@@ -4,7 +4,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use marcher_core::scene::Precision;
-use marcher_render::{Lanes, Region, RenderOptions};
+use marcher_render::{LaneWidth, Region, RenderOptions};
 use std::path::Path;
 
 fn march(c: &mut Criterion) {
@@ -27,7 +27,12 @@ fn march(c: &mut Criterion) {
             height: 96,
         };
         group.throughput(Throughput::Elements(128 * 96));
-        for lanes in [Lanes::Scalar, Lanes::X4, Lanes::X8, Lanes::X16] {
+        for lanes in [
+            LaneWidth::Scalar,
+            LaneWidth::X4,
+            LaneWidth::X8,
+            LaneWidth::X16,
+        ] {
             let opts = RenderOptions {
                 threads: Some(1),
                 lanes,

@@ -20,7 +20,7 @@ pub use encode::{
 };
 pub use film::{Aovs, Film};
 pub use output::WriteTimes;
-pub use simd::Lanes;
+pub use simd::LaneWidth;
 
 use marcher_core::{Kernel, Scene};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -107,8 +107,8 @@ pub struct RenderOptions<'a> {
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Set to stop the render early; it then returns [`RenderError::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
-    /// The packet width (see [`Lanes`]); every choice gives the same image.
-    pub lanes: Lanes,
+    /// The packet width (see [`LaneWidth`]); every choice gives the same image.
+    pub lanes: LaneWidth,
     /// Render only this rectangle of the scene's image (a tile); the film is the
     /// rectangle's size and its pixels are bitwise those of the whole image.
     pub region: Option<Region>,
@@ -395,7 +395,7 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/julia.toml");
         let mut s = marcher_scene::load(&path).unwrap();
         (s.image.width, s.image.height) = (64, 480);
-        let band = simd::band_rows(Lanes::Auto) as usize;
+        let band = simd::band_rows(LaneWidth::Auto) as usize;
         let most = (WAITING_BANDS_PER_THREAD * 2 + 2) * band;
         assert!(
             most + 2 * band < 480,

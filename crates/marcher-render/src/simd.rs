@@ -9,7 +9,7 @@ use marcher_core::{Kernel, PixelValue};
 
 /// How many lanes the engine traces at once.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Lanes {
+pub enum LaneWidth {
     /// The widest the CPU runs natively.
     #[default]
     Auto,
@@ -23,29 +23,29 @@ pub enum Lanes {
     X16,
 }
 
-impl Lanes {
+impl LaneWidth {
     /// The width `Auto` picks on this CPU.
-    pub fn detect() -> Lanes {
+    pub fn detect() -> LaneWidth {
         match Width::detect() {
-            Width::Scalar => Lanes::Scalar,
-            Width::X4 => Lanes::X4,
-            Width::X8 => Lanes::X8,
-            Width::X16 => Lanes::X16,
+            Width::Scalar => LaneWidth::Scalar,
+            Width::X4 => LaneWidth::X4,
+            Width::X8 => LaneWidth::X8,
+            Width::X16 => LaneWidth::X16,
         }
     }
 
     /// The engine's width for this choice.
     pub fn width(self) -> Width {
         match self {
-            Lanes::Auto => Width::detect(),
-            Lanes::Scalar => Width::Scalar,
-            Lanes::X4 => Width::X4,
-            Lanes::X8 => Width::X8,
-            Lanes::X16 => Width::X16,
+            LaneWidth::Auto => Width::detect(),
+            LaneWidth::Scalar => Width::Scalar,
+            LaneWidth::X4 => Width::X4,
+            LaneWidth::X8 => Width::X8,
+            LaneWidth::X16 => Width::X16,
         }
     }
 
-    /// Lanes per packet (1 for the scalar path); 8 and 16 run two packets at a time.
+    /// LaneWidth per packet (1 for the scalar path); 8 and 16 run two packets at a time.
     pub fn count(self) -> usize {
         self.width().count()
     }
@@ -59,7 +59,7 @@ pub(crate) fn render_band(
     y0: u32,
     rows: u32,
     xs: (u32, u32),
-    lanes: Lanes,
+    lanes: LaneWidth,
     stop: Option<&std::sync::atomic::AtomicBool>,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
@@ -67,6 +67,6 @@ pub(crate) fn render_band(
 }
 
 /// Rows rendered together with `lanes` on this CPU.
-pub(crate) fn band_rows(lanes: Lanes) -> u32 {
+pub(crate) fn band_rows(lanes: LaneWidth) -> u32 {
     marcher_core::simd::band_rows(lanes.width())
 }

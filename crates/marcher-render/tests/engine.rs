@@ -197,7 +197,7 @@ fn encode_u8_gives_the_bytes_of_the_8_bit_png() {
 #[test]
 fn every_packet_width_renders_the_scalar_image_to_the_bit() {
     use marcher_core::scene::Precision;
-    use marcher_render::Lanes;
+    use marcher_render::LaneWidth;
     let scenes = [
         "scenes/julia.toml",
         "scenes/traps/texture.toml",
@@ -228,8 +228,13 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         s.image.samples = 2;
         s.march.precision = precision;
         let render = |lanes| render_with_aovs(&s, lanes);
-        let scalar = render(Lanes::Scalar);
-        for lanes in [Lanes::X4, Lanes::X8, Lanes::X16, Lanes::Auto] {
+        let scalar = render(LaneWidth::Scalar);
+        for lanes in [
+            LaneWidth::X4,
+            LaneWidth::X8,
+            LaneWidth::X16,
+            LaneWidth::Auto,
+        ] {
             assert!(
                 render(lanes) == scalar,
                 "{rel} in {precision:?}: {lanes:?} differs from the scalar path"
@@ -252,7 +257,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         .unwrap()
     };
     assert!(
-        render(Lanes::X16) == render(Lanes::Scalar),
+        render(LaneWidth::X16) == render(LaneWidth::Scalar),
         "brute marching differs in packets"
     );
     // A specular exponent that is not whole: Phong per lane instead of over the lanes.
@@ -260,8 +265,8 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
     s.image.width = 19;
     s.image.height = 9;
     s.material.exponent = 12.5;
-    let scalar = render_with_aovs(&s, Lanes::Scalar);
-    for lanes in [Lanes::X4, Lanes::X8, Lanes::X16] {
+    let scalar = render_with_aovs(&s, LaneWidth::Scalar);
+    for lanes in [LaneWidth::X4, LaneWidth::X8, LaneWidth::X16] {
         assert!(
             render_with_aovs(&s, lanes) == scalar,
             "{lanes:?} differs with a fractional exponent"
@@ -270,7 +275,10 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
 }
 
 /// `s` rendered at packet width `lanes`, with its AOVs.
-fn render_with_aovs(s: &marcher_core::Scene, lanes: marcher_render::Lanes) -> marcher_render::Film {
+fn render_with_aovs(
+    s: &marcher_core::Scene,
+    lanes: marcher_render::LaneWidth,
+) -> marcher_render::Film {
     marcher_render::render(
         s,
         &RenderOptions {

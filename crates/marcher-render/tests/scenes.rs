@@ -93,8 +93,15 @@ fn the_peer_sierpinski_scene_matches_mandelbulber2() {
     check_peer("sierpinski");
 }
 
-/// Compares a render with its golden image: at most 1 % of pixels may differ by more than
-/// 8 levels and the mean difference must stay under 1 level.
+/// Whether this platform is the one the goldens were made on (x86-64 Linux): there a
+/// render must equal its golden to the byte, since the renderer's arithmetic is the same
+/// on every packet width and CPU of it (the scalar fallbacks round as the vector code does).
+/// Elsewhere the C library's `powf` (the sRGB curve) may round differently: there at most
+/// 1 % of pixels may differ by more than 8 levels and the mean difference must stay under
+/// 1 level.
+const EXACT_GOLDENS: bool = cfg!(all(target_arch = "x86_64", target_os = "linux"));
+
+/// Compares a render with its golden image (see [`EXACT_GOLDENS`]).
 fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
     let mut s = common::load(scene_rel);
     s.image.width = width;
@@ -129,13 +136,18 @@ fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
         .count() as f64
         / (w * h) as f64;
     let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
-    if big > 0.01 || mean > 1.0 {
+    let differ = diffs.iter().any(|&d| d != 0);
+    if (EXACT_GOLDENS && differ) || big > 0.01 || mean > 1.0 {
         let dir = common::repo().join("tests/golden-failures");
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join(format!("{name}.png"));
         marcher_render::write_png(&out, &film, s.output.encoding, 8, None).unwrap();
+        let changed = diffs
+            .chunks(3)
+            .filter(|px| px.iter().any(|&d| d != 0))
+            .count();
         panic!(
-            "{name}: {:.2} % of pixels differ by more than 8 levels, mean {mean:.3}; see {}",
+            "{name}: {changed} pixels differ, {:.2} % by more than 8 levels, mean {mean:.3}; see {}",
             100.0 * big,
             out.display()
         );
@@ -150,6 +162,41 @@ fn golden_default_julia() {
 #[test]
 fn golden_peer_julia() {
     check_golden("peer_julia_quat", "scenes/peers/julia_quat.toml", 96, 72);
+}
+
+#[test]
+fn golden_sierpinski() {
+    check_golden("sierpinski", "scenes/sierpinski.toml", 96, 72);
+}
+
+#[test]
+fn golden_kifs_menger() {
+    check_golden("kifs_menger", "scenes/kifs_menger.toml", 96, 72);
+}
+
+#[test]
+fn golden_spheres() {
+    check_golden("spheres", "scenes/spheres.toml", 96, 72);
+}
+
+#[test]
+fn golden_mix_union() {
+    check_golden("mix", "scenes/mix.toml", 96, 72);
+}
+
+#[test]
+fn golden_difference() {
+    check_golden("difference", "scenes/difference.toml", 96, 72);
+}
+
+#[test]
+fn golden_mandelbrot2d() {
+    check_golden("plane_mandelbrot", "scenes/plane/mandelbrot.toml", 96, 72);
+}
+
+#[test]
+fn golden_orbit_trap_texture() {
+    check_golden("traps_texture", "scenes/traps/texture.toml", 96, 72);
 }
 
 #[test]

@@ -17,7 +17,7 @@
 //! points below (and the tests' helpers), which run only after the CPU was found to have
 //! the instructions (`has_avx512`, `has_avx2`). Every `unsafe` block here relies on that.
 
-use super::{Band, DeSource, Width, X2, X2Mask, de_body, inside_body, render_tiles};
+use super::{BandTiles, DeSource, Width, X2, X2Mask, de_body, inside_body, render_tiles};
 use crate::Fractal;
 use crate::lane::{Mask, Real, V3};
 use crate::pixel::{Kernel, PixelValue};
@@ -937,7 +937,7 @@ pair_lanes!(F64x4, M4, "avx2,fma", de_f64x4x2, inside_f64x4x2);
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
 pub(super) unsafe fn band_f64_16(
     kernel: &Kernel,
-    band: Band,
+    band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F64x8>>(kernel, band, set)
@@ -950,7 +950,7 @@ pub(super) unsafe fn band_f64_16(
 #[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn band_f64_8(
     kernel: &Kernel,
-    band: Band,
+    band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F64x4>>(kernel, band, set)
@@ -963,7 +963,7 @@ pub(super) unsafe fn band_f64_8(
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
 pub(super) unsafe fn band_16(
     kernel: &Kernel,
-    band: Band,
+    band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F32x16>>(kernel, band, set)
@@ -976,7 +976,7 @@ pub(super) unsafe fn band_16(
 #[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn band_8(
     kernel: &Kernel,
-    band: Band,
+    band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<X2<F32x8>>(kernel, band, set)
