@@ -10,7 +10,8 @@ use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
 use marcher_core::normal::NormalMethod;
 use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
 use marcher_core::scene::{
-    EpsilonMode, Light, LightKind, MarchMethod, Precision, Scene, SpecularModel, TrapMode,
+    Background, CameraSpec, EpsilonMode, Image, Light, LightKind, Lighting, MarchMethod, MarchSpec,
+    Material, OrbitTrap, Precision, Scene, SpecularModel, TrapMode,
 };
 
 /// Most `max_samples` the viewer's refinement offers.
@@ -226,235 +227,273 @@ fn combination(ui: &mut Ui, c: &Combination) -> (Option<Combination>, Option<Str
     }
 }
 
-/// The whole panel; returns the message of a refused edit, if any.
+/// The whole panel, one collapsible section after another; returns the message of a
+/// refused edit, if any.
 pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) -> Option<String> {
-    let mut error = None;
-    egui::CollapsingHeader::new("Fractal")
+    let error = egui::CollapsingHeader::new("Fractal")
         .default_open(true)
-        .show(ui, |ui| {
-            ui.horizontal(|ui| {
-                ui.label("formula");
-                formula_selector(ui, "formula", &mut scene.fractal, true);
-            });
-            ui.label(egui::RichText::new(displayable(scene.fractal.info().summary)).weak());
-            if let Fractal::Combine(c) = &scene.fractal {
-                let (new, e) = combination(ui, c);
-                if let Some(new) = new {
-                    scene.fractal = Fractal::Combine(new);
-                }
-                error = e;
-            } else {
-                error = params_grid(ui, "params", &mut scene.fractal).1;
-            }
-        });
-    egui::CollapsingHeader::new("Camera").show(ui, |ui| {
-        egui::Grid::new("camera").num_columns(2).show(ui, |ui| {
-            let c = &mut scene.camera;
-            vec3(ui, "eye", &mut c.eye, 0.01, (-1e6, 1e6));
-            vec3(ui, "target", &mut c.target, 0.01, (-1e6, 1e6));
-            vec3(ui, "up", &mut c.up, 0.01, (-1e6, 1e6));
-            ui.label("field of view °");
-            // Logarithmic down to deep zooms, and only an edit clamps: a loaded 0.003° stays.
-            ui.add(
-                Slider::new(&mut c.fov_y_deg, 1e-6..=170.0)
-                    .logarithmic(true)
-                    .clamping(egui::SliderClamping::Edits),
-            );
-            ui.end_row();
-        });
-    });
-    egui::CollapsingHeader::new("Image").show(ui, |ui| {
-        egui::Grid::new("image").num_columns(2).show(ui, |ui| {
-            let im = &mut scene.image;
-            ui.label("size (export)").on_hover_text(
-                "The picture's size when exported or rendered by `marcher render`; the view keeps its shape",
-            );
-            ui.horizontal(|ui| {
-                ui.add(DragValue::new(&mut im.width).range(1..=65535));
-                ui.label("×");
-                ui.add(DragValue::new(&mut im.height).range(1..=65535));
-            });
-            ui.end_row();
-            ui.label("samples (export)")
-                .on_hover_text("N for N×N supersampling in the exported picture");
-            ui.add(Slider::new(&mut im.samples, 1..=16));
-            ui.end_row();
-            ui.label("preview samples")
-                .on_hover_text("The view refines up to N×N samples per pixel while nothing changes");
-            ui.add(Slider::new(&mut settings.max_samples, 1..=MAX_PREVIEW_SAMPLES));
-            ui.end_row();
-        });
-    });
-    egui::CollapsingHeader::new("Material").show(ui, |ui| {
-        egui::Grid::new("material").num_columns(2).show(ui, |ui| {
-            let m = &mut scene.material;
-            colour(ui, "ambient", &mut m.ambient);
-            colour(ui, "diffuse", &mut m.diffuse);
-            colour(ui, "specular", &mut m.specular);
-            ui.label("exponent");
-            ui.add(Slider::new(&mut m.exponent, 0.0..=10000.0).logarithmic(true));
-            ui.end_row();
-            ui.label("highlight");
-            ComboBox::from_id_salt("specular-model")
-                .selected_text(format!("{:?}", m.specular_model))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut m.specular_model, SpecularModel::Blinn, "Blinn");
-                    ui.selectable_value(&mut m.specular_model, SpecularModel::Phong, "Phong");
-                });
-            ui.end_row();
-        });
-    });
+        .show(ui, |ui| fractal_section(ui, &mut scene.fractal))
+        .body_returned
+        .flatten();
+    egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_section(ui, &mut scene.camera));
+    egui::CollapsingHeader::new("Image")
+        .show(ui, |ui| image_section(ui, &mut scene.image, settings));
+    egui::CollapsingHeader::new("Material")
+        .show(ui, |ui| material_section(ui, &mut scene.material));
     egui::CollapsingHeader::new("Lights").show(ui, |ui| {
-        let l = &mut scene.lighting;
-        ui.checkbox(&mut l.shadows, "shadows");
-        egui::Grid::new("lighting").num_columns(2).show(ui, |ui| {
-            ui.label("attenuation")
-                .on_hover_text("Fraction of light kept per unit distance, per channel (1 = none)");
-            ui.horizontal(|ui| {
-                for x in &mut l.attenuation {
-                    ui.add(
-                        DragValue::new(x)
-                            .speed(0.002)
-                            .range(0.0..=1.0)
-                            .max_decimals(3),
-                    );
-                }
-            });
-            ui.end_row();
-        });
-        let mut remove = None;
-        for (i, light) in scene.lights.iter_mut().enumerate() {
-            egui::CollapsingHeader::new(format!("light {}", i + 1))
-                .id_salt(("light", i))
-                .default_open(i == 0)
-                .show(ui, |ui| {
-                    light_editor(ui, i, light);
-                    if ui.button("remove light").clicked() {
-                        remove = Some(i);
-                    }
-                });
-        }
-        if let Some(i) = remove {
-            scene.lights.remove(i);
-        }
-        if scene.lights.len() < 16 && ui.button("add light").clicked() {
-            scene.lights.push(Light::default());
-        }
+        lights_section(ui, &mut scene.lighting, &mut scene.lights)
     });
-    egui::CollapsingHeader::new("Colouring").show(ui, |ui| {
-        let t = &mut scene.orbit_trap;
-        ui.checkbox(&mut t.enabled, "orbit trap");
-        egui::Grid::new("trap").num_columns(2).show(ui, |ui| {
-            ui.label("mode");
-            ComboBox::from_id_salt("trap-mode")
-                .selected_text(format!("{:?}", t.mode).to_lowercase())
-                .show_ui(ui, |ui| {
-                    for m in (0..5).filter_map(TrapMode::from_number) {
-                        ui.selectable_value(&mut t.mode, m, format!("{m:?}").to_lowercase());
-                    }
-                });
-            ui.end_row();
-            vec3(ui, "point", &mut t.point, 0.01, (-1e4, 1e4));
-            ui.label("scale");
-            ui.add(Slider::new(&mut t.scale, 1e-3..=1e3).logarithmic(true));
-            ui.end_row();
-            ui.label("blend");
-            ui.add(Slider::new(&mut t.blend, 0.0..=1.0));
-            ui.end_row();
-            let p = &mut t.palette;
-            vec3(ui, "palette a", &mut p.a, 0.01, (-10.0, 10.0));
-            vec3(ui, "palette b", &mut p.b, 0.01, (-10.0, 10.0));
-            vec3(ui, "palette c", &mut p.c, 0.01, (-10.0, 10.0));
-            vec3(ui, "palette d", &mut p.d, 0.01, (-10.0, 10.0));
-            colour(ui, "background", &mut scene.background.color);
-            let mut gradient = scene.background.top.is_some();
-            ui.label("sky gradient");
-            ui.horizontal(|ui| {
-                if ui.checkbox(&mut gradient, "").changed() {
-                    scene.background.top = gradient.then_some(scene.background.color);
-                }
+    egui::CollapsingHeader::new("Colouring").show(ui, |ui| colouring_section(ui, scene));
+    egui::CollapsingHeader::new("March").show(ui, |ui| march_section(ui, &mut scene.march));
+    error
+}
+
+/// The formula, its summary and its parameters (a combination's members with theirs);
+/// returns the message of a value the formula refused.
+fn fractal_section(ui: &mut Ui, fractal: &mut Fractal) -> Option<String> {
+    ui.horizontal(|ui| {
+        ui.label("formula");
+        formula_selector(ui, "formula", fractal, true);
+    });
+    ui.label(egui::RichText::new(displayable(fractal.info().summary)).weak());
+    if let Fractal::Combine(c) = fractal {
+        let (new, e) = combination(ui, c);
+        if let Some(new) = new {
+            *fractal = Fractal::Combine(new);
+        }
+        e
+    } else {
+        params_grid(ui, "params", fractal).1
+    }
+}
+
+/// Eye, target, up and field of view.
+fn camera_section(ui: &mut Ui, c: &mut CameraSpec) {
+    egui::Grid::new("camera").num_columns(2).show(ui, |ui| {
+        vec3(ui, "eye", &mut c.eye, 0.01, (-1e6, 1e6));
+        vec3(ui, "target", &mut c.target, 0.01, (-1e6, 1e6));
+        vec3(ui, "up", &mut c.up, 0.01, (-1e6, 1e6));
+        ui.label("field of view °");
+        // Logarithmic down to deep zooms, and only an edit clamps: a loaded 0.003° stays.
+        ui.add(
+            Slider::new(&mut c.fov_y_deg, 1e-6..=170.0)
+                .logarithmic(true)
+                .clamping(egui::SliderClamping::Edits),
+        );
+        ui.end_row();
+    });
+}
+
+/// The exported picture's size and samples, and the preview's samples.
+fn image_section(ui: &mut Ui, im: &mut Image, settings: &mut ViewSettings) {
+    egui::Grid::new("image").num_columns(2).show(ui, |ui| {
+        ui.label("size (export)").on_hover_text(
+            "The picture's size when exported or rendered by `marcher render`; the view keeps its shape",
+        );
+        ui.horizontal(|ui| {
+            ui.add(DragValue::new(&mut im.width).range(1..=65535));
+            ui.label("×");
+            ui.add(DragValue::new(&mut im.height).range(1..=65535));
+        });
+        ui.end_row();
+        ui.label("samples (export)")
+            .on_hover_text("N for N×N supersampling in the exported picture");
+        ui.add(Slider::new(&mut im.samples, 1..=16));
+        ui.end_row();
+        ui.label("preview samples")
+            .on_hover_text("The view refines up to N×N samples per pixel while nothing changes");
+        ui.add(Slider::new(&mut settings.max_samples, 1..=MAX_PREVIEW_SAMPLES));
+        ui.end_row();
+    });
+}
+
+/// Colours, specular exponent and highlight model.
+fn material_section(ui: &mut Ui, m: &mut Material) {
+    egui::Grid::new("material").num_columns(2).show(ui, |ui| {
+        colour(ui, "ambient", &mut m.ambient);
+        colour(ui, "diffuse", &mut m.diffuse);
+        colour(ui, "specular", &mut m.specular);
+        ui.label("exponent");
+        ui.add(Slider::new(&mut m.exponent, 0.0..=10000.0).logarithmic(true));
+        ui.end_row();
+        ui.label("highlight");
+        ComboBox::from_id_salt("specular-model")
+            .selected_text(format!("{:?}", m.specular_model))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut m.specular_model, SpecularModel::Blinn, "Blinn");
+                ui.selectable_value(&mut m.specular_model, SpecularModel::Phong, "Phong");
             });
-            ui.end_row();
-            if let Some(top) = &mut scene.background.top {
-                colour(ui, "background top", top);
+        ui.end_row();
+    });
+}
+
+/// Shadows, attenuation, and each light (added, edited, removed; at most 16).
+fn lights_section(ui: &mut Ui, l: &mut Lighting, lights: &mut Vec<Light>) {
+    ui.checkbox(&mut l.shadows, "shadows");
+    egui::Grid::new("lighting").num_columns(2).show(ui, |ui| {
+        ui.label("attenuation")
+            .on_hover_text("Fraction of light kept per unit distance, per channel (1 = none)");
+        ui.horizontal(|ui| {
+            for x in &mut l.attenuation {
+                ui.add(
+                    DragValue::new(x)
+                        .speed(0.002)
+                        .range(0.0..=1.0)
+                        .max_decimals(3),
+                );
             }
         });
-        ui.checkbox(&mut scene.clip.enabled, "clip (cut open)");
-        egui::Grid::new("clip").num_columns(2).show(ui, |ui| {
-            vec3(ui, "clip normal", &mut scene.clip.normal, 0.01, (-1e6, 1e6));
-            ui.label("clip offset");
-            ui.add(
-                DragValue::new(&mut scene.clip.offset)
-                    .speed(0.005)
-                    .range(-1e4..=1e4),
-            );
-            ui.end_row();
-        });
+        ui.end_row();
     });
-    egui::CollapsingHeader::new("March").show(ui, |ui| {
-        egui::Grid::new("march").num_columns(2).show(ui, |ui| {
-            let m = &mut scene.march;
-            ui.label("method");
-            ComboBox::from_id_salt("method")
-                .selected_text(format!("{:?}", m.method))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut m.method, MarchMethod::Sphere, "Sphere");
-                    ui.selectable_value(&mut m.method, MarchMethod::Brute, "Brute");
-                    ui.selectable_value(&mut m.method, MarchMethod::BruteRandom, "BruteRandom");
-                });
-            ui.end_row();
-            ui.label("max steps");
-            ui.add(Slider::new(&mut m.max_steps, 1..=100_000).logarithmic(true));
-            ui.end_row();
-            ui.label("brute steps");
-            ui.add(Slider::new(&mut m.brute_steps, 1..=100_000).logarithmic(true));
-            ui.end_row();
-            ui.label("epsilon");
-            ui.add(Slider::new(&mut m.epsilon, 1e-6..=1000.0).logarithmic(true));
-            ui.end_row();
-            ui.label("epsilon in");
-            ComboBox::from_id_salt("eps-mode")
-                .selected_text(format!("{:?}", m.epsilon_mode))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Pixel, "Pixel");
-                    ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Absolute, "Absolute");
-                });
-            ui.end_row();
-            ui.label("max distance");
-            ui.add(Slider::new(&mut m.max_distance, 1e-3..=1e6).logarithmic(true));
-            ui.end_row();
-            ui.label("step scale");
-            ui.add(Slider::new(&mut m.step_scale, 0.01..=1.0));
-            ui.end_row();
-            ui.label("relaxation");
-            ui.add(Slider::new(&mut m.relaxation, 1.0..=1.99));
-            ui.end_row();
-            ui.label("refine steps");
-            ui.add(Slider::new(&mut m.refine_steps, 0..=64));
-            ui.end_row();
-            ui.label("normals");
-            ComboBox::from_id_salt("normals")
-                .selected_text(format!("{:?}", m.normal))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut m.normal, NormalMethod::Central, "Central");
-                    ui.selectable_value(&mut m.normal, NormalMethod::Forward, "Forward");
-                });
-            ui.end_row();
-            ui.label("precision").on_hover_text(
-                "f64 for deep zooms (fields of view below about 0.01 degrees): about twice \
-                 as slow in SIMD packets (one ray at a time without AVX2); needs the sphere \
-                 method",
-            );
-            ComboBox::from_id_salt("precision")
-                .selected_text(format!("{:?}", m.precision))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut m.precision, Precision::F32, "F32");
-                    ui.selectable_value(&mut m.precision, Precision::F64, "F64");
-                });
-            ui.end_row();
-        });
+    let mut remove = None;
+    for (i, light) in lights.iter_mut().enumerate() {
+        egui::CollapsingHeader::new(format!("light {}", i + 1))
+            .id_salt(("light", i))
+            .default_open(i == 0)
+            .show(ui, |ui| {
+                light_editor(ui, i, light);
+                if ui.button("remove light").clicked() {
+                    remove = Some(i);
+                }
+            });
+    }
+    if let Some(i) = remove {
+        lights.remove(i);
+    }
+    if lights.len() < 16 && ui.button("add light").clicked() {
+        lights.push(Light::default());
+    }
+}
+
+/// The orbit trap and its palette, the background, and the clipping plane.
+fn colouring_section(ui: &mut Ui, scene: &mut Scene) {
+    let t = &mut scene.orbit_trap;
+    ui.checkbox(&mut t.enabled, "orbit trap");
+    egui::Grid::new("trap").num_columns(2).show(ui, |ui| {
+        trap_rows(ui, t);
+        background_rows(ui, &mut scene.background);
     });
-    error
+    ui.checkbox(&mut scene.clip.enabled, "clip (cut open)");
+    egui::Grid::new("clip").num_columns(2).show(ui, |ui| {
+        vec3(ui, "clip normal", &mut scene.clip.normal, 0.01, (-1e6, 1e6));
+        ui.label("clip offset");
+        ui.add(
+            DragValue::new(&mut scene.clip.offset)
+                .speed(0.005)
+                .range(-1e4..=1e4),
+        );
+        ui.end_row();
+    });
+}
+
+/// The orbit trap's rows of the colouring grid.
+fn trap_rows(ui: &mut Ui, t: &mut OrbitTrap) {
+    ui.label("mode");
+    ComboBox::from_id_salt("trap-mode")
+        .selected_text(format!("{:?}", t.mode).to_lowercase())
+        .show_ui(ui, |ui| {
+            for m in (0..5).filter_map(TrapMode::from_number) {
+                ui.selectable_value(&mut t.mode, m, format!("{m:?}").to_lowercase());
+            }
+        });
+    ui.end_row();
+    vec3(ui, "point", &mut t.point, 0.01, (-1e4, 1e4));
+    ui.label("scale");
+    ui.add(Slider::new(&mut t.scale, 1e-3..=1e3).logarithmic(true));
+    ui.end_row();
+    ui.label("blend");
+    ui.add(Slider::new(&mut t.blend, 0.0..=1.0));
+    ui.end_row();
+    let p = &mut t.palette;
+    vec3(ui, "palette a", &mut p.a, 0.01, (-10.0, 10.0));
+    vec3(ui, "palette b", &mut p.b, 0.01, (-10.0, 10.0));
+    vec3(ui, "palette c", &mut p.c, 0.01, (-10.0, 10.0));
+    vec3(ui, "palette d", &mut p.d, 0.01, (-10.0, 10.0));
+}
+
+/// The background's rows of the colouring grid: its colour and the optional sky gradient.
+fn background_rows(ui: &mut Ui, background: &mut Background) {
+    colour(ui, "background", &mut background.color);
+    let mut gradient = background.top.is_some();
+    ui.label("sky gradient");
+    ui.horizontal(|ui| {
+        if ui.checkbox(&mut gradient, "").changed() {
+            background.top = gradient.then_some(background.color);
+        }
+    });
+    ui.end_row();
+    if let Some(top) = &mut background.top {
+        colour(ui, "background top", top);
+    }
+}
+
+/// The ray marcher's settings.
+fn march_section(ui: &mut Ui, m: &mut MarchSpec) {
+    egui::Grid::new("march").num_columns(2).show(ui, |ui| {
+        ui.label("method");
+        ComboBox::from_id_salt("method")
+            .selected_text(format!("{:?}", m.method))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut m.method, MarchMethod::Sphere, "Sphere");
+                ui.selectable_value(&mut m.method, MarchMethod::Brute, "Brute");
+                ui.selectable_value(&mut m.method, MarchMethod::BruteRandom, "BruteRandom");
+            });
+        ui.end_row();
+        ui.label("max steps");
+        ui.add(Slider::new(&mut m.max_steps, 1..=100_000).logarithmic(true));
+        ui.end_row();
+        ui.label("brute steps");
+        ui.add(Slider::new(&mut m.brute_steps, 1..=100_000).logarithmic(true));
+        ui.end_row();
+        ui.label("epsilon");
+        ui.add(Slider::new(&mut m.epsilon, 1e-6..=1000.0).logarithmic(true));
+        ui.end_row();
+        ui.label("epsilon in");
+        ComboBox::from_id_salt("eps-mode")
+            .selected_text(format!("{:?}", m.epsilon_mode))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Pixel, "Pixel");
+                ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Absolute, "Absolute");
+            });
+        ui.end_row();
+        ui.label("max distance");
+        ui.add(Slider::new(&mut m.max_distance, 1e-3..=1e6).logarithmic(true));
+        ui.end_row();
+        ui.label("step scale");
+        ui.add(Slider::new(&mut m.step_scale, 0.01..=1.0));
+        ui.end_row();
+        ui.label("relaxation");
+        ui.add(Slider::new(&mut m.relaxation, 1.0..=1.99));
+        ui.end_row();
+        ui.label("refine steps");
+        ui.add(Slider::new(&mut m.refine_steps, 0..=64));
+        ui.end_row();
+        march_choice_rows(ui, m);
+    });
+}
+
+/// The march grid's last rows: the normals' method and the precision.
+fn march_choice_rows(ui: &mut Ui, m: &mut MarchSpec) {
+    ui.label("normals");
+    ComboBox::from_id_salt("normals")
+        .selected_text(format!("{:?}", m.normal))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut m.normal, NormalMethod::Central, "Central");
+            ui.selectable_value(&mut m.normal, NormalMethod::Forward, "Forward");
+        });
+    ui.end_row();
+    ui.label("precision").on_hover_text(
+        "f64 for deep zooms (fields of view below about 0.01 degrees): about twice \
+         as slow in SIMD packets (one ray at a time without AVX2); needs the sphere \
+         method",
+    );
+    ComboBox::from_id_salt("precision")
+        .selected_text(format!("{:?}", m.precision))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut m.precision, Precision::F32, "F32");
+            ui.selectable_value(&mut m.precision, Precision::F64, "F64");
+        });
+    ui.end_row();
 }
 
 fn light_editor(ui: &mut Ui, i: usize, light: &mut Light) {
