@@ -10,10 +10,14 @@
 mod app;
 pub mod bench;
 pub mod camera;
+mod dialogs;
+mod document;
 pub mod export;
 pub mod files;
 pub mod history;
+mod input;
 pub mod panel;
+mod picture;
 pub mod preview;
 
 use marcher_core::Scene;
