@@ -4,7 +4,7 @@
 //!
 //! The pieces that need no window are modules of their own and unit-tested: the camera
 //! controls ([`camera`]), the progressive renderer ([`preview`]), undo/redo ([`history`]),
-//! files and presets ([`files`]), PNG export ([`export`]) and the bench path ([`bench`]).
+//! files and presets ([`files`]), PNG export ([`export`]) and the bench path ([`bench`](mod@bench)).
 #![warn(missing_docs)]
 
 mod app;
