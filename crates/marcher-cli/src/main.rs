@@ -233,18 +233,22 @@ fn target_of(out: &Path) -> Result<Target, Failure> {
 }
 
 /// Refuses (exit 2) outputs that are inputs of the run, or one file twice.
-fn check_distinct(loaded: &marcher_scene::Loaded, outputs: &[&Path]) -> Result<(), Failure> {
+fn check_distinct(
+    loaded: &marcher_scene::Loaded,
+    outputs: &[(&Path, &Target)],
+) -> Result<(), Failure> {
     marcher_render::output::check_distinct(&loaded.inputs, outputs).map_err(bad_input)
 }
 
 fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
     let loaded = load(input, false)?;
-    check_distinct(&loaded, &[output])?;
     let target = target_of(output)?;
+    check_distinct(&loaded, &[(output, &target)])?;
     let text = marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input));
-    let written =
-        marcher_render::output::stage(&target, |w| std::io::Write::write_all(w, text.as_bytes()))
-            .and_then(|(staged, _)| staged.commit());
+    let written = marcher_render::output::stage(&target, None, |w| {
+        std::io::Write::write_all(w, text.as_bytes())
+    })
+    .and_then(|(staged, _)| staged.commit());
     written
         .map(|_| ())
         .map_err(|e| runtime(format!("{}: cannot write: {e}", shown(output))))
@@ -267,32 +271,34 @@ fn scene_of(
         height: args.height,
         samples: args.samples,
     };
-    marcher_render::setup::prepare(&loaded.scene, &overrides, args.aovs.is_some()).map_err(|e| {
-        bad_input(match e {
-            SetupError::Invalid {
-                violation,
-                by: Some(flag),
-            } => {
-                format!("--{flag}: {}", violation.message)
-            }
-            SetupError::Invalid {
-                violation,
-                by: None,
-            } => loaded
-                .error_at(&violation.field, violation.message)
-                .to_string(),
-            SetupError::TooLarge {
-                by: Some(flag),
-                error,
-                ..
-            } => format!("--{flag}: {error}"),
-            SetupError::TooLarge {
-                field,
-                by: None,
-                error,
-            } => loaded.error_at(field, error.to_string()).to_string(),
-        })
-    })
+    marcher_render::setup::prepare(&loaded.scene, &overrides, args.aovs.is_some(), None).map_err(
+        |e| {
+            bad_input(match e {
+                SetupError::Invalid {
+                    violation,
+                    by: Some(flag),
+                } => {
+                    format!("--{flag}: {}", violation.message)
+                }
+                SetupError::Invalid {
+                    violation,
+                    by: None,
+                } => loaded
+                    .error_at(&violation.field, violation.message)
+                    .to_string(),
+                SetupError::TooLarge {
+                    by: Some(flag),
+                    error,
+                    ..
+                } => format!("--{flag}: {error}"),
+                SetupError::TooLarge {
+                    field,
+                    by: None,
+                    error,
+                } => loaded.error_at(field, error.to_string()).to_string(),
+            })
+        },
+    )
 }
 
 fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
@@ -315,14 +321,14 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     }
     let scene = scene_of(&loaded, &args)?;
     let (w, h) = (scene.image.width, scene.image.height);
-    let mut outputs = vec![args.output.as_path()];
-    outputs.extend(args.aovs.as_deref());
-    check_distinct(&loaded, &outputs)?;
     let png_target = target_of(&args.output)?;
-    // The EXR's path is checked now too, so that a bad one fails before the render.
-    if let Some(exr) = &args.aovs {
-        target_of(exr)?;
+    // The EXR's target is found now too, so that a bad one fails before the render.
+    let exr_target = args.aovs.as_deref().map(target_of).transpose()?;
+    let mut outputs = vec![(args.output.as_path(), &png_target)];
+    if let (Some(exr), Some(target)) = (&args.aovs, &exr_target) {
+        outputs.push((exr.as_path(), target));
     }
+    check_distinct(&loaded, &outputs)?;
 
     let bar = progress_bar(&args, w, h);
     let progress = |done: usize, _total: usize| {
@@ -332,7 +338,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     };
     let toml = marcher_scene::to_toml_string(&scene);
     let checkpoint = if args.resume {
-        Some(open_checkpoint(&png_target, &toml, h, &args)?)
+        Some(open_checkpoint(&png_target, &scene, &toml, h, &args)?)
     } else {
         None
     };
@@ -373,7 +379,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             Some(_) => format!(", EXR {}", ms(t_exr)),
             None => String::new(),
         };
-        println!(
+        let line = format!(
             "timings (ms): thread pool {}, scene {}, render {}, PNG end {}, fsync {}, rename {}{exr}, total {}",
             ms(t_pool),
             ms(t_scene),
@@ -383,6 +389,12 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             ms(w.rename),
             ms(started.elapsed()),
         );
+        // Where the PNG itself went to standard output, nothing else may follow it there.
+        if png_target.is_stdout() {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
     }
     Ok(())
 }
@@ -434,7 +446,11 @@ impl Run<'_> {
         )
         .map_err(|e| match e {
             StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
-            StreamError::Render(RenderError::Cancelled) => interrupted(args),
+            StreamError::Render(RenderError::Cancelled) => interrupted(args, self.png),
+            // Ctrl-C while waiting for a pipe's reader.
+            StreamError::Rows(e) if e.kind() == std::io::ErrorKind::Interrupted => {
+                interrupted(args, self.png)
+            }
             StreamError::Render(e) => runtime(e),
             StreamError::Rows(e) => cannot_write(&args.output, e),
         })?;
@@ -451,7 +467,7 @@ impl Run<'_> {
         };
         let t_exr = start.elapsed();
         if opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            return Err(interrupted(args));
+            return Err(interrupted(args, self.png));
         }
         streamed.write.rename = png.commit().map_err(|e| cannot_write(&args.output, e))?;
         if let (Some(staged), Some(path)) = (exr, &args.aovs) {
@@ -472,7 +488,7 @@ impl Run<'_> {
             shown(&self.args.output),
             rays / secs.max(1e-9) / 1e6
         );
-        if is_stdout(self.png) {
+        if self.png.is_stdout() {
             eprintln!("{summary}");
         } else {
             println!("{summary}");
@@ -484,6 +500,7 @@ impl Run<'_> {
 /// of the render it already holds.
 fn open_checkpoint(
     target: &Target,
+    scene: &marcher_core::Scene,
     toml: &str,
     height: u32,
     args: &RenderArgs,
@@ -498,7 +515,8 @@ fn open_checkpoint(
     let path = file.with_file_name(format!(".{name}.resume"));
     // What decides the pixels kept: the complete scene and whether the AOVs are.
     let aovs = args.aovs.is_some();
-    let (checkpoint, found) = marcher_render::resume::Checkpoint::open(&path, toml, aovs)
+    let key = marcher_render::resume::key_of(scene, toml);
+    let (checkpoint, found) = marcher_render::resume::Checkpoint::open(&path, &key, aovs)
         .map_err(|e| runtime(format!("{}: cannot keep a checkpoint: {e}", shown(&path))))?;
     if !args.quiet {
         use marcher_render::resume::Found;
@@ -517,30 +535,15 @@ fn open_checkpoint(
     Ok(checkpoint)
 }
 
-/// Whether `target` is this process's standard output (`-o /dev/stdout`, or its terminal
-/// or pipe by another name).
-fn is_stdout(target: &Target) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    let Target::Direct(path) = target else {
-        return false;
-    };
-    let Ok(out) = std::fs::metadata(path) else {
-        return false;
-    };
-    use std::os::fd::AsFd;
-    let Ok(fd) = std::io::stdout().as_fd().try_clone_to_owned() else {
-        return false;
-    };
-    std::fs::File::from(fd)
-        .metadata()
-        .is_ok_and(|m| m.dev() == out.dev() && m.ino() == out.ino())
-}
-
 /// The failure of an interrupted render (exit 130).
-fn interrupted(args: &RenderArgs) -> Failure {
+fn interrupted(args: &RenderArgs, target: &Target) -> Failure {
+    let what = match target {
+        Target::Replace(_) => "was not written (an earlier file there is as it was)",
+        Target::Direct(_) | Target::Descriptor(..) => "got part of the PNG at most",
+    };
     Failure {
         code: 130,
-        message: format!("interrupted; {} was not written", shown(&args.output)),
+        message: format!("interrupted; {} {what}", shown(&args.output)),
     }
 }
 

@@ -641,3 +641,102 @@ fn resume_says_what_it_found_and_starts_over_for_another_scene() {
     assert_code(&o, 2);
     assert!(err(&o).contains("--resume"), "{}", err(&o));
 }
+
+#[test]
+fn standard_output_by_name_is_written_through_its_descriptor_even_onto_a_file() {
+    let d = TempDir::new("stdout_file");
+    std::os::unix::fs::symlink("/proc/self/fd/1", d.path("fd1")).unwrap();
+    let fd1 = d.path("fd1");
+    // Standard output appending to a file that already holds a line (a shell's `>>`):
+    // the PNG follows the line, the file is not replaced, the timings go to stderr.
+    let log = d.write("log.bin", b"earlier line\n");
+    let appending = fs::OpenOptions::new().append(true).open(&log).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["render", SPHERE, "-o", s(&fd1), "--timings"])
+        .args(TINY)
+        .stdout(appending)
+        .output()
+        .unwrap();
+    assert_code(&o, 0);
+    let bytes = fs::read(&log).unwrap();
+    assert!(
+        bytes.starts_with(b"earlier line\n\x89PNG"),
+        "{:?}",
+        &bytes[..20.min(bytes.len())]
+    );
+    assert!(bytes.ends_with(b"IEND\xaeB`\x82"), "text after the PNG");
+    assert!(err(&o).contains("timings (ms)"), "{}", err(&o));
+    assert_eq!(d.entries(), ["fd1", "log.bin"]);
+}
+
+#[test]
+fn a_link_to_the_other_output_is_the_same_output_and_null_takes_both() {
+    let d = TempDir::new("link_other");
+    std::os::unix::fs::symlink("out.png", d.path("link.exr")).unwrap();
+    let (png, exr) = (d.path("out.png"), d.path("link.exr"));
+    let o = run(&["render", SPHERE, "-o", s(&png), "--aovs", s(&exr)]);
+    assert_code(&o, 2);
+    assert!(err(&o).contains("is also the output"), "{}", err(&o));
+    assert!(!png.exists());
+    if let Some(null) = device_copy(&d.path("null"), 1, 3) {
+        let mut args = vec![
+            "render",
+            SPHERE,
+            "-o",
+            s(&null),
+            "--aovs",
+            s(&null),
+            "--quiet",
+        ];
+        args.extend_from_slice(&TINY);
+        assert_code(&run(&args), 0);
+        assert!(is_char_device(&null));
+    }
+}
+
+#[test]
+fn sigterm_ends_a_wait_for_a_pipes_reader() {
+    let d = TempDir::new("fifo_wait");
+    let pipe = fifo(&d.path("pipe"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["render", SPHERE, "-o", s(&pipe), "--quiet"])
+        .args(TINY)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "it did not wait for a reader"
+    );
+    // SAFETY: sends a signal to the child's process id; no memory is involved.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) },
+        0
+    );
+    let sent = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if sent.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            panic!("still waiting for a reader 10 s after SIGTERM");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_code(&o, 130);
+}
+
+#[test]
+fn a_link_at_the_checkpoints_name_is_not_followed() {
+    let d = TempDir::new("resume_link");
+    let victim = d.write("victim.txt", b"precious");
+    std::os::unix::fs::symlink("victim.txt", d.path(".o.png.resume")).unwrap();
+    let out = d.path("o.png");
+    let mut args = vec!["render", SPHERE, "-o", s(&out), "--resume"];
+    args.extend_from_slice(&TINY);
+    let o = run(&args);
+    assert_code(&o, 1);
+    assert!(err(&o).contains("not a regular file"), "{}", err(&o));
+    assert_eq!(fs::read(&victim).unwrap(), b"precious");
+    assert!(!out.exists());
+}

@@ -271,13 +271,19 @@ fn render<'py>(
         )),
         None => None,
     };
+    let region = region.map(|(x, y, width, height)| Region {
+        x,
+        y,
+        width,
+        height,
+    });
     let overrides = marcher_render::setup::Overrides {
         width,
         height,
         samples,
     };
-    let s =
-        marcher_render::setup::prepare(&scene.inner, &overrides, aovs).map_err(|e| match e {
+    let s = marcher_render::setup::prepare(&scene.inner, &overrides, aovs, region.as_ref())
+        .map_err(|e| match e {
             marcher_render::setup::SetupError::Invalid { .. } => SceneError::new_err(e.to_string()),
             marcher_render::setup::SetupError::TooLarge { .. } => {
                 PyValueError::new_err(e.to_string())
@@ -294,12 +300,6 @@ fn render<'py>(
     };
     marcher_render::setup::check_threads(threads)
         .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
-    let region = region.map(|(x, y, width, height)| Region {
-        x,
-        y,
-        width,
-        height,
-    });
     let film = render_cancellable(py, &s, threads, aovs, region)?;
     film_to_numpy(py, film)
 }

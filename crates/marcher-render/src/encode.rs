@@ -231,7 +231,7 @@ pub fn stage_png_while_rendering(
         sixteen: bit_depth == 16,
     };
     let mut outcome = None;
-    let written = stage(target, |w| {
+    let written = stage(target, opts.cancel, |w| {
         png_stream(w, format, scene_toml, |stream| {
             let mut samples = vec![0u8; format.row_bytes()];
             let mut write = |row: &[[f32; 3]]| {
@@ -342,10 +342,10 @@ pub fn stage_exr(path: &Path, film: &Film) -> std::io::Result<Staged> {
     );
     let image = Image::from_layer(layer);
     let target = Target::of(path).map_err(std::io::Error::other)?;
-    let (staged, _) = stage(&target, |w| match target {
+    let (staged, _) = stage(&target, None, |w| match target {
         Target::Replace(_) => image.write().to_buffered(w).map_err(io_other),
         // A pipe cannot seek back to the offset tables: the file is made in memory first.
-        Target::Direct(_) => {
+        Target::Direct(_) | Target::Descriptor(..) => {
             let mut bytes = std::io::Cursor::new(Vec::new());
             image.write().to_buffered(&mut bytes).map_err(io_other)?;
             w.write_all(bytes.get_ref())

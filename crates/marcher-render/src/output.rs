@@ -15,6 +15,7 @@
 use std::fs::File;
 use std::io::Write;
 use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// Most symbolic links followed from an output path to its file.
@@ -61,6 +62,50 @@ pub enum Target {
     Replace(PathBuf),
     /// A character device or a pipe, written in place: the path as given.
     Direct(PathBuf),
+    /// This process's standard output (1) or error (2), named by a path that leads to its
+    /// descriptor (`/dev/stdout`, `/proc/self/fd/1`, a link to one): written through the
+    /// descriptor itself, at its offset and with its flags (`>>` appends), whatever it is
+    /// (a terminal, a pipe, a file), and never renamed over.
+    Descriptor(u8, PathBuf),
+}
+
+/// Whether `path` names this process's descriptor 1 or 2 directly (`/dev/stdout`,
+/// `/dev/fd/2`, `/proc/self/fd/1`, `/proc/<this pid>/fd/1`).
+fn descriptor_named(path: &Path) -> Option<u8> {
+    let text = path.to_str()?;
+    match text {
+        "/dev/stdout" => return Some(1),
+        "/dev/stderr" => return Some(2),
+        _ => {}
+    }
+    let pid = std::process::id().to_string();
+    let fd = text
+        .strip_prefix("/dev/fd/")
+        .or_else(|| text.strip_prefix("/proc/self/fd/"))
+        .or_else(|| text.strip_prefix("/proc/thread-self/fd/"))
+        .or_else(|| {
+            text.strip_prefix("/proc/")?
+                .strip_prefix(pid.as_str())?
+                .strip_prefix("/fd/")
+        })?;
+    match fd {
+        "1" => Some(1),
+        "2" => Some(2),
+        _ => None,
+    }
+}
+
+/// The descriptor 1 or 2 that `path` leads to through its links, if it does.
+fn leads_to_descriptor(path: &Path) -> Option<u8> {
+    let mut at = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        if let Some(fd) = descriptor_named(&at) {
+            return Some(fd);
+        }
+        let link = std::fs::read_link(&at).ok()?;
+        at = folder_of(&at).join(link);
+    }
+    None
 }
 
 impl Target {
@@ -76,6 +121,17 @@ impl Target {
             path: shown.clone(),
             kind,
         };
+        if let Some(fd) = leads_to_descriptor(path) {
+            return Ok(Target::Descriptor(fd, path.to_path_buf()));
+        }
+        // A path ending in a separator names a folder, even where none is yet.
+        if path
+            .as_os_str()
+            .to_string_lossy()
+            .ends_with(std::path::MAIN_SEPARATOR)
+        {
+            return Err(refused("a folder's name (it ends in a separator)"));
+        }
         match std::fs::metadata(path) {
             Ok(meta) => {
                 let kind = meta.file_type();
@@ -144,7 +200,26 @@ impl Target {
     /// The path written to (for a replaced file, the file itself).
     pub fn path(&self) -> &Path {
         match self {
-            Target::Replace(p) | Target::Direct(p) => p,
+            Target::Replace(p) | Target::Direct(p) | Target::Descriptor(_, p) => p,
+        }
+    }
+
+    /// Whether the output is this process's standard output.
+    pub fn is_stdout(&self) -> bool {
+        matches!(self, Target::Descriptor(1, _))
+    }
+
+    /// What decides whether two outputs are one: the resolved file of a replaced one, the
+    /// device and inode of an existing file, the descriptor of a descriptor; `None` for a
+    /// character device or pipe written in place (`/dev/null` may take two outputs).
+    fn key(&self) -> Option<OutputKey> {
+        match self {
+            Target::Replace(p) => Some(match identity(p) {
+                Some(id) => OutputKey::File(id),
+                None => OutputKey::New(resolved(p)),
+            }),
+            Target::Direct(_) => None,
+            Target::Descriptor(fd, _) => Some(OutputKey::Descriptor(*fd)),
         }
     }
 }
@@ -169,6 +244,17 @@ fn resolved(path: &Path) -> PathBuf {
     }
 }
 
+/// See [`Target::key`].
+#[derive(PartialEq)]
+enum OutputKey {
+    #[cfg(unix)]
+    File((u64, u64)),
+    #[cfg(not(unix))]
+    File(PathBuf),
+    New(PathBuf),
+    Descriptor(u8),
+}
+
 /// The device and inode of an existing file (links followed).
 #[cfg(unix)]
 fn identity(path: &Path) -> Option<(u64, u64)> {
@@ -181,13 +267,15 @@ fn identity(path: &Path) -> Option<PathBuf> {
     std::fs::canonicalize(path).ok()
 }
 
-/// Refuses a run whose output is one of its `inputs`, or whose `outputs` name one file
-/// twice: files are compared by device and inode where they exist (however they are
-/// spelt, through links or hard links), by their resolved paths where they do not yet.
-pub fn check_distinct(inputs: &[PathBuf], outputs: &[&Path]) -> Result<(), OutputError> {
-    for (i, out) in outputs.iter().enumerate() {
+/// Refuses a run whose output is one of its `inputs`, or whose outputs (each its path as
+/// given and its [`Target`]) are one file twice: existing files are compared by device and
+/// inode (however they are spelt, through links or hard links), new ones by where they will
+/// be made. Character devices and pipes may take several outputs (`/dev/null`).
+pub fn check_distinct(inputs: &[PathBuf], outputs: &[(&Path, &Target)]) -> Result<(), OutputError> {
+    for (i, (out, target)) in outputs.iter().enumerate() {
         let shown = marcher_scene::input::shown(out);
-        if let Some(id) = identity(out)
+        if let Target::Replace(file) = target
+            && let Some(id) = identity(file)
             && let Some(input) = inputs.iter().find(|p| identity(p).as_ref() == Some(&id))
         {
             return Err(OutputError::SameFile {
@@ -198,20 +286,18 @@ pub fn check_distinct(inputs: &[PathBuf], outputs: &[&Path]) -> Result<(), Outpu
                 ),
             });
         }
-        for other in &outputs[..i] {
-            let same = match (identity(out), identity(other)) {
-                (Some(a), Some(b)) => a == b,
-                _ => resolved(out) == resolved(other),
-            };
-            if same {
-                return Err(OutputError::SameFile {
-                    path: shown,
-                    why: format!(
-                        "is also the output {}; one would overwrite the other (choose two files)",
-                        marcher_scene::input::shown(other)
-                    ),
-                });
-            }
+        let Some(key) = target.key() else { continue };
+        if let Some((other, _)) = outputs[..i]
+            .iter()
+            .find(|(_, t)| t.key().as_ref() == Some(&key))
+        {
+            return Err(OutputError::SameFile {
+                path: shown,
+                why: format!(
+                    "is also the output {}; one would overwrite the other (choose two files)",
+                    marcher_scene::input::shown(other)
+                ),
+            });
         }
     }
     Ok(())
@@ -274,25 +360,18 @@ pub struct WriteTimes {
 /// (a device or pipe keeps what it was sent).
 pub fn stage(
     target: &Target,
+    cancel: Option<&AtomicBool>,
     fill: impl FnOnce(&mut std::io::BufWriter<Writeback>) -> std::io::Result<()>,
 ) -> std::io::Result<(Staged, WriteTimes)> {
     let start = Instant::now();
     let (file, temp) = match target {
         Target::Replace(path) => {
             remove_stale_temporaries(path);
-            let temp = temp_sibling(path);
-            // A stale file of this very name (a process id used again) is ours to replace;
-            // anything else there is left alone and the creation fails.
-            if std::fs::symlink_metadata(&temp).is_ok_and(|m| m.is_file()) {
-                let _ = std::fs::remove_file(&temp);
-            }
-            let file = std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&temp)?;
+            let (file, temp) = create_temporary(path)?;
             (file, Some(temp))
         }
-        Target::Direct(path) => (std::fs::OpenOptions::new().write(true).open(path)?, None),
+        Target::Direct(path) => (open_in_place(path, cancel)?, None),
+        Target::Descriptor(fd, _) => (descriptor(*fd)?, None),
     };
     let staged = Staged {
         temp,
@@ -323,14 +402,89 @@ pub(crate) fn write_atomically(
     fill: impl FnOnce(&mut std::io::BufWriter<Writeback>) -> std::io::Result<()>,
 ) -> std::io::Result<WriteTimes> {
     let target = Target::of(path).map_err(std::io::Error::other)?;
-    let (staged, mut times) = stage(&target, fill)?;
+    let (staged, mut times) = stage(&target, None, fill)?;
     times.rename = staged.commit()?;
     Ok(times)
 }
 
-/// The temporary file's name for an output `path`, this process's: `.NAME.PID.tmp`.
-fn temp_sibling(path: &Path) -> PathBuf {
-    path.with_file_name(format!("{}{}.tmp", temp_prefix(path), std::process::id()))
+/// Temporary files made by this process so far, so that each has a name of its own (two
+/// outputs of one run, or two threads writing one path, never share one).
+static TEMPORARIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// A new temporary file beside `path`, `.NAME.PID.N.tmp`, made exclusively (a name that is
+/// taken, by anything, is passed over for the next).
+fn create_temporary(path: &Path) -> std::io::Result<(File, PathBuf)> {
+    loop {
+        let n = TEMPORARIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let temp = path.with_file_name(format!(
+            "{}{}.{n}.tmp",
+            temp_prefix(path),
+            std::process::id()
+        ));
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)
+        {
+            Ok(f) => return Ok((f, temp)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// Opens a character device or a pipe for writing. A pipe without a reader is waited for,
+/// but without blocking, so that `cancel` (Ctrl-C) still ends the wait.
+fn open_in_place(path: &Path, cancel: Option<&AtomicBool>) -> std::io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        loop {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .custom_flags(libc::O_NONBLOCK)
+                .open(path)
+            {
+                Ok(f) => {
+                    // Written to blocking from here on, as any file.
+                    use std::os::fd::AsRawFd;
+                    // SAFETY: fcntl on a descriptor this function owns; no memory involved.
+                    unsafe {
+                        let flags = libc::fcntl(f.as_raw_fd(), libc::F_GETFL);
+                        libc::fcntl(f.as_raw_fd(), libc::F_SETFL, flags & !libc::O_NONBLOCK);
+                    }
+                    return Ok(f);
+                }
+                // A FIFO that no one reads yet.
+                Err(e) if e.raw_os_error() == Some(libc::ENXIO) => {
+                    if cancel.is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+                        return Err(std::io::Error::new(
+                            std::io::ErrorKind::Interrupted,
+                            "interrupted while waiting for a reader",
+                        ));
+                    }
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = cancel;
+        std::fs::OpenOptions::new().write(true).open(path)
+    }
+}
+
+/// A file of this process's descriptor 1 or 2 (a duplicate: closing it leaves the
+/// original open).
+fn descriptor(fd: u8) -> std::io::Result<File> {
+    use std::os::fd::AsFd;
+    let owned = match fd {
+        1 => std::io::stdout().as_fd().try_clone_to_owned()?,
+        _ => std::io::stderr().as_fd().try_clone_to_owned()?,
+    };
+    Ok(File::from(owned))
 }
 
 /// `.NAME.` with NAME cut to [`MAX_TEMP_NAME`] bytes (on a character boundary).
@@ -347,8 +501,10 @@ fn temp_prefix(path: &Path) -> String {
 }
 
 /// Removes the temporary files of `path` left by processes that no longer run (killed
-/// before they could clean up): regular files named `.NAME.PID.tmp` beside it whose PID
-/// is not a running process.
+/// before they could clean up): regular files named `.NAME.PID.N.tmp` beside it whose PID
+/// is not a running process (this process's own are never touched). A process of another
+/// PID namespace sharing the folder (a container) is not seen, so two containers should
+/// not write one output at once.
 fn remove_stale_temporaries(path: &Path) {
     let prefix = temp_prefix(path);
     let Ok(entries) = std::fs::read_dir(folder_of(path)) else {
@@ -356,11 +512,19 @@ fn remove_stale_temporaries(path: &Path) {
     };
     for entry in entries.flatten() {
         let name = entry.file_name();
+        // `PID.N` (or `PID`, the form before the counter), and nothing else.
         let Some(pid) = name
             .to_str()
             .and_then(|n| n.strip_prefix(&prefix))
             .and_then(|n| n.strip_suffix(".tmp"))
-            .and_then(|n| n.parse::<u32>().ok())
+            .and_then(|n| {
+                let (pid, n) = n.split_once('.').unwrap_or((n, "0"));
+                n.bytes()
+                    .all(|b| b.is_ascii_digit())
+                    .then_some(pid)?
+                    .parse::<u32>()
+                    .ok()
+            })
         else {
             continue;
         };
@@ -536,7 +700,7 @@ mod tests {
         let d = Dir::new("staged");
         let p = d.0.join("out.png");
         std::fs::write(&p, b"old").unwrap();
-        let (staged, _) = stage(&Target::of(&p).unwrap(), |w| w.write_all(b"new")).unwrap();
+        let (staged, _) = stage(&Target::of(&p).unwrap(), None, |w| w.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         drop(staged);
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
@@ -545,7 +709,7 @@ mod tests {
             1,
             "a temporary file is left"
         );
-        let (staged, _) = stage(&Target::of(&p).unwrap(), |w| w.write_all(b"new")).unwrap();
+        let (staged, _) = stage(&Target::of(&p).unwrap(), None, |w| w.write_all(b"new")).unwrap();
         staged.commit().unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
     }
@@ -574,6 +738,39 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"png");
     }
 
+    /// Two outputs whose names agree in their first 200 bytes, written in one run: each
+    /// temporary file is its own, so neither output gets the other's bytes.
+    #[test]
+    fn outputs_sharing_a_long_prefix_keep_their_own_bytes() {
+        let d = Dir::new("prefix");
+        let stem = "a".repeat(210);
+        let (png, exr) = (
+            d.0.join(format!("{stem}.png")),
+            d.0.join(format!("{stem}.exr")),
+        );
+        let (a, _) = stage(&Target::of(&png).unwrap(), None, |w| w.write_all(b"png")).unwrap();
+        let (b, _) = stage(&Target::of(&exr).unwrap(), None, |w| w.write_all(b"exr")).unwrap();
+        a.commit().unwrap();
+        b.commit().unwrap();
+        assert_eq!(std::fs::read(&png).unwrap(), b"png");
+        assert_eq!(std::fs::read(&exr).unwrap(), b"exr");
+    }
+
+    #[test]
+    fn names_of_the_standard_streams_are_their_descriptors() {
+        assert_eq!(descriptor_named(Path::new("/dev/stdout")), Some(1));
+        assert_eq!(descriptor_named(Path::new("/proc/self/fd/2")), Some(2));
+        let own = format!("/proc/{}/fd/1", std::process::id());
+        assert_eq!(descriptor_named(Path::new(&own)), Some(1));
+        assert_eq!(descriptor_named(Path::new("/proc/1/fd/1")), None);
+        assert_eq!(descriptor_named(Path::new("/dev/fd/3")), None);
+        let d = Dir::new("descriptor");
+        std::os::unix::fs::symlink("/proc/self/fd/1", d.0.join("out")).unwrap();
+        assert!(Target::of(&d.0.join("out")).unwrap().is_stdout());
+        let e = Target::of(Path::new("no-such-folder/")).unwrap_err();
+        assert!(e.to_string().contains("ends in a separator"), "{e}");
+    }
+
     #[test]
     fn the_same_file_twice_is_refused() {
         let d = Dir::new("same");
@@ -582,13 +779,23 @@ mod tests {
         std::fs::hard_link(&a, d.0.join("hard.toml")).unwrap();
         std::os::unix::fs::symlink("a.toml", d.0.join("soft.toml")).unwrap();
         let inputs = [a.clone()];
+        let check = |paths: &[PathBuf]| {
+            let targets: Vec<Target> = paths.iter().map(|p| Target::of(p).unwrap()).collect();
+            let pairs: Vec<(&Path, &Target)> =
+                paths.iter().map(PathBuf::as_path).zip(&targets).collect();
+            check_distinct(&inputs, &pairs)
+        };
         for out in ["a.toml", "hard.toml", "soft.toml"] {
-            let e = check_distinct(&inputs, &[&d.0.join(out)]).unwrap_err();
+            let e = check(&[d.0.join(out)]).unwrap_err();
             assert!(e.to_string().contains("is the input"), "{out}: {e}");
         }
         let (x, y) = (d.0.join("new.png"), d.0.join("./new.png"));
-        let e = check_distinct(&inputs, &[&x, &y]).unwrap_err();
+        let e = check(&[x.clone(), y]).unwrap_err();
         assert!(e.to_string().contains("is also the output"), "{e}");
-        check_distinct(&inputs, &[&x, &d.0.join("new.exr")]).unwrap();
+        check(&[x.clone(), d.0.join("new.exr")]).unwrap();
+        // A link to the other output, not there yet: one file.
+        std::os::unix::fs::symlink("new.png", d.0.join("link.exr")).unwrap();
+        let e = check(&[x.clone(), d.0.join("link.exr")]).unwrap_err();
+        assert!(e.to_string().contains("is also the output"), "{e}");
     }
 }

@@ -9,14 +9,34 @@
 //! either run. A record cut short by a kill, or damaged, ends the file: it and anything
 //! after it are rendered again.
 
-use marcher_core::PixelValue;
+use marcher_core::{PixelValue, Scene};
 use std::collections::HashMap;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-const MAGIC: &[u8; 16] = b"marcher resume 1";
+const MAGIC: &[u8; 16] = b"marcher resume 2";
+
+/// What decides a render's pixels, as a checkpoint's key: the complete scene (`toml`, as
+/// embedded in its PNG), the version of Marcher (another version may render other bits),
+/// and a CRC-32 of the texture's texels (the scene names its file, whose content may
+/// change under the same name).
+pub fn key_of(scene: &Scene, toml: &str) -> String {
+    let texture = scene.orbit_trap.texture_image.as_ref().map(|t| {
+        let mut h = crc32fast::Hasher::new();
+        for v in t.texels() {
+            for c in v.to_array() {
+                h.update(&c.to_le_bytes());
+            }
+        }
+        h.finalize()
+    });
+    format!(
+        "marcher {}\ntexture {texture:?}\n{toml}",
+        env!("CARGO_PKG_VERSION")
+    )
+}
 
 /// Bytes of one pixel in a record: colour, and with AOVs depth, normal and steps.
 fn pixel_bytes(aovs: bool) -> usize {
@@ -29,7 +49,9 @@ pub struct Checkpoint {
     path: PathBuf,
     aovs: bool,
     file: Mutex<File>,
-    saved: Mutex<HashMap<u32, (u32, Vec<u8>)>>,
+    /// Where each saved band's pixels are in the file, by its first row: its rows and the
+    /// offset of its pixels (read when the band is restored, not held in memory).
+    saved: Mutex<HashMap<u32, (u32, u64)>>,
     restored_rows: std::sync::atomic::AtomicUsize,
 }
 
@@ -61,14 +83,18 @@ impl Checkpoint {
         header.push(aovs as u8);
         header.extend_from_slice(&(key.len() as u64).to_le_bytes());
         header.extend_from_slice(key.as_bytes());
-        let existing = match marcher_scene::input::open_regular(path) {
-            Ok(f) => Some(f),
-            Err(marcher_scene::input::InputError::Io { source, .. })
-                if source.kind() == std::io::ErrorKind::NotFound =>
-            {
-                None
+        // Only a regular file is a checkpoint: a link there is not followed (it could
+        // lead anywhere), a device or anything else is refused.
+        let existing = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.is_file() => Some(no_follow(path, false)?),
+            Ok(_) => {
+                return Err(std::io::Error::other(format!(
+                    "{} is not a regular file; remove it to start over",
+                    marcher_scene::input::shown(path)
+                )));
             }
-            Err(e) => return Err(std::io::Error::other(e.to_string())),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(e),
         };
         let mut saved = HashMap::new();
         let mut found = Found::Nothing;
@@ -77,23 +103,17 @@ impl Checkpoint {
             let mut head = vec![0u8; header.len()];
             if f.read_exact(&mut head).is_ok() && head == header {
                 good_end = header.len() as u64;
-                let mut rows_done = 0;
-                while let Some((y, rows, data, end)) = read_record(&mut f, good_end, aovs) {
-                    rows_done += rows as usize;
-                    saved.insert(y, (rows, data));
+                while let Some((y, rows, data_at, end)) = read_record(&mut f, good_end, aovs) {
+                    // A band saved twice (a run killed while resuming) counts once.
+                    saved.insert(y, (rows, data_at));
                     good_end = end;
                 }
-                found = Found::Rows(rows_done);
+                found = Found::Rows(saved.values().map(|(rows, _)| *rows as usize).sum());
             } else {
                 found = Found::Other;
             }
         }
-        let mut file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(path)?;
+        let mut file = no_follow(path, true)?;
         if good_end == 0 {
             file.set_len(0)?;
             file.write_all(&header)?;
@@ -129,13 +149,25 @@ impl Checkpoint {
     /// has it (taken out of it: each band is restored once).
     pub(crate) fn restore(&self, y: u32, rows: u32, width: u32) -> Option<Vec<PixelValue>> {
         let mut saved = self.saved.lock().unwrap_or_else(|e| e.into_inner());
-        let (r, data) = saved.get(&y)?;
-        let n = rows as usize * width as usize;
-        if *r != rows || data.len() != n * pixel_bytes(self.aovs) {
+        let &(r, at) = saved.get(&y)?;
+        if r != rows {
             return None;
         }
-        let (_, data) = saved.remove(&y)?;
+        saved.remove(&y);
         drop(saved);
+        let mut data = vec![0u8; rows as usize * width as usize * pixel_bytes(self.aovs)];
+        {
+            let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
+            // The record's width must be the band's (its header is just before its pixels).
+            let mut head = [0u8; 4];
+            file.seek(SeekFrom::Start(at - 4)).ok()?;
+            file.read_exact(&mut head).ok()?;
+            if u32::from_le_bytes(head) != width {
+                return None;
+            }
+            file.read_exact(&mut data).ok()?;
+            file.seek(SeekFrom::End(0)).ok()?;
+        }
         self.restored_rows
             .fetch_add(rows as usize, std::sync::atomic::Ordering::Relaxed);
         let f = |b: &[u8]| f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
@@ -191,9 +223,32 @@ impl Checkpoint {
     }
 }
 
-/// The record at `at` of `f`, if it is whole and its CRC matches: (y, rows, pixel data,
-/// the offset after it).
-fn read_record(f: &mut File, at: u64, aovs: bool) -> Option<(u32, u32, Vec<u8>, u64)> {
+/// `path` opened for reading (and with `create`, writing, made where it is not), never
+/// through a symbolic link.
+fn no_follow(path: &Path, create: bool) -> std::io::Result<File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    if create {
+        options.write(true).create(true).truncate(false);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(std::io::Error::other(format!(
+            "{} is not a regular file",
+            marcher_scene::input::shown(path)
+        )));
+    }
+    Ok(file)
+}
+
+/// The record at `at` of `f`, if it is whole and its CRC matches: (y, rows, the offset of
+/// its pixels, the offset after it). The pixels are read to check the CRC, then dropped.
+fn read_record(f: &mut File, at: u64, aovs: bool) -> Option<(u32, u32, u64, u64)> {
     f.seek(SeekFrom::Start(at)).ok()?;
     let mut head = [0u8; 12];
     f.read_exact(&mut head).ok()?;
@@ -213,7 +268,7 @@ fn read_record(f: &mut File, at: u64, aovs: bool) -> Option<(u32, u32, Vec<u8>, 
     let mut h = crc32fast::Hasher::new();
     h.update(&head);
     h.update(&data);
-    (h.finalize() == u32::from_le_bytes(crc)).then_some((y, rows, data, at + 16 + n))
+    (h.finalize() == u32::from_le_bytes(crc)).then_some((y, rows, at + 12, at + 16 + n))
 }
 
 #[cfg(test)]
@@ -259,6 +314,12 @@ mod tests {
         assert_eq!(found, Found::Rows(0));
         c.remove().unwrap();
         assert!(!path.exists());
+        // A link at the checkpoint's name is not followed, and what it leads to is kept.
+        std::fs::write(dir.join("victim.txt"), b"precious").unwrap();
+        std::os::unix::fs::symlink("victim.txt", &path).unwrap();
+        let e = Checkpoint::open(&path, "scene A", true).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        assert_eq!(std::fs::read(dir.join("victim.txt")).unwrap(), b"precious");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -61,8 +61,14 @@ pub enum SetupError {
 }
 
 /// The scene to render: `scene` with `overrides` applied, validated, and within the pixel
-/// budget (with the AOV buffers where `aovs`).
-pub fn prepare(scene: &Scene, overrides: &Overrides, aovs: bool) -> Result<Scene, SetupError> {
+/// budget (with the AOV buffers where `aovs`; only the `region` is held where one is
+/// rendered, so a tile of an image beyond the budget is fine).
+pub fn prepare(
+    scene: &Scene,
+    overrides: &Overrides,
+    aovs: bool,
+    region: Option<&crate::Region>,
+) -> Result<Scene, SetupError> {
     let mut s = scene.clone();
     s.image.width = overrides.width.unwrap_or(s.image.width);
     s.image.height = overrides.height.unwrap_or(s.image.height);
@@ -71,6 +77,15 @@ pub fn prepare(scene: &Scene, overrides: &Overrides, aovs: bool) -> Result<Scene
         by: overrides.name_of(&violation.field),
         violation,
     })?;
+    if let Some(r) = region {
+        // The region's own fit in the image is the engine's to check.
+        crate::check_budget(r.width, r.height, aovs).map_err(|error| SetupError::TooLarge {
+            field: "region",
+            by: Some("region"),
+            error,
+        })?;
+        return Ok(s);
+    }
     let (w, h) = (s.image.width, s.image.height);
     crate::check_budget(w, h, aovs).map_err(|error| {
         let field = if w >= h {
@@ -122,18 +137,18 @@ mod tests {
             width: Some(0),
             ..Default::default()
         };
-        let e = prepare(&scene, &o, false).unwrap_err();
+        let e = prepare(&scene, &o, false, None).unwrap_err();
         assert!(e.to_string().starts_with("width: must be between 1"), "{e}");
         let mut bad = scene.clone();
         bad.image.samples = 0;
-        let e = prepare(&bad, &Overrides::default(), false).unwrap_err();
+        let e = prepare(&bad, &Overrides::default(), false, None).unwrap_err();
         assert!(e.to_string().starts_with("image.samples: "), "{e}");
         let o = Overrides {
             width: Some(60_000),
             height: Some(60_000),
             samples: None,
         };
-        match prepare(&scene, &o, false).unwrap_err() {
+        match prepare(&scene, &o, false, None).unwrap_err() {
             SetupError::TooLarge { field, by, .. } => {
                 assert_eq!((field, by), ("image.width", Some("width")))
             }
@@ -145,7 +160,7 @@ mod tests {
             width: Some(60_000),
             ..Default::default()
         };
-        match prepare(&tall, &o, false).unwrap_err() {
+        match prepare(&tall, &o, false, None).unwrap_err() {
             SetupError::TooLarge { field, by, .. } => {
                 assert_eq!((field, by), ("image.width", Some("width")))
             }
@@ -158,9 +173,23 @@ mod tests {
                 ..Default::default()
             },
             true,
+            None,
         )
         .unwrap();
         assert_eq!(s.image.samples, 3);
+        // A tile of an image beyond the budget is within it.
+        let big = Overrides {
+            width: Some(60_000),
+            height: Some(60_000),
+            samples: None,
+        };
+        let tile = crate::Region {
+            x: 0,
+            y: 0,
+            width: 256,
+            height: 256,
+        };
+        assert!(prepare(&scene, &big, false, Some(&tile)).is_ok());
         assert_eq!(
             check_threads(Some(0)).unwrap_err(),
             "must be between 1 and 1024, got 0"

@@ -45,7 +45,7 @@ impl Export {
         path: PathBuf,
         notify: impl Fn() + Send + Sync + 'static,
     ) -> Result<Export, String> {
-        let scene = marcher_render::setup::prepare(&scene, &Default::default(), false)
+        let scene = marcher_render::setup::prepare(&scene, &Default::default(), false, None)
             .map_err(|e| e.to_string())?;
         let (w, h) = (scene.image.width, scene.image.height);
         marcher_render::output::Target::of(&path).map_err(|e| e.to_string())?;

@@ -27,6 +27,11 @@ impl Texture {
         (self.width, self.height)
     }
 
+    /// The texels, row by row from the top, in linear light.
+    pub fn texels(&self) -> &[Vec3] {
+        &self.texels
+    }
+
     fn texel(&self, x: i64, y: i64) -> Vec3 {
         let (w, h) = (self.width as i64, self.height as i64);
         self.texels[(y.rem_euclid(h) * w + x.rem_euclid(w)) as usize]
