@@ -251,7 +251,9 @@ fn embedded_scene_from<R: std::io::BufRead + std::io::Seek>(
     let reader = decoder.read_info().map_err(png_message)?;
     let unreadable = || {
         format!(
-            "its `{PNG_SCENE_KEY}` chunk is damaged or not UTF-8 text, so its scene cannot be read"
+            "its `{PNG_SCENE_KEY}` chunk is damaged, not UTF-8 text, or larger than {} MiB \
+             once decompressed, so its scene cannot be read",
+            input::MAX_TEXT_BYTES >> 20
         )
     };
     if let Some(chunk) = reader
