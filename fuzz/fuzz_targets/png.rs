@@ -4,4 +4,6 @@
 #[global_allocator]
 static ALLOC: marcher_fuzz::LimitedAlloc = marcher_fuzz::LimitedAlloc;
 
-libfuzzer_sys::fuzz_target!(|data: &[u8]| marcher_fuzz::png(data));
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    marcher_fuzz::png(data);
+});

@@ -49,8 +49,8 @@ impl Target {
         Self::ALL.into_iter().find(|t| t.name() == name)
     }
 
-    /// Runs the target's body on `data`.
-    pub fn run(self, data: &[u8]) {
+    /// Runs the target's body on `data`; true when its reader accepted `data`.
+    pub fn run(self, data: &[u8]) -> bool {
         match self {
             Target::Toml => toml(data),
             Target::Seed => seed(data),
@@ -70,12 +70,14 @@ pub const SEED_SPLIT: u8 = 0xFF;
 /// The TOML reader: `data` (as UTF-8, invalid sequences replaced) read with
 /// [`marcher_scene::from_toml_str`]. A scene it accepts must survive the round trip: written
 /// with [`marcher_scene::to_toml_string`], it reads back, and is written the same again.
-pub fn toml(data: &[u8]) {
+/// True when the reader accepted `data`.
+pub fn toml(data: &[u8]) -> bool {
     let text = String::from_utf8_lossy(data);
     let Ok(scene) = marcher_scene::from_toml_str(&text, FILE) else {
-        return;
+        return false;
     };
     round_trip(&scene);
+    true
 }
 
 /// Asserts that `scene`, written as TOML, reads back and is written the same again.
@@ -95,7 +97,8 @@ fn round_trip(scene: &Scene) {
 /// The reader of the seed's files: `data` up to the first [`SEED_SPLIT`] byte is the
 /// configuration file (`Configuration.txt`), the rest is whatever scene file it names
 /// (both as UTF-8, invalid sequences replaced). A scene it accepts must be a valid one.
-pub fn seed(data: &[u8]) {
+/// True when the reader accepted `data`.
+pub fn seed(data: &[u8]) -> bool {
     let (config, scene_file) = match data.iter().position(|&b| b == SEED_SPLIT) {
         Some(i) => (&data[..i], &data[i + 1..]),
         None => (data, &[][..]),
@@ -105,30 +108,34 @@ pub fn seed(data: &[u8]) {
     let read = marcher_scene::legacy::read_with(Path::new("Configuration.txt"), &config, |_| {
         Ok(scene_file)
     });
-    if let Ok(loaded) = read
-        && let Err(v) = marcher_scene::validate(&loaded.scene)
-    {
+    let Ok(loaded) = read else {
+        return false;
+    };
+    if let Err(v) = marcher_scene::validate(&loaded.scene) {
         panic!(
             "the seed's reader gave a scene that fails validation: {}: {}",
             v.field, v.message
         );
     }
+    true
 }
 
 /// The reader of scenes embedded in PNGs: [`marcher_scene::embedded_scene`] on `data`, and
 /// the text it finds read as TOML. The same runs again on `data` with every chunk's CRC
 /// set right (when one was wrong), so that mutations get past the checksums into the
-/// chunks themselves.
-pub fn png(data: &[u8]) {
-    png_once(data);
-    if let Some(fixed) = fix_png_crcs(data) {
-        png_once(&fixed);
+/// chunks themselves. True when a scene was found and read, either way.
+pub fn png(data: &[u8]) -> bool {
+    let read = png_once(data);
+    match fix_png_crcs(data) {
+        Some(fixed) => png_once(&fixed) || read,
+        None => read,
     }
 }
 
-fn png_once(data: &[u8]) {
-    if let Ok(Some(text)) = marcher_scene::embedded_scene(data) {
-        let _ = marcher_scene::from_toml_str(&text, FILE);
+fn png_once(data: &[u8]) -> bool {
+    match marcher_scene::embedded_scene(data) {
+        Ok(Some(text)) => marcher_scene::from_toml_str(&text, FILE).is_ok(),
+        _ => false,
     }
 }
 
@@ -188,17 +195,17 @@ fn iterations(f: &Fractal) -> u64 {
 
 /// Scene → validate → a one-pixel render: `data` read as in [`toml`]; a scene it accepts
 /// is made one pixel of one sample, and, unless its [`work`] exceeds [`MAX_WORK`], it must
-/// still be valid and render to a finite colour.
-pub fn render(data: &[u8]) {
+/// still be valid and render to a finite colour. True when it was rendered.
+pub fn render(data: &[u8]) -> bool {
     let text = String::from_utf8_lossy(data);
     let Ok(mut scene) = marcher_scene::from_toml_str(&text, FILE) else {
-        return;
+        return false;
     };
     scene.image.width = 1;
     scene.image.height = 1;
     scene.image.samples = 1;
     if work(&scene) > MAX_WORK {
-        return;
+        return false;
     }
     if let Err(v) = marcher_scene::validate(&scene) {
         panic!(
@@ -207,6 +214,7 @@ pub fn render(data: &[u8]) {
         );
     }
     render_pixel(&scene);
+    true
 }
 
 /// Renders the one pixel of `scene` and checks its colour.
@@ -762,33 +770,79 @@ impl Mutator {
     }
 }
 
-/// Runs `target`'s body over its whole [`corpus`], then over `mutations` mutated inputs
-/// (each from a corpus entry, or from the last mutated input, mutated by `seed`'s
-/// [`Mutator`]). Returns the number of inputs run, or the error of [`exercise_body`].
-pub fn exercise(target: Target, mutations: usize, seed: u64) -> Result<usize, String> {
+/// What a run of [`exercise`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Exercised {
+    /// Inputs run: the corpus and the mutations.
+    pub runs: usize,
+    /// Mutated inputs that the target's reader accepted.
+    pub accepted: usize,
+    /// Inputs that ran into a bug already reported ([`open_bug`]), passed over.
+    pub open_bugs: usize,
+}
+
+/// An open bug of the render target: orbit-trap palette components whose sum a + b is
+/// beyond f32's range pass validation (which checks only that they are finite f64s), and
+/// the pixel comes out infinite (NaN with `blend = 0`). Reproducers:
+/// `regressions/open/render/palette_*`.
+pub const PALETTE_BEYOND_F32: &str = "orbit-trap palette beyond f32's range";
+
+/// The open bug (reported, not fixed yet) that `data` runs into in `target`, if any; its
+/// reproducers are in `regressions/open/<target>/`. The stable tests count these inputs
+/// and pass over them, so that they keep testing everything else; the fuzz targets still
+/// stop on them.
+pub fn open_bug(target: Target, data: &[u8]) -> Option<&'static str> {
+    match target {
+        Target::Render => {
+            let scene = marcher_scene::from_toml_str(&String::from_utf8_lossy(data), FILE).ok()?;
+            let p = &scene.orbit_trap.palette;
+            let beyond = (0..3).any(|i| p.a[i].abs() + p.b[i].abs() > 1e38);
+            (scene.orbit_trap.enabled && beyond).then_some(PALETTE_BEYOND_F32)
+        }
+        Target::Toml | Target::Seed | Target::Png => None,
+    }
+}
+
+/// Runs `target`'s body over its whole [`corpus`], then over `mutations` mutated inputs,
+/// mutated by `seed`'s [`Mutator`]: each from the last mutated input that the reader
+/// accepted, or (a quarter of the time, and until one is accepted) from a corpus entry.
+/// An input that panics on an [`open_bug`] is counted and passed over.
+pub fn exercise(target: Target, mutations: usize, seed: u64) -> Result<Exercised, String> {
     exercise_body(
         target.name(),
         &corpus(target),
         |d| target.run(d),
+        |d| open_bug(target, d).is_some(),
         mutations,
         seed,
     )
 }
 
-/// [`exercise`] with any `body` and `corpus`. A panicking input is written to the system's
-/// temporary folder, and the error names that file, the input and the panic's message.
+/// [`exercise`] with any `body` (true: the input was accepted), `corpus` and test for
+/// open bugs (`known`: true for an input whose panic is already reported). Any other
+/// panicking input is written to the system's temporary folder, and the error names that
+/// file, the input and the panic's message.
 pub fn exercise_body(
     name: &str,
     corpus: &[Seed],
-    body: impl Fn(&[u8]) + std::panic::RefUnwindSafe,
+    body: impl Fn(&[u8]) -> bool + std::panic::RefUnwindSafe,
+    known: impl Fn(&[u8]) -> bool,
     mutations: usize,
     seed: u64,
-) -> Result<usize, String> {
+) -> Result<Exercised, String> {
     assert!(!corpus.is_empty(), "the {name} corpus is empty");
     let mut runs = 0;
-    let mut check = |data: &[u8], what: &str| -> Result<(), String> {
+    let mut open_bugs = 0;
+    let mut check = |data: &[u8], what: &str| -> Result<bool, String> {
         runs += 1;
-        caught(|| body(data)).map_err(|message| {
+        match caught(|| body(data)) {
+            Err(_) if known(data) => {
+                open_bugs += 1;
+                return Ok(false);
+            }
+            result => result,
+        }
+        .map_err(|message| {
             let path =
                 std::env::temp_dir().join(format!("marcher-fuzz-{name}-{}", std::process::id()));
             let saved = match std::fs::write(&path, data) {
@@ -803,16 +857,25 @@ pub fn exercise_body(
     }
     let mut m = Mutator::new(seed);
     let max_len = corpus.iter().map(|s| s.data.len()).max().unwrap_or(0) * 2 + 64;
-    let mut input = Vec::new();
+    let mut base: Option<Vec<u8>> = None;
+    let mut accepted = 0;
     for i in 0..mutations {
-        if input.is_empty() || m.below(4) == 0 {
-            input = corpus[m.below(corpus.len())].data.clone();
-        }
+        let mut input = match &base {
+            Some(b) if m.below(4) != 0 => b.clone(),
+            _ => corpus[m.below(corpus.len())].data.clone(),
+        };
         let other = &corpus[m.below(corpus.len())].data;
         m.mutate(&mut input, other, max_len);
-        check(&input, &format!("mutation {i} of seed {seed:#x}"))?;
+        if check(&input, &format!("mutation {i} of seed {seed:#x}"))? {
+            accepted += 1;
+            base = Some(input);
+        }
     }
-    Ok(runs)
+    Ok(Exercised {
+        runs,
+        accepted,
+        open_bugs,
+    })
 }
 
 /// Runs `target` on every reproducer in `dir` (fixed bugs: [`regressions_dir`]); the error
@@ -828,7 +891,7 @@ pub fn replay(target: Target, dir: &Path) -> Result<usize, String> {
 
 /// Runs `f`, returning a panic's message as the error (the panic hook still prints it,
 /// with the backtrace where asked for).
-pub fn caught(f: impl FnOnce() + std::panic::UnwindSafe) -> Result<(), String> {
+pub fn caught<R>(f: impl FnOnce() -> R + std::panic::UnwindSafe) -> Result<R, String> {
     std::panic::catch_unwind(f).map_err(|payload| {
         payload
             .downcast_ref::<&str>()

@@ -11,32 +11,54 @@ use marcher_fuzz::{SEED_SPLIT, Seed, Target, corpus, exercise, exercise_body};
 /// its inputs that read render a pixel.
 const MUTATIONS: usize = 60_000;
 
-fn run(target: Target, mutations: usize) {
-    let seed = 0x6d61_7263_6865_7200 | target as u64;
+/// Runs `target` over its corpus and `mutations` mutated inputs, of which at least
+/// `accepted_percent` must be accepted by its reader (or the mutations test only its
+/// refusals, and the harness has rotted).
+///
+/// `MARCHER_FUZZ_MUTATIONS` and `MARCHER_FUZZ_SEED` change the count (every target then
+/// runs that many) and the seed, for a longer hunt on stable.
+fn run(target: Target, mutations: usize, accepted_percent: usize) {
+    let env = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<u64>().ok());
+    let mutations = env("MARCHER_FUZZ_MUTATIONS").map_or(mutations, |n| n as usize);
+    let seed = env("MARCHER_FUZZ_SEED").unwrap_or(0x6d61_7263_6865_7200) ^ target as u64;
     match exercise(target, mutations, seed) {
-        Ok(runs) => eprintln!("{}: {runs} inputs", target.name()),
+        Ok(e) => {
+            eprintln!(
+                "{}: {} inputs, {} mutations accepted, {} open bugs met",
+                target.name(),
+                e.runs,
+                e.accepted,
+                e.open_bugs
+            );
+            assert!(
+                e.accepted * 100 >= mutations * accepted_percent,
+                "{}: only {} of {mutations} mutations accepted",
+                target.name(),
+                e.accepted
+            );
+        }
         Err(e) => panic!("{e}"),
     }
 }
 
 #[test]
 fn toml_reader_survives_its_corpus_and_mutations() {
-    run(Target::Toml, MUTATIONS);
+    run(Target::Toml, MUTATIONS, 2);
 }
 
 #[test]
 fn seed_reader_survives_its_corpus_and_mutations() {
-    run(Target::Seed, MUTATIONS);
+    run(Target::Seed, MUTATIONS, 10);
 }
 
 #[test]
 fn png_reader_survives_its_corpus_and_mutations() {
-    run(Target::Png, MUTATIONS);
+    run(Target::Png, MUTATIONS, 10);
 }
 
 #[test]
 fn one_pixel_render_survives_its_corpus_and_mutations() {
-    run(Target::Render, MUTATIONS / 4);
+    run(Target::Render, MUTATIONS / 4, 2);
 }
 
 #[test]
@@ -102,8 +124,9 @@ fn a_panicking_body_fails_the_run_and_keeps_its_input() {
         if count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) == 3 {
             panic!("found");
         }
+        true
     };
-    let e = exercise_body("demo", &corpus, body, 10, 1).unwrap_err();
+    let e = exercise_body("demo", &corpus, body, |_| false, 10, 1).unwrap_err();
     assert!(e.contains("mutation 2") && e.ends_with(": found"), "{e}");
     let path = e
         .split("saved to ")
@@ -112,5 +135,9 @@ fn a_panicking_body_fails_the_run_and_keeps_its_input() {
         .unwrap();
     assert!(std::fs::metadata(path).is_ok(), "{e}");
     let _ = std::fs::remove_file(path);
-    assert_eq!(exercise_body("demo", &corpus, |_| {}, 10, 1), Ok(11));
+    let all = exercise_body("demo", &corpus, |_| true, |_| false, 10, 1).unwrap();
+    assert_eq!((all.runs, all.accepted, all.open_bugs), (11, 10, 0));
+    // A panic on an open bug is counted, not failed.
+    let known = exercise_body("demo", &corpus, |_| panic!("open"), |_| true, 10, 1).unwrap();
+    assert_eq!((known.runs, known.accepted, known.open_bugs), (11, 0, 11));
 }
