@@ -9,6 +9,8 @@ pub const MAX_SAMPLES: u32 = 32;
 pub const MAX_LIGHTS: usize = 64;
 /// Most pixels per side of an image.
 pub const MAX_SIDE: u32 = 65_535;
+/// Largest magnitude of an orbit-trap palette component (`a`, `b`, `c`, `d`).
+pub const MAX_PALETTE: f64 = 1.0e6;
 /// Largest camera coordinate (of the eye, the target and the up vector), in scene units:
 /// far beyond any fractal (whose march ends at `march.max_distance` ≤ 1e9), and small
 /// enough that the camera's arithmetic cannot overflow.
@@ -316,7 +318,8 @@ fn orbit_trap(trap: &marcher_core::scene::OrbitTrap) -> Result<(), Violation> {
     in_range("orbit_trap.blend", trap.blend, 0.0, 1.0)?;
     let p = &trap.palette;
     for (name, v) in [("a", p.a), ("b", p.b), ("c", p.c), ("d", p.d)] {
-        finite3(&format!("orbit_trap.palette.{name}"), v)?;
+        // Far inside f32's range, so that a + b·cos(…) is a finite colour.
+        within(&format!("orbit_trap.palette.{name}"), v, MAX_PALETTE)?;
     }
     Ok(())
 }
