@@ -781,25 +781,18 @@ pub struct Exercised {
     pub open_bugs: usize,
 }
 
-/// An open bug of the render target: orbit-trap palette components whose sum a + b is
-/// beyond f32's range pass validation (which checks only that they are finite f64s), and
-/// the pixel comes out infinite (NaN with `blend = 0`). Reproducers:
-/// `regressions/open/render/palette_*`.
-pub const PALETTE_BEYOND_F32: &str = "orbit-trap palette beyond f32's range";
-
 /// The open bug (reported, not fixed yet) that `data` runs into in `target`, if any; its
 /// reproducers are in `regressions/open/<target>/`. The stable tests count these inputs
 /// and pass over them, so that they keep testing everything else; the fuzz targets still
 /// stop on them.
+///
+/// None is open now. (The last one, orbit-trap palettes beyond f32's range rendering an
+/// infinite pixel, is fixed: its reproducers are `regressions/render/palette_*`.) A case
+/// reads like `Target::Render => (scene has the bug's trait).then_some("what it is")`.
 pub fn open_bug(target: Target, data: &[u8]) -> Option<&'static str> {
+    let _ = data;
     match target {
-        Target::Render => {
-            let scene = marcher_scene::from_toml_str(&String::from_utf8_lossy(data), FILE).ok()?;
-            let p = &scene.orbit_trap.palette;
-            let beyond = (0..3).any(|i| p.a[i].abs() + p.b[i].abs() > 1e38);
-            (scene.orbit_trap.enabled && beyond).then_some(PALETTE_BEYOND_F32)
-        }
-        Target::Toml | Target::Seed | Target::Png => None,
+        Target::Toml | Target::Seed | Target::Png | Target::Render => None,
     }
 }
 

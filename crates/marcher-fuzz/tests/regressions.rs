@@ -1,7 +1,7 @@
 //! The inputs on which a fuzz target once failed, replayed: every file of
 //! `regressions/<target>/` (bugs fixed). Reproducers of bugs not fixed yet sit in
 //! `regressions/open/<target>/`, each replayed by an ignored test of its own below until
-//! the fix moves it up to `regressions/<target>/`.
+//! the fix moves it up to `regressions/<target>/` (none is open now).
 
 #[global_allocator]
 static ALLOC: marcher_fuzz::LimitedAlloc = marcher_fuzz::LimitedAlloc;
@@ -44,13 +44,6 @@ fn open(target: Target) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("regressions/open")
         .join(target.name())
-}
-
-#[test]
-#[ignore = "open bug: orbit-trap palette components (a + b) beyond f32's range pass \
-            validation and render an infinite pixel; to be fixed in marcher-scene's validate.rs"]
-fn render_palette_beyond_f32() {
-    replay(Target::Render, &open(Target::Render)).unwrap();
 }
 
 #[test]
