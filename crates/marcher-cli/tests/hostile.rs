@@ -66,6 +66,22 @@ fn err(o: &Output) -> String {
     common::stderr(o)
 }
 
+/// Sends `signal` to `child` and waits for it to end, failing with `what` if it still runs
+/// 10 s later.
+fn signal_and_wait(mut child: std::process::Child, signal: libc::c_int, what: &str) -> Output {
+    // SAFETY: sends a signal to the child's process id; no memory is involved.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    let sent = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if sent.elapsed() > Duration::from_secs(10) {
+            let _ = child.kill();
+            panic!("{what}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.wait_with_output().unwrap()
+}
+
 fn is_root() -> bool {
     // SAFETY: a plain system call without arguments.
     unsafe { libc::geteuid() == 0 }
@@ -348,7 +364,7 @@ fn ctrl_c_stops_a_tiny_slow_image_within_a_band() {
          [fractal]\ntype = \"mandelbrot2d\"\niterations = 100000\ncenter = [-0.1, 0.0]\nview_width = 0.2\n",
     );
     let out = d.path("o.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_marcher"))
+    let child = Command::new(env!("CARGO_BIN_EXE_marcher"))
         .args(["render", s(&scene), "-o", s(&out), "--quiet"])
         .stderr(Stdio::piped())
         .spawn()
@@ -362,20 +378,7 @@ fn ctrl_c_stops_a_tiny_slow_image_within_a_band() {
         std::thread::sleep(Duration::from_millis(10));
     }
     std::thread::sleep(Duration::from_millis(300));
-    // SAFETY: sends a signal to the child's process id; no memory is involved.
-    assert_eq!(
-        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
-        0
-    );
-    let sent = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if sent.elapsed() > Duration::from_secs(10) {
-            let _ = child.kill();
-            panic!("still rendering 10 s after SIGINT");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let o = child.wait_with_output().unwrap();
+    let o = signal_and_wait(child, libc::SIGINT, "still rendering 10 s after SIGINT");
     assert_code(&o, 130);
     assert!(d.entries() == ["slow.toml"], "{:?}", d.entries());
 }
@@ -709,20 +712,11 @@ fn sigterm_ends_a_wait_for_a_pipes_reader() {
         child.try_wait().unwrap().is_none(),
         "it did not wait for a reader"
     );
-    // SAFETY: sends a signal to the child's process id; no memory is involved.
-    assert_eq!(
-        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) },
-        0
+    let o = signal_and_wait(
+        child,
+        libc::SIGTERM,
+        "still waiting for a reader 10 s after SIGTERM",
     );
-    let sent = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if sent.elapsed() > Duration::from_secs(10) {
-            let _ = child.kill();
-            panic!("still waiting for a reader 10 s after SIGTERM");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let o = child.wait_with_output().unwrap();
     assert_code(&o, 130);
 }
 
