@@ -17,12 +17,18 @@ use crate::march::{
     sphere_intervals, sphere_trace,
 };
 use crate::normal::{NormalMethod, estimate_normal};
+use crate::packet::{Lanes, MAX_LANES};
 use crate::sample::grid_offset;
 use crate::scene::{EpsilonMode, LightKind, MarchMethod, Precision, Scene, SpecularModel};
 use crate::shade::{TrapColoring, hard_shadow, phong, phong_lanes, soft_shadow};
-use crate::simd::{Lanes, MAX_LANES};
 use core::sync::atomic::AtomicBool;
 use glam::{DVec3, Vec3};
+
+/// Whether `stop` is set.
+#[inline(always)]
+pub(crate) fn stopped(stop: Option<&AtomicBool>) -> bool {
+    stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed))
+}
 
 /// One pixel's result.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -343,7 +349,7 @@ impl Kernel {
         let mut sum = V3::splat(Vec3::ZERO);
         let mut aov = None;
         for i in 0..n * n {
-            if crate::simd::stopped(stop) {
+            if stopped(stop) {
                 return;
             }
             let (dx, dy) = grid_offset(i, n);
@@ -393,7 +399,7 @@ impl Kernel {
         let mut sum = Vec3::ZERO;
         let mut inside_at_centre = false;
         for i in 0..n * n {
-            if crate::simd::stopped(stop) {
+            if stopped(stop) {
                 break;
             }
             let (dx, dy) = grid_offset(i, n);

@@ -431,7 +431,7 @@ pub struct OrbitTrap {
     pub texture: Option<String>,
     /// The decoded texture (loaded by `marcher-scene`; not part of the file).
     #[cfg_attr(feature = "serde", serde(skip))]
-    pub texture_image: Option<std::sync::Arc<crate::shade::Texture>>,
+    pub texture_image: Option<std::sync::Arc<crate::texture::Texture>>,
 }
 
 impl Default for OrbitTrap {

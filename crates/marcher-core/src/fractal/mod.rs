@@ -149,7 +149,7 @@ macro_rules! registry {
                 }
             }
             /// The distance estimate at `p`, reporting the orbit to `orbit`.
-            // Always inlined into the one evaluation function per lane type (`simd::Lanes`),
+            // Always inlined into the one evaluation function per lane type (`packet::Lanes`),
             // so the formulas compile with its vector features; a combination's members go
             // through `Combination::de`, which is not inlined, and so breaks the recursion.
             #[inline(always)]

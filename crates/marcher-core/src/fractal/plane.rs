@@ -12,8 +12,8 @@
 
 use super::{Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
+use crate::palette::cosine_palette;
 use crate::quat::{Complex, Quat};
-use crate::shade::cosine_palette;
 use glam::Vec3;
 
 /// Half-thickness of the slab that stands for the set in 3D.

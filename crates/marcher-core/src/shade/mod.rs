@@ -2,10 +2,10 @@
 
 pub mod phong;
 pub mod shadow;
-pub mod texture;
 pub mod trap;
 
+pub use crate::palette::cosine_palette;
+pub use crate::texture::Texture;
 pub use phong::{phong, phong_lanes};
 pub use shadow::{hard_shadow, soft_shadow};
-pub use texture::Texture;
-pub use trap::{Trap, TrapColoring, cosine_palette};
+pub use trap::{Trap, TrapColoring};

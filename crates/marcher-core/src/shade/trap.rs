@@ -4,6 +4,7 @@
 
 use crate::fractal::Orbit;
 use crate::lane::{Real, V3};
+use crate::palette::cosine_palette;
 use crate::quat::Quat;
 use crate::scene::{OrbitTrap, TrapMode};
 use crate::shade::Texture;
@@ -52,13 +53,6 @@ impl<T: Real> Orbit<T> for Trap<T> {
         let d = V3::new(q.r, q.i, q.j) - self.trap_point;
         self.point = keep(self.point, d.length());
     }
-}
-
-/// The cosine palette colour(t) = a + b·cos(2π(c·t + d)) (Quilez, "palettes").
-#[inline]
-pub fn cosine_palette(t: f32, a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Vec3 {
-    let phase = (c * t + d) * core::f32::consts::TAU;
-    a + b * Vec3::new(phase.x.cos(), phase.y.cos(), phase.z.cos())
 }
 
 /// A scene's trap colouring, prepared for the kernel.
@@ -160,13 +154,5 @@ mod tests {
             "{}",
             t.point
         );
-    }
-
-    #[test]
-    fn the_cosine_palette_spans_a_plus_minus_b() {
-        let (a, b) = (Vec3::splat(0.5), Vec3::splat(0.5));
-        let c0 = cosine_palette(0.0, a, b, Vec3::ONE, Vec3::ZERO);
-        let c1 = cosine_palette(0.5, a, b, Vec3::ONE, Vec3::ZERO);
-        assert!((c0 - Vec3::ONE).length() < 1e-6 && c1.length() < 1e-6);
     }
 }

@@ -13,14 +13,17 @@
 //!
 //! # Safety
 //!
-//! The types are private to the crate, and values of them are only made inside the entry
-//! points below (and the tests' helpers), which run only after the CPU was found to have
-//! the instructions (`has_avx512`, `has_avx2`). Every `unsafe` block here relies on that.
+//! Running these instructions is sound only where the CPU has them. The types are named
+//! outside this module only through a CPU token's [`Registers`] ([`Avx2`], [`Avx512`]),
+//! and values of them are made only inside the band layer's entry points, which take the
+//! token (and in the tests' helpers, after detection). The lane trait's constructors
+//! (`Real::splat`) take no token, so that last step is this rule, which every `unsafe`
+//! block here relies on.
 
-use super::{BandTiles, DeSource, Width, X2, X2Mask, de_body, inside_body, render_tiles};
+use super::cpu::{Avx2, Avx512, Registers};
+use super::{Lanes, X2};
 use crate::Fractal;
 use crate::lane::{Mask, Real, V3};
-use crate::pixel::{Kernel, PixelValue};
 use core::arch::x86_64::*;
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
@@ -790,220 +793,60 @@ fn blend<V: Ops>(m: V::M, a: V, b: V) -> V {
     V::blend_v(m, a, b)
 }
 
-impl super::Lanes for F32x16 {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { de_16(f, p) }
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> M16 {
-        // SAFETY: see the module's safety note.
-        unsafe { inside_16(f, p) }
-    }
+impl Registers for Avx512 {
+    type F32 = F32x16;
+    type F32Pair = X2<F32x16>;
+    type F64Pair = X2<F64x8>;
 }
 
-impl super::Lanes for F32x8 {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { de_8(f, p) }
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> M8 {
-        // SAFETY: see the module's safety note.
-        unsafe { inside_8(f, p) }
-    }
+impl Registers for Avx2 {
+    type F32 = F32x8;
+    type F32Pair = X2<F32x8>;
+    type F64Pair = X2<F64x4>;
 }
 
-#[inline(never)]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-fn de_16(f: &Fractal, p: V3<F32x16>) -> F32x16 {
-    de_body(f, p)
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-fn inside_16(f: &Fractal, p: V3<F32x16>) -> M16 {
-    inside_body(f, p)
-}
-
-impl super::Lanes for X2<F32x16> {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { de_16x2(f, p) }
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<M16> {
-        // SAFETY: see the module's safety note.
-        unsafe { inside_16x2(f, p) }
-    }
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-fn de_16x2(f: &Fractal, p: V3<X2<F32x16>>) -> X2<F32x16> {
-    de_body(f, p)
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-fn inside_16x2(f: &Fractal, p: V3<X2<F32x16>>) -> X2Mask<M16> {
-    inside_body(f, p)
-}
-
-impl super::Lanes for X2<F32x8> {
-    #[inline(always)]
-    fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
-        // SAFETY: see the module's safety note.
-        unsafe { de_8x2(f, p) }
-    }
-    #[inline(always)]
-    fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<M8> {
-        // SAFETY: see the module's safety note.
-        unsafe { inside_8x2(f, p) }
-    }
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx2,fma")]
-fn de_8x2(f: &Fractal, p: V3<X2<F32x8>>) -> X2<F32x8> {
-    de_body(f, p)
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx2,fma")]
-fn inside_8x2(f: &Fractal, p: V3<X2<F32x8>>) -> X2Mask<M8> {
-    inside_body(f, p)
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx2,fma")]
-fn de_8(f: &Fractal, p: V3<F32x8>) -> F32x8 {
-    de_body(f, p)
-}
-
-#[inline(never)]
-#[target_feature(enable = "avx2,fma")]
-fn inside_8(f: &Fractal, p: V3<F32x8>) -> M8 {
-    inside_body(f, p)
-}
-
-/// `Lanes` for a pair of packets, with its DE and inside test compiled once for the
+/// `Lanes` for a register packet type, with its DE and inside test compiled once for the
 /// instructions `$features` names.
-macro_rules! pair_lanes {
-    ($p:ty, $mask:ty, $features:literal, $de:ident, $inside:ident) => {
-        impl super::Lanes for X2<$p> {
+macro_rules! register_lanes {
+    ($t:ty, $features:literal, $de:ident, $inside:ident) => {
+        evaluation!(#[target_feature(enable = $features)] $t => $de, $inside);
+
+        impl Lanes for $t {
             #[inline(always)]
             fn fractal_de(f: &Fractal, p: V3<Self>) -> Self {
                 // SAFETY: see the module's safety note.
                 unsafe { $de(f, p) }
             }
             #[inline(always)]
-            fn fractal_inside(f: &Fractal, p: V3<Self>) -> X2Mask<$mask> {
+            fn fractal_inside(f: &Fractal, p: V3<Self>) -> <Self as Real>::Mask {
                 // SAFETY: see the module's safety note.
                 unsafe { $inside(f, p) }
             }
         }
-
-        #[inline(never)]
-        #[target_feature(enable = $features)]
-        fn $de(f: &Fractal, p: V3<X2<$p>>) -> X2<$p> {
-            de_body(f, p)
-        }
-
-        #[inline(never)]
-        #[target_feature(enable = $features)]
-        fn $inside(f: &Fractal, p: V3<X2<$p>>) -> X2Mask<$mask> {
-            inside_body(f, p)
-        }
     };
 }
 
-pair_lanes!(
-    F64x8,
-    K8,
+register_lanes!(
+    F32x16,
+    "avx512f,avx512vl,avx512dq,avx2,fma",
+    de_16,
+    inside_16
+);
+register_lanes!(
+    X2<F32x16>,
+    "avx512f,avx512vl,avx512dq,avx2,fma",
+    de_16x2,
+    inside_16x2
+);
+register_lanes!(
+    X2<F64x8>,
     "avx512f,avx512vl,avx512dq,avx2,fma",
     de_f64x8x2,
     inside_f64x8x2
 );
-pair_lanes!(F64x4, M4, "avx2,fma", de_f64x4x2, inside_f64x4x2);
-
-/// A band in double precision in 4×4 tiles, two AVX-512 packets of 8 f64 lanes in flight.
-///
-/// # Safety
-/// The CPU must have AVX-512F, VL and DQ, AVX2 and FMA.
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-pub(super) unsafe fn band_f64_16(
-    kernel: &Kernel,
-    band: BandTiles,
-    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-) {
-    render_tiles::<X2<F64x8>>(kernel, band, set)
-}
-
-/// A band in double precision in 2×4 tiles, two AVX2 packets of 4 f64 lanes in flight.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
-#[target_feature(enable = "avx2,fma")]
-pub(super) unsafe fn band_f64_8(
-    kernel: &Kernel,
-    band: BandTiles,
-    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-) {
-    render_tiles::<X2<F64x4>>(kernel, band, set)
-}
-
-/// A band in 8×4 tiles, two AVX-512 packets in flight.
-///
-/// # Safety
-/// The CPU must have AVX-512F, VL and DQ, AVX2 and FMA.
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-pub(super) unsafe fn band_16(
-    kernel: &Kernel,
-    band: BandTiles,
-    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-) {
-    render_tiles::<X2<F32x16>>(kernel, band, set)
-}
-
-/// A band in 4×4 tiles, two AVX2 packets in flight.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
-#[target_feature(enable = "avx2,fma")]
-pub(super) unsafe fn band_8(
-    kernel: &Kernel,
-    band: BandTiles,
-    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
-) {
-    render_tiles::<X2<F32x8>>(kernel, band, set)
-}
-
-/// The distance estimates at `src`'s points into `out`, 16 or 8 at a time.
-///
-/// # Safety
-/// The CPU must have what `width`'s entry point needs (see [`band_16`], [`band_8`]).
-pub(super) unsafe fn de_batch(f: &Fractal, src: &DeSource, out: &mut [f32], width: Width) {
-    match width {
-        // SAFETY: the caller's contract.
-        Width::X16 => unsafe { batch_16(f, src, out) },
-        // SAFETY: the caller's contract.
-        _ => unsafe { batch_8(f, src, out) },
-    }
-}
-
-#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma")]
-unsafe fn batch_16(f: &Fractal, src: &DeSource, out: &mut [f32]) {
-    super::batch::<F32x16>(f, src, out)
-}
-
-#[target_feature(enable = "avx2,fma")]
-unsafe fn batch_8(f: &Fractal, src: &DeSource, out: &mut [f32]) {
-    super::batch::<F32x8>(f, src, out)
-}
+register_lanes!(F32x8, "avx2,fma", de_8, inside_8);
+register_lanes!(X2<F32x8>, "avx2,fma", de_8x2, inside_8x2);
+register_lanes!(X2<F64x4>, "avx2,fma", de_f64x4x2, inside_f64x4x2);
 
 #[cfg(test)]
 pub(super) mod tests {
@@ -1011,7 +854,7 @@ pub(super) mod tests {
 
     /// Evaluates formula `f` at 16 points in AVX-512 registers, or `None` without AVX-512.
     pub(crate) fn de16(f: &Fractal, p: [[f32; 3]; 16]) -> Option<([f32; 16], [bool; 16])> {
-        if !super::super::x86::has_avx512() {
+        if !super::super::cpu::has_avx512() {
             return None;
         }
         let v = V3::new(
@@ -1019,8 +862,8 @@ pub(super) mod tests {
             F32x16::from_lanes(|k| p[k][1]),
             F32x16::from_lanes(|k| p[k][2]),
         );
-        let d = <F32x16 as super::super::Lanes>::fractal_de(f, v);
-        let m = <F32x16 as super::super::Lanes>::fractal_inside(f, v);
+        let d = <F32x16 as Lanes>::fractal_de(f, v);
+        let m = <F32x16 as Lanes>::fractal_inside(f, v);
         Some((d.to_array(), core::array::from_fn(|k| m.lane(k))))
     }
 
@@ -1032,15 +875,15 @@ pub(super) mod tests {
     ) -> Option<([f32; N], [bool; N])> {
         fn eval<P: Real>(f: &Fractal, p: &impl Fn(usize) -> [f32; 3]) -> (Vec<f32>, Vec<bool>)
         where
-            X2<P>: super::super::Lanes,
+            X2<P>: Lanes,
         {
             let v = V3::new(
                 X2::<P>::from_lanes(|k| p(k)[0]),
                 X2::<P>::from_lanes(|k| p(k)[1]),
                 X2::<P>::from_lanes(|k| p(k)[2]),
             );
-            let d = <X2<P> as super::super::Lanes>::fractal_de(f, v);
-            let m = <X2<P> as super::super::Lanes>::fractal_inside(f, v);
+            let d = <X2<P> as Lanes>::fractal_de(f, v);
+            let m = <X2<P> as Lanes>::fractal_inside(f, v);
             let n = 2 * P::LANES;
             (
                 (0..n).map(|k| d.lane(k)).collect(),
@@ -1048,8 +891,8 @@ pub(super) mod tests {
             )
         }
         let (d, m) = match N {
-            32 if super::super::x86::has_avx512() => eval::<F32x16>(f, &p),
-            16 if super::super::x86::has_avx2() => eval::<F32x8>(f, &p),
+            32 if super::super::cpu::has_avx512() => eval::<F32x16>(f, &p),
+            16 if super::super::cpu::has_avx2() => eval::<F32x8>(f, &p),
             _ => return None,
         };
         Some((d.try_into().ok()?, m.try_into().ok()?))
@@ -1064,7 +907,7 @@ pub(super) mod tests {
     ) -> Option<(Vec<f64>, Vec<bool>)> {
         fn eval<P: Real>(f: &Fractal, p: &impl Fn(usize) -> [f64; 3]) -> (Vec<f64>, Vec<bool>)
         where
-            X2<P>: super::super::Lanes,
+            X2<P>: Lanes,
         {
             let n = 2 * P::LANES;
             let v = V3::new(
@@ -1072,16 +915,16 @@ pub(super) mod tests {
                 X2::<P>::from_lanes_f64(|k| p(k)[1]),
                 X2::<P>::from_lanes_f64(|k| p(k)[2]),
             );
-            let d = <X2<P> as super::super::Lanes>::fractal_de(f, v);
-            let m = <X2<P> as super::super::Lanes>::fractal_inside(f, v);
+            let d = <X2<P> as Lanes>::fractal_de(f, v);
+            let m = <X2<P> as Lanes>::fractal_inside(f, v);
             (
                 (0..n).map(|k| d.lane_f64(k)).collect(),
                 (0..n).map(|k| m.lane(k)).collect(),
             )
         }
         match N {
-            16 if super::super::x86::has_avx512() => Some(eval::<F64x8>(f, &p)),
-            8 if super::super::x86::has_avx2() => Some(eval::<F64x4>(f, &p)),
+            16 if super::super::cpu::has_avx512() => Some(eval::<F64x8>(f, &p)),
+            8 if super::super::cpu::has_avx2() => Some(eval::<F64x4>(f, &p)),
             _ => None,
         }
     }
@@ -1108,12 +951,12 @@ pub(super) mod tests {
             }
         }
         super::super::tests::report_skips("a_masked_compare_is_the_mask_and_the_compare");
-        if super::super::x86::has_avx512() {
+        if super::super::cpu::has_avx512() {
             check::<F32x16>();
             check::<F64x8>();
             check::<X2<F32x16>>();
         }
-        if super::super::x86::has_avx2() {
+        if super::super::cpu::has_avx2() {
             check::<F32x8>();
             check::<F64x4>();
             check::<X2<F32x8>>();
@@ -1122,7 +965,7 @@ pub(super) mod tests {
 
     /// Evaluates formula `f` at 8 points in AVX2 registers, or `None` without AVX2.
     pub(crate) fn de8(f: &Fractal, p: [[f32; 3]; 8]) -> Option<([f32; 8], [bool; 8])> {
-        if !super::super::x86::has_avx2() {
+        if !super::super::cpu::has_avx2() {
             return None;
         }
         let v = V3::new(
@@ -1130,8 +973,8 @@ pub(super) mod tests {
             F32x8::from_lanes(|k| p[k][1]),
             F32x8::from_lanes(|k| p[k][2]),
         );
-        let d = <F32x8 as super::super::Lanes>::fractal_de(f, v);
-        let m = <F32x8 as super::super::Lanes>::fractal_inside(f, v);
+        let d = <F32x8 as Lanes>::fractal_de(f, v);
+        let m = <F32x8 as Lanes>::fractal_inside(f, v);
         Some((d.to_array(), core::array::from_fn(|k| m.lane(k))))
     }
 }
