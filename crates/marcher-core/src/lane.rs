@@ -8,6 +8,10 @@
 
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
+pub mod math;
+
+pub use math::{acos, asin, atan, atan2, cos, exp, pow, sin, sin_cos};
+
 /// A per-lane boolean: `bool` for scalar lanes, a bit mask for packets.
 pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
     /// Number of lanes.
@@ -135,6 +139,73 @@ pub trait Real:
     fn clamp(self, lo: Self, hi: Self) -> Self {
         self.max(lo).min(hi)
     }
+
+    /// 2ⁿ per lane, n the lane's value, for a whole n: exact where 2ⁿ is a normal number
+    /// (−126 ≤ n ≤ 127 on f32 lanes, −1022 ≤ n ≤ 1023 on f64 lanes, chosen by
+    /// [`Real::F64`]), +∞ above that range, 0 below it (no subnormals), NaN for NaN; a
+    /// fractional n counts as ⌊n⌋. The default builds each lane's bits with
+    /// [`math::exp2_int_f32`] or [`math::exp2_int_f64`], one lane at a time, so every lane
+    /// type gives the same bits; a lane type may override it with vector integer
+    /// instructions as long as the bits stay these.
+    #[inline(always)]
+    fn exp2_int(self) -> Self {
+        if Self::F64 {
+            Self::from_lanes_f64(|k| math::exp2_int_f64(self.lane_f64(k)))
+        } else {
+            Self::from_lanes_f64(|k| math::exp2_int_f32(self.lane_f64(k) as f32) as f64)
+        }
+    }
+
+    // The transcendental functions of [`math`], as methods. On a concrete `f32` or `f64`
+    // the standard library's inherent methods of the same names come first (`x.sin()` is
+    // libm's); code over `T: Real` gets these, and `Real::sin(x)` names them anywhere.
+
+    /// Sine and cosine at once: [`math::sin_cos`].
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        math::sin_cos(self)
+    }
+    /// Sine: [`math::sin`].
+    #[inline(always)]
+    fn sin(self) -> Self {
+        math::sin(self)
+    }
+    /// Cosine: [`math::cos`].
+    #[inline(always)]
+    fn cos(self) -> Self {
+        math::cos(self)
+    }
+    /// Arctangent: [`math::atan`].
+    #[inline(always)]
+    fn atan(self) -> Self {
+        math::atan(self)
+    }
+    /// The angle of (x, self) — `self` is y, as in the standard library's `y.atan2(x)`:
+    /// [`math::atan2`].
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        math::atan2(self, x)
+    }
+    /// Arcsine, the input clamped to [−1, 1]: [`math::asin`].
+    #[inline(always)]
+    fn asin(self) -> Self {
+        math::asin(self)
+    }
+    /// Arccosine, the input clamped to [−1, 1]: [`math::acos`].
+    #[inline(always)]
+    fn acos(self) -> Self {
+        math::acos(self)
+    }
+    /// The exponential: [`math::exp`].
+    #[inline(always)]
+    fn exp(self) -> Self {
+        math::exp(self)
+    }
+    /// `self` to the power `y`, for `self` ≥ 0: [`math::pow`].
+    #[inline(always)]
+    fn pow(self, y: Self) -> Self {
+        math::pow(self, y)
+    }
 }
 
 /// ln x for positive normal `x`, from x = m·2ᵉ with m ∈ [√½, √2): see [`ln_reduced`].
@@ -241,7 +312,7 @@ trait MulAdd {
 
 impl MulAdd for f32 {
     /// Fused, rounded once, as the packets' vector FMA instructions do: one instruction
-    /// where the code is compiled with FMA (the engine's entry points, see `simd`), else
+    /// where the code is compiled with FMA (the engine's entry points, see `packet`), else
     /// the C library's correctly rounded `fmaf`, which gives the same bits.
     #[inline(always)]
     fn lane_mul_add(self, a: Self, b: Self) -> Self {
@@ -250,7 +321,7 @@ impl MulAdd for f32 {
 }
 
 impl MulAdd for f64 {
-    /// Unfused, as in the f64 packets (`simd::avx`), so the two agree to the bit: the
+    /// Unfused, as in the f64 packets (`packet::avx`), so the two agree to the bit: the
     /// scalar f64 path runs outside the FMA entry points (the plane formulas, and
     /// `precision = "f64"` without AVX2), where `f64::mul_add` would be a call.
     #[inline(always)]
