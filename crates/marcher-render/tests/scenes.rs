@@ -93,6 +93,16 @@ fn the_peer_sierpinski_scene_matches_mandelbulber2() {
     check_peer("sierpinski");
 }
 
+#[test]
+fn the_peer_mandelbulb_scene_matches_mandelbulber2() {
+    check_peer("mandelbulb");
+}
+
+#[test]
+fn the_peer_mandelbox_scene_matches_mandelbulber2() {
+    check_peer("mandelbox");
+}
+
 /// Whether this platform is the one the goldens were made on (x86-64 Linux): there a
 /// render must equal its golden to the byte, since the renderer's arithmetic is the same
 /// on every packet width and CPU of it (the scalar fallbacks round as the vector code does).

@@ -211,6 +211,8 @@ registry! {
     sierpinski::Sierpinski,
     kifs::Kifs,
     spheres::Spheres,
+    mandelbulb::Mandelbulb,
+    mandelbox::Mandelbox,
 }
 
 impl Default for Fractal {

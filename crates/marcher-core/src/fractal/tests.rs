@@ -86,10 +86,24 @@ fn de_never_exceeds_the_distance_along_random_rays() {
     for f in every_fractal() {
         let r = f.bounding_radius();
         let mut checked = 0;
-        for (i, (a, b)) in cube_points(4, 150, 1.0)
-            .zip(cube_points(5, 150, 0.5 * r))
-            .enumerate()
-        {
+        // Rays aim at points of the set where enough are found (a set much smaller than its
+        // bound, such as the Mandelbox's, is missed by most rays aimed at random points).
+        let targets: Vec<Vec3> = if r.is_finite() {
+            let inside = |p: &Vec3| f.inside(crate::lane::V3::<f32>::splat(*p));
+            let found = [1.0, 0.5, 0.25, 0.125]
+                .map(|k| {
+                    cube_points(7, 20_000, k * r)
+                        .filter(inside)
+                        .take(150)
+                        .collect::<Vec<_>>()
+                })
+                .into_iter()
+                .find(|found| found.len() == 150);
+            found.unwrap_or_else(|| cube_points(5, 150, 0.5 * r).collect())
+        } else {
+            cube_points(5, 150, 0.5 * r).collect()
+        };
+        for (i, (a, b)) in cube_points(4, 150, 1.0).zip(targets).enumerate() {
             let (ro, rd, t_max) = if r.is_finite() {
                 let ro = a.normalize_or(Vec3::X) * (1.5 * r);
                 (ro, (b - ro).normalize(), 3.0 * r)
@@ -109,9 +123,16 @@ fn de_never_exceeds_the_distance_along_random_rays() {
             let Some(t_hit) = brute_force_hit(&f, ro, rd, t_max) else {
                 continue;
             };
-            // Every point before the hit must see a DE no larger than what is left to go.
+            // Every point before the hit must see a DE no larger than what is left to go —
+            // within the bounding sphere, the only place the marcher evaluates the DE (it
+            // clips every ray to the sphere first).
+            let t_enter = if r.is_finite() {
+                crate::march::sphere_interval(ro, rd, r).map_or(0.0, |(t0, _)| t0)
+            } else {
+                0.0
+            };
             for k in 0..8 {
-                let t = t_hit * k as f32 / 8.0;
+                let t = t_enter + (t_hit - t_enter) * k as f32 / 8.0;
                 let d = f.de_at(ro + rd * t);
                 assert!(
                     d <= (t_hit - t) + 1e-3,

@@ -1,0 +1,219 @@
+//! The Mandelbulb (White & Nylander, 2009) of any real power n, in Mandelbulber2's form.
+//!
+//! One iteration, with r = |z|, the elevation θ = asin(z_z/r) (or, in the polar form, the
+//! inclination θ = acos(z_z/r)) and the azimuth φ = atan2(z_y, z_x), each plus its offset:
+//!   z ← rⁿ·(cos nθ·cos nφ, cos nθ·sin nφ, sin nθ) + c
+//!   (polar: rⁿ·(sin nθ·cos nφ, sin nθ·sin nφ, cos nθ) + c),
+//!   dr ← n·rⁿ⁻¹·dr + 1 (without the 1 in Julia mode), dr₀ = 1,
+//! with c = p, or the Julia constant. Iteration stops once |z| exceeds the escape radius.
+//! DE: ½·r·ln r/dr (Hart's potential-based estimate; a lower bound in practice, tested
+//! along rays). The two forms are different surfaces: Mandelbulber2 uses the elevation.
+//!
+//! The angles' functions are the lane type's own (`lane::math`), so every lane width gives
+//! the same bits. rⁿ⁻¹ is a chain of multiplications for whole powers up to 16 (faster than
+//! exp(ln r·(n − 1)), and the same in every lane), else `pow`.
+
+use super::{DeKind, Formula, Orbit, all_lanes};
+use crate::lane::{Mask, Real, V3};
+use crate::quat::Quat;
+
+crate::formula_params! {
+    /// Parameters of the Mandelbulb.
+    pub struct Mandelbulb {
+        /// The power n (8 is the classic bulb; 2 gives a smooth, pearly form; any real
+        /// number from 1.5 up).
+        power: f32 = 8.0, range(1.5, 32.0);
+        /// Maximum iterations; 8–16 is typical.
+        iterations: u32 = 12, range(1, 1000);
+        /// Escape radius: iteration stops once |z| exceeds it (2 as in Mandelbulber).
+        escape_radius: f32 = 2.0, range(1.0, 1.0e6);
+        /// Use the polar form θ = acos(z/r) (the common one in shaders) instead of the
+        /// elevation θ = asin(z/r) (Mandelbulber's).
+        polar: bool = false, range(0, 1);
+        /// Added to θ before it is multiplied by the power, in degrees.
+        theta_offset_deg: f32 = 0.0, range(-360.0, 360.0);
+        /// Added to φ before it is multiplied by the power, in degrees.
+        phi_offset_deg: f32 = 0.0, range(-360.0, 360.0);
+        /// Julia mode: add the constant `c` in every iteration instead of the point.
+        julia: bool = false, range(0, 1);
+        /// The constant added in Julia mode.
+        c: [f32; 3] = [0.0, 0.0, 0.0], range(-4.0, 4.0);
+    }
+}
+
+/// rᵏ by repeated squaring, for a whole k ≥ 0: the same products in the same order in every
+/// lane type.
+#[inline(always)]
+fn powi<T: Real>(r: T, k: u32) -> T {
+    let (mut out, mut base, mut k) = (T::splat(1.0), r, k);
+    while k > 0 {
+        if k & 1 == 1 {
+            out *= base;
+        }
+        k >>= 1;
+        if k > 0 {
+            base *= base;
+        }
+    }
+    out
+}
+
+impl Mandelbulb {
+    /// R = max(|c|, 2^(1/(n − 1))): from |z| > R, |z|ⁿ − |c| > |z|, so the orbit grows without
+    /// bound (in Mandelbrot mode c = p, and |z₀| = |p|). The set lies within R.
+    fn set_radius(&self) -> f32 {
+        let r = 2f32.powf(1.0 / (self.power - 1.0));
+        if self.julia {
+            r.max(glam::Vec3::from(self.c).length())
+        } else {
+            r
+        }
+    }
+
+    /// The whole power n − 1 where n is one up to 16, for the multiplication chain.
+    fn whole_power(&self) -> Option<u32> {
+        let n = self.power;
+        (n.fract() == 0.0 && (2.0..=16.0).contains(&n)).then_some(n as u32 - 1)
+    }
+
+    /// One iteration: z ← zⁿ + c and the derivative's length, given r = |z|.
+    #[inline(always)]
+    fn step<T: Real>(&self, z: V3<T>, r: T, dr: T, c: V3<T>) -> (V3<T>, T) {
+        let n = T::splat(self.power);
+        // Guards keep the origin finite: there θ = φ = 0 and rⁿ = 0.
+        let safe = r.max(T::splat(1e-30));
+        let cz = (z.z / safe).clamp(T::splat(-1.0), T::splat(1.0));
+        let theta = if self.polar { cz.acos() } else { cz.asin() };
+        let theta = theta + T::splat(self.theta_offset_deg.to_radians());
+        let phi = z.y.atan2(z.x) + T::splat(self.phi_offset_deg.to_radians());
+        let rn1 = match self.whole_power() {
+            Some(k) => powi(r, k),
+            None => r.pow(T::splat(self.power - 1.0)),
+        };
+        let dr = if self.julia {
+            rn1 * dr * n
+        } else {
+            (rn1 * dr).mul_add(n, T::splat(1.0))
+        };
+        let rn = rn1 * r;
+        let (st, ct) = (theta * n).sin_cos();
+        let (sp, cp) = (phi * n).sin_cos();
+        let (ring, height) = if self.polar { (st, ct) } else { (ct, st) };
+        let z = V3::new(
+            (ring * cp).mul_add(rn, c.x),
+            (ring * sp).mul_add(rn, c.y),
+            height.mul_add(rn, c.z),
+        );
+        (z, dr)
+    }
+
+    fn constant<T: Real>(&self, p: V3<T>) -> V3<T> {
+        if self.julia {
+            V3::splat(glam::Vec3::from(self.c))
+        } else {
+            p
+        }
+    }
+}
+
+impl Formula for Mandelbulb {
+    const SUMMARY: &'static str =
+        "Mandelbulb of any power (asin or acos form), angle offsets, Julia mode";
+    const DE_KIND: DeKind = DeKind::LowerBound;
+
+    #[inline(always)]
+    fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
+        let c = self.constant(p);
+        let bail2 = T::splat(self.escape_radius * self.escape_radius);
+        let (mut z, mut dr) = (p, T::splat(1.0));
+        let mut r2 = z.dot(z);
+        let mut alive: T::Mask = all_lanes();
+        for _ in 0..self.iterations {
+            let (next, next_dr) = self.step(z, r2.sqrt(), dr, c);
+            // Escaped lanes keep the z and dr they escaped with.
+            z = V3::select(alive, next, z);
+            dr = T::select(alive, next_dr, dr);
+            r2 = z.dot(z);
+            orbit.visit(Quat::new(z.x, z.y, z.z, T::splat(0.0)), alive);
+            alive = r2.le_where(bail2, alive);
+            if !alive.any() {
+                break;
+            }
+        }
+        // ½·r·ln r/dr = ¼·ln r²·r/dr; the guard keeps it finite where z vanishes.
+        let r2 = r2.max(T::splat(1e-30));
+        T::splat(0.25) * r2.ln() * r2.sqrt() / dr
+    }
+
+    #[inline(always)]
+    fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
+        let c = self.constant(p);
+        let r = self.set_radius().min(self.escape_radius);
+        let bail2 = T::splat(r * r);
+        let mut z = p;
+        let mut alive: T::Mask = all_lanes();
+        for _ in 0..self.iterations {
+            // The derivative is not needed here, and its arithmetic compiles away.
+            let next = self.step(z, z.dot(z).sqrt(), T::splat(1.0), c).0;
+            z = V3::select(alive, next, z);
+            alive = z.dot(z).le_where(bail2, alive);
+            if !alive.any() {
+                break;
+            }
+        }
+        alive
+    }
+
+    fn bounding_radius(&self) -> f32 {
+        self.set_radius() + 1e-3
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn de(m: &Mandelbulb, p: Vec3) -> f32 {
+        m.de(V3::<f32>::splat(p), &mut ())
+    }
+
+    #[test]
+    fn one_step_is_the_triplex_power() {
+        // z = (0, 0.5, 0.5): r = √½, θ = 45°, φ = 90°; n = 2 gives θ' = 90°, φ' = 180°, so
+        // z² = r²·(cos 90°·cos 180°, cos 90°·sin 180°, sin 90°) = (0, 0, ½).
+        let m = Mandelbulb { power: 2.0, ..Default::default() };
+        let z = V3::<f32>::splat(Vec3::new(0.0, 0.5, 0.5));
+        let (next, dr) = m.step(z, z.length(), 1.0, V3::<f32>::splat(Vec3::ZERO));
+        assert!((next.to_glam() - Vec3::new(0.0, 0.0, 0.5)).length() < 1e-6, "{next:?}");
+        assert!((dr - (2.0 * 0.5f32.sqrt() + 1.0)).abs() < 1e-6);
+        // The polar form measures θ from the pole: θ = 45° again, z² = r²·(sin 90°·cos 180°,
+        // sin 90°·sin 180°, cos 90°) = (−½, 0, 0).
+        let m = Mandelbulb { polar: true, ..m };
+        let (next, _) = m.step(z, z.length(), 1.0, V3::<f32>::splat(Vec3::ZERO));
+        assert!((next.to_glam() - Vec3::new(-0.5, 0.0, 0.0)).length() < 1e-6, "{next:?}");
+    }
+
+    #[test]
+    fn whole_and_real_powers_agree() {
+        let whole = Mandelbulb::default();
+        assert_eq!(whole.whole_power(), Some(7));
+        let real = Mandelbulb { power: 8.0 + 1e-6, ..Default::default() };
+        assert_eq!(real.whole_power(), None);
+        for p in [Vec3::new(0.6, 0.3, -0.2), Vec3::new(-0.1, 0.9, 0.4), Vec3::splat(0.7)] {
+            let (a, b) = (de(&whole, p), de(&real, p));
+            assert!((a - b).abs() <= 1e-3 * a.abs().max(1e-3), "{p}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn the_bulb_is_solid_at_the_origin_and_bounded() {
+        let m = Mandelbulb::default();
+        assert!(m.inside(V3::<f32>::splat(Vec3::ZERO)));
+        assert!(de(&m, Vec3::ZERO).is_finite() && de(&m, Vec3::ZERO) < 1e-3);
+        assert!((m.bounding_radius() - 2f32.powf(1.0 / 7.0)).abs() < 2e-3);
+        assert!(de(&m, Vec3::new(1.2, 0.0, 0.0)) > 0.0);
+        let julia = Mandelbulb { julia: true, c: [3.0, 0.0, 0.0], ..Default::default() };
+        assert!(julia.bounding_radius() >= 3.0);
+    }
+}
