@@ -2,7 +2,7 @@
 # Peer benchmark: time Marcher against Mandelbulber2 and POV-Ray on the shared peer
 # scenes, on this machine, in one run, and compare the pictures.
 #
-# For each scene in scenes/peers/ among julia_quat, sierpinski, mandelbulb: REPS+1
+# For each scene in scenes/peers/ among julia_quat, sierpinski, mandelbulb, mandelbox: REPS+1
 # rounds (the first a dropped warm-up), each one render of
 #   - Marcher on every core and Marcher with --threads 1 (per-core speed),
 #   - Mandelbulber2 and POV-Ray through the shared run.sh scripts (POV-Ray only has
@@ -35,7 +35,7 @@ out="${OUT:-${TMPDIR:-/tmp}/marcher-compare}"
 peer_bench="${PEER_BENCH:-$repo/../shared/bench}"
 mb_bin="${MANDELBULBER:-mandelbulber2}"
 pov_bin="${POVRAY:-povray}"
-all_scenes=(julia_quat sierpinski mandelbulb)
+all_scenes=(julia_quat sierpinski mandelbulb mandelbox)
 
 case "$reps" in
   '' | *[!0-9]* | 0) echo "compare.sh: REPS must be a positive integer (got '$reps')" >&2; exit 2 ;;
