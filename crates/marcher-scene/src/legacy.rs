@@ -7,6 +7,7 @@
 //! Unknown keys are warnings with their line; bad values are errors with the file, the
 //! line, the key and the expected form.
 
+use crate::schema::{self, Range, Value};
 use crate::{Format, Loaded, SceneError};
 use marcher_core::Scene;
 use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
@@ -150,6 +151,67 @@ impl Reader<'_> {
 
     fn switch(&self, line: &Line) -> Result<bool, SceneError> {
         Ok(self.integer(line, 0, 1, "0 or 1")? == 1)
+    }
+
+    /// A whole number in the range of the scene field at `path`, which `line` sets.
+    fn whole(&self, line: &Line, path: &str) -> Result<u32, SceneError> {
+        let r = range_of(path);
+        let form = format!("a whole number from {} to {}", r.min, r.max);
+        Ok(self.integer(line, r.min as i64, r.max as i64, &form)? as u32)
+    }
+}
+
+/// The valid range of the scene field at `path`, from its description.
+fn range_of(path: &str) -> Range {
+    schema::scene_field(path)
+        .valid_range()
+        .unwrap_or_else(|| panic!("`{path}` is described with a range"))
+}
+
+/// The image size of a `WindowSize` line, checked against the fields it sets.
+fn window_size(r: &Reader, line: &Line) -> Result<(u32, u32), SceneError> {
+    let v = line.value.replace(['x', 'X'], " ");
+    let l = Line { value: &v, ..*line };
+    let n = r.numbers(&l, &[2], "a width and a height, e.g. `WindowSize: 800 600`")?;
+    let (w, h) = (range_of("image.width"), range_of("image.height"));
+    let ok = |x: f64, range: Range| x.fract() == 0.0 && range.contains(x);
+    if !ok(n[0], w) || !ok(n[1], h) {
+        let sizes = if w == h {
+            format!("a width and a height from {} to {}", w.min, w.max)
+        } else {
+            format!(
+                "a width from {} to {} and a height from {} to {}",
+                w.min, w.max, h.min, h.max
+            )
+        };
+        return Err(r.error(&l, format!("expected {sizes}, got {} {}", n[0], n[1])));
+    }
+    Ok((n[0] as u32, n[1] as u32))
+}
+
+/// The absolute epsilon of an `EpsilonOfDistanceEstimator` line, in the range the seed's
+/// key allows.
+fn epsilon(r: &Reader, line: &Line) -> Result<f64, SceneError> {
+    let e = r.numbers(line, &[1], "a positive number, e.g. `0.001`")?[0];
+    let field = schema::scene_field("march.epsilon");
+    let range = field
+        .seed
+        .or(field.valid_range())
+        .expect("epsilon has a range");
+    if !range.contains(e) {
+        return Err(r.error(
+            line,
+            format!("expected a number {}, got {e}", range.phrase(false)),
+        ));
+    }
+    Ok(e)
+}
+
+/// The number of orbit-trap modes, which the seed's `OTType` numbers from 0.
+fn trap_modes() -> usize {
+    match &schema::scene_field("orbit_trap.mode").value {
+        Value::Choice(c) => c.names.len(),
+        _ => unreachable!("orbit_trap.mode is a choice"),
     }
 }
 
@@ -296,14 +358,7 @@ impl Reading {
             }
             "window" => self.cfg.window = r.switch(&line)?,
             "windowsize" => {
-                let v = line.value.replace(['x', 'X'], " ");
-                let l = Line { value: &v, ..line };
-                let n = r.numbers(&l, &[2], "a width and a height, e.g. `WindowSize: 800 600`")?;
-                let ok = |x: f64| x.fract() == 0.0 && (1.0..=65535.0).contains(&x);
-                if !ok(n[0]) || !ok(n[1]) {
-                    return Err(r.error(&l, format!("expected a width and a height from 1 to 65535, got {} {}", n[0], n[1])));
-                }
-                self.cfg.size = Some((n[0] as u32, n[1] as u32));
+                self.cfg.size = Some(window_size(&r, &line)?);
                 self.origins.push(Origin {
                     prefix: "image".into(),
                     file: name.clone(),
@@ -312,23 +367,15 @@ impl Reading {
             }
             "shadow" => self.cfg.shadow = Some(r.switch(&line)?),
             "antialiasingsidesamples" => {
-                self.cfg.samples = Some(r.integer(&line, 1, 32, "a whole number from 1 to 32")? as u32);
+                self.cfg.samples = Some(r.whole(&line, "image.samples")?);
                 self.origins.push(Origin {
                     prefix: "image.samples".into(),
                     file: name.clone(),
                     line: line.number,
                 });
             }
-            "raymarchingiterations" => {
-                self.cfg.iterations = Some(r.integer(&line, 1, 1_000_000, "a whole number from 1 to 1000000")? as u32)
-            }
-            "epsilonofdistanceestimator" => {
-                let e = r.numbers(&line, &[1], "a positive number, e.g. `0.001`")?[0];
-                if !(e > 0.0 && e <= 1.0) {
-                    return Err(r.error(&line, format!("expected a number above 0 and at most 1, got {e}")));
-                }
-                self.cfg.epsilon = Some(e);
-            }
+            "raymarchingiterations" => self.cfg.iterations = Some(r.whole(&line, "march.max_steps")?),
+            "epsilonofdistanceestimator" => self.cfg.epsilon = Some(epsilon(&r, &line)?),
             "distanceestimator" => {
                 self.cfg.estimator = r.integer(
                     &line,
@@ -338,7 +385,11 @@ impl Reading {
                 )? as u32
             }
             "activateot" => self.cfg.trap = Some(r.switch(&line)?),
-            "ottype" => self.cfg.trap_type = Some((r.integer(&line, 0, 4, "an orbit-trap type from 0 to 4")? as u32, line.number)),
+            "ottype" => {
+                let last = trap_modes() as i64 - 1;
+                let n = r.integer(&line, 0, last, &format!("an orbit-trap type from 0 to {last}"))?;
+                self.cfg.trap_type = Some((n as u32, line.number));
+            }
             "rotationbf" => self.cfg.rotation_before = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
             "rotationaf" => self.cfg.rotation_after = c4(&r.numbers(&line, &[3], "three Euler angles in degrees")?)[..3].try_into().unwrap(),
             "scalepoint" => self.cfg.scale_point = Some(c4(&r.numbers(&line, &[3], "a point `(x, y, z)`")?)[..3].try_into().unwrap()),
@@ -459,14 +510,11 @@ fn scene_line(
     });
     match key {
         "light" => {
-            if scene.lights.len() == crate::validate::MAX_LIGHTS {
+            let most = range_of("light").max as usize;
+            if scene.lights.len() == most {
                 return Err(r.error(
                     line,
-                    format!(
-                        "at most {} lights, and this is light {}",
-                        crate::validate::MAX_LIGHTS,
-                        crate::validate::MAX_LIGHTS + 1
-                    ),
+                    format!("at most {most} lights, and this is light {}", most + 1),
                 ));
             }
             let n = r.numbers(
@@ -474,14 +522,20 @@ fn scene_line(
                 &[7],
                 "a position, a diffuse colour and a radius: `(x, y, z), (r, g, b), radius`",
             )?;
-            scene.lights.push(Light {
+            let mut light = Light {
                 kind: LightKind::Point,
                 position: Some(v3(&n[0..3])),
-                direction: None,
                 color: v3(&n[3..6]),
-                intensity: 1.0,
-                radius: n[6].max(0.0),
-            });
+                ..Light::default()
+            };
+            // A negative radius becomes the least a point light may have (hard shadows).
+            let least = schema::LIGHT
+                .field("radius", &light)
+                .and_then(|f| f.valid_range())
+                .expect("a point light's radius has a range")
+                .min;
+            light.radius = n[6].max(least);
+            scene.lights.push(light);
         }
         "camera" => {
             let n = r.numbers(line, &[10], "a position, a u vector, a v vector and an eye length: `(x, y, z), (ux, uy, uz), (vx, vy, vz), length`")?;

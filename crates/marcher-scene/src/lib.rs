@@ -8,13 +8,15 @@
 pub mod input;
 pub mod legacy;
 mod locate;
+pub mod schema;
 mod texture;
 mod validate;
 
 use marcher_core::Scene;
 use std::path::{Path, PathBuf};
 
-pub use validate::{MAX_SAMPLES, Violation, validate};
+pub use schema::MAX_SAMPLES;
+pub use validate::{Violation, validate};
 
 /// The keyword of the PNG text chunk that carries the scene's TOML.
 pub const PNG_SCENE_KEY: &str = "marcher:scene";

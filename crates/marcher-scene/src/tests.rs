@@ -99,6 +99,201 @@ fn out_of_range_values_are_refused_with_the_field() {
     assert!(e.starts_with("s.toml:2:1: camera.fov_y_deg"), "{e}");
 }
 
+/// A scene of `src` (read without validation) as validation judges it: `ok`, or the field
+/// and the message.
+fn judged(src: &str) -> String {
+    let scene: Scene = toml::from_str(src).unwrap();
+    match validate(&scene) {
+        Ok(()) => "ok".into(),
+        Err(v) => format!("{}: {}", v.field, v.message),
+    }
+}
+
+#[test]
+fn every_check_of_a_field_keeps_its_message() {
+    let cases = [
+        (
+            "[image]\nwidth = 0",
+            "image.width: must be between 1 and 65535, got 0",
+        ),
+        (
+            "[image]\nheight = 70000",
+            "image.height: must be between 1 and 65535, got 70000",
+        ),
+        (
+            "[image]\nsamples = 33",
+            "image.samples: must be between 1 and 32, got 33",
+        ),
+        (
+            "[camera]\neye = [0, 0, 2e9]",
+            "camera.eye: each component must be between -1e9 and 1e9, got [0.0, 0.0, 2000000000.0]",
+        ),
+        (
+            "[camera]\nup = [0, nan, 0]",
+            "camera.up: must be finite numbers",
+        ),
+        (
+            "[camera]\nfov_y_deg = 180",
+            "camera.fov_y_deg: must be between 0 and 179 degrees (exclusive), got 180",
+        ),
+        (
+            "[camera]\nfov_y_deg = nan",
+            "camera.fov_y_deg: must be between 0 and 179 degrees (exclusive), got NaN",
+        ),
+        (
+            "[camera]\neye = [0, 0, 1]\ntarget = [0, 0, 1]",
+            "camera.target: must differ from camera.eye",
+        ),
+        (
+            "[camera]\nup = [0, 0, 5]",
+            "camera.up: must not be zero or parallel to the view direction (target − eye)",
+        ),
+        (
+            "[march]\nmax_steps = 0",
+            "march.max_steps: must be between 1 and 1000000, got 0",
+        ),
+        (
+            "[march]\nbrute_steps = 2000000",
+            "march.brute_steps: must be between 1 and 1000000, got 2000000",
+        ),
+        (
+            "[march]\nepsilon = 0",
+            "march.epsilon: must be above 0 and at most 1000, got 0",
+        ),
+        (
+            "[march]\nmax_distance = 2e9",
+            "march.max_distance: must be above 0 and at most 1e9, got 2000000000",
+        ),
+        (
+            "[march]\nstep_scale = 1.5",
+            "march.step_scale: must be above 0 and at most 1 (a longer step could cross the surface), got 1.5",
+        ),
+        (
+            "[march]\nrelaxation = 2",
+            "march.relaxation: must be at least 1 and below 2, got 2",
+        ),
+        (
+            "[march]\nrefine_steps = 65",
+            "march.refine_steps: must be between 0 and 64, got 65",
+        ),
+        (
+            "[march]\nmethod = \"brute_random\"\nprecision = \"f64\"",
+            "march.precision: \"f64\" needs method = \"sphere\" (the methods without a distance estimate trace in f32)",
+        ),
+        (
+            "[material]\nambient = [-1, 0, 0]",
+            "material.ambient: colour components must be between 0 and 1e6, got [-1.0, 0.0, 0.0]",
+        ),
+        (
+            "[material]\nspecular = [0, inf, 0]",
+            "material.specular: must be finite numbers",
+        ),
+        (
+            "[material]\nexponent = 20000",
+            "material.exponent: must be between 0 and 10000, got 20000",
+        ),
+        (
+            "[lighting]\nattenuation = [2, 1, 1]",
+            "lighting.attenuation: each channel is the fraction of light kept per unit distance, between 0 and 1, got [2.0, 1.0, 1.0]",
+        ),
+        (
+            "[[light]]\nintensity = -1",
+            "light[0].intensity: must be between 0 and 1e6, got -1",
+        ),
+        (
+            "[[light]]\ncolor = [2e6, 0, 0]",
+            "light[0].color: colour components must be between 0 and 1e6, got [2000000.0, 0.0, 0.0]",
+        ),
+        (
+            "[[light]]\nradius = 45",
+            "light[0].radius: a directional light's radius is an angle in degrees, from 0 up to 45, got 45",
+        ),
+        (
+            "[[light]]\ntype = \"point\"\nradius = 2e6",
+            "light[0].radius: must be between 0 and 1e6 scene units, got 2000000",
+        ),
+        (
+            "[[light]]\ndirection = [0, 0, 0]",
+            "light[0].direction: must not be zero",
+        ),
+        (
+            "[[light]]\ndirection = [0, nan, 0]",
+            "light[0].direction: must be finite numbers",
+        ),
+        (
+            "[[light]]\ntype = \"point\"\ndirection = [0, 1, 0]",
+            "light[0].direction: a point light has no direction (use `position`, or `type = \"directional\"`)",
+        ),
+        (
+            "[[light]]\nposition = [0, 1, 0]",
+            "light[0].position: a directional light has no position (use `direction`, or `type = \"point\"`)",
+        ),
+        (
+            "[[light]]\ntype = \"point\"\nposition = [0, inf, 0]",
+            "light[0].position: must be finite numbers",
+        ),
+        ("[clip]\nnormal = [0, 0, 0]", "ok"),
+        (
+            "[clip]\nenabled = true\nnormal = [0, 0, 0]",
+            "clip.normal: must not be zero",
+        ),
+        (
+            "[clip]\nenabled = true\noffset = inf",
+            "clip.offset: must be a finite number",
+        ),
+        (
+            "[orbit_trap]\npoint = [nan, 0, 0]",
+            "orbit_trap.point: must be finite numbers",
+        ),
+        (
+            "[orbit_trap]\nscale = 0",
+            "orbit_trap.scale: must be above 0 and at most 1e6, got 0",
+        ),
+        (
+            "[orbit_trap]\nblend = 2",
+            "orbit_trap.blend: must be between 0 and 1, got 2",
+        ),
+        (
+            "[orbit_trap]\npalette = { a = [2e6, 0, 0] }",
+            "orbit_trap.palette.a: each component must be between -1e6 and 1e6, got [2000000.0, 0.0, 0.0]",
+        ),
+        (
+            "[orbit_trap.palette]\nd = [0, -inf, 0]",
+            "orbit_trap.palette.d: must be finite numbers",
+        ),
+        (
+            "[background]\ntop = [-1, 0, 0]",
+            "background.top: colour components must be between 0 and 1e6, got [-1.0, 0.0, 0.0]",
+        ),
+        (
+            "[background]\ncolor = [0, 0, 1e7]",
+            "background.color: colour components must be between 0 and 1e6, got [0.0, 0.0, 10000000.0]",
+        ),
+        (
+            "[output]\nbit_depth = 12",
+            "output.bit_depth: must be 8 or 16, got 12",
+        ),
+        (
+            "version = 2",
+            "version: this Marcher reads scene format version 1, the file has 2",
+        ),
+    ];
+    for (src, want) in cases {
+        assert_eq!(judged(src), want, "{src}");
+    }
+    let mut many = Scene {
+        lights: vec![marcher_core::scene::Light::default(); 65],
+        ..Scene::default()
+    };
+    let v = validate(&many).unwrap_err();
+    assert_eq!(
+        (v.field.as_str(), v.message.as_str()),
+        ("light[64]", "at most 64 lights, and the scene has 65")
+    );
+    many.lights.truncate(64);
+    assert_eq!(validate(&many), Ok(()));
+}
+
 #[test]
 fn syntax_errors_carry_the_position() {
     let e = err("[image]\nwidth = = 3\n");
@@ -301,6 +496,63 @@ mod legacy_files {
             .to_string();
         assert!(
             e.contains("bad_scene.txt:1:1: CAMERA: expected a position"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_seeds_keys_are_held_to_the_limits_of_the_fields_they_set() {
+        let d = Dir::new("limits");
+        let cases = [
+            (
+                "WindowSize: 0 600",
+                "WindowSize: expected a width and a height from 1 to 65535, got 0 600",
+            ),
+            (
+                "AntialiasingSideSamples: 33",
+                "AntialiasingSideSamples: expected a whole number from 1 to 32, got 33",
+            ),
+            (
+                "RayMarchingIterations: 0",
+                "RayMarchingIterations: expected a whole number from 1 to 1000000, got 0",
+            ),
+            (
+                "EpsilonOfDistanceEstimator: 2",
+                "EpsilonOfDistanceEstimator: expected a number above 0 and at most 1, got 2",
+            ),
+            (
+                "ActivateOT: 1\nOTType: 5",
+                "OTType: expected an orbit-trap type from 0 to 4, got 5",
+            ),
+        ];
+        for (line, want) in cases {
+            let e = read(&d, &format!("Scene: scene.txt\n{line}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want), "{line:?} gave {e}");
+        }
+        let s = read(&d, "Scene: scene.txt\nWindowSize: 65535 1\nAntialiasingSideSamples: 32\nRayMarchingIterations: 1000000\nEpsilonOfDistanceEstimator: 1\nActivateOT: 1\nOTType: 3\n").unwrap();
+        assert_eq!(
+            (s.image.width, s.image.samples, s.march.max_steps),
+            (65535, 32, 1_000_000)
+        );
+        assert_eq!(s.orbit_trap.mode, marcher_core::scene::TrapMode::Point);
+
+        let light = "LIGHT: (2, 3, 4), (1, 1, 1), -0.5\n";
+        d.file("lights.txt", &light.repeat(64));
+        let s = load(&d.file("c64.txt", "Scene: lights.txt\n")).unwrap();
+        assert_eq!(s.lights.len(), 64);
+        assert_eq!(
+            s.lights[0].radius, 0.0,
+            "a negative radius is a hard shadow"
+        );
+        assert_eq!(s.lights[0].intensity, 1.0);
+        d.file("lights.txt", &light.repeat(65));
+        let e = load(&d.file("c65.txt", "Scene: lights.txt\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("lights.txt:65:1: LIGHT: at most 64 lights, and this is light 65"),
             "{e}"
         );
     }

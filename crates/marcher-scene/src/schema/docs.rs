@@ -1,0 +1,112 @@
+//! The field tables of `docs/scene-format.md`, written from the descriptions. Each table
+//! there stands between `<!-- schema: [camera] -->` and `<!-- /schema -->`; the prose
+//! around them is the file's own.
+
+use super::{Field, Section, TABLES, Table, Unset, Value};
+
+/// The end of a generated table in the documentation.
+const END: &str = "<!-- /schema -->";
+
+/// The line that starts the generated table of `header` (`[camera]`, `top level`).
+fn start_marker(header: &str) -> String {
+    format!("<!-- schema: {header} -->")
+}
+
+/// The Markdown table of `table`'s fields: `| field | type | default | meaning |`, a row
+/// per key (two entries of one key, such as a light's `radius` for each kind of light,
+/// share a row, their texts joined).
+pub fn markdown_table(table: &Table) -> String {
+    match table {
+        Table::Scene(s) => rows(s),
+        Table::Light(s) => rows(s),
+    }
+}
+
+fn rows<S: Default>(section: &Section<S>) -> String {
+    let default = S::default();
+    let mut out = String::from("| field | type | default | meaning |\n|---|---|---|---|\n");
+    let mut rest = section.fields;
+    while let Some(first) = rest.first() {
+        let n = rest.iter().take_while(|f| f.key == first.key).count();
+        let meaning: Vec<String> = rest[..n].iter().map(Field::doc_text).collect();
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            first.key,
+            type_name(first),
+            default_text(first, &default),
+            meaning.join(" ").replace('|', "\\|"),
+        ));
+        rest = &rest[n..];
+    }
+    out
+}
+
+/// The type column: `integer`, `3 numbers`, `"a"` \| `"b"`, ….
+fn type_name<S>(field: &Field<S>) -> String {
+    match &field.value {
+        Value::Integer(_) => "integer".into(),
+        Value::Number(_) => "number".into(),
+        Value::Switch(_) => "boolean".into(),
+        Value::Triple { colour, .. } | Value::Optional { colour, .. } => {
+            if *colour { "colour" } else { "3 numbers" }.into()
+        }
+        Value::Choice(c) => c
+            .names
+            .iter()
+            .map(|n| format!("`\"{n}\"`"))
+            .collect::<Vec<_>>()
+            .join(" \\| "),
+        Value::Path(_) => "string".into(),
+        Value::Tables(_) => "array of tables".into(),
+    }
+}
+
+/// Three numbers as the documentation writes them: `[0, 0.1, 0.2]`.
+fn triple(v: [f64; 3]) -> String {
+    format!("`[{}, {}, {}]`", v[0], v[1], v[2])
+}
+
+/// The default column: the field's value in `default` (the default scene or light), or its
+/// own text.
+fn default_text<S>(field: &Field<S>, default: &S) -> String {
+    if let Some(text) = field.default {
+        return text.into();
+    }
+    match &field.value {
+        Value::Integer(l) => format!("`{}`", (l.get)(default)),
+        Value::Number(l) => format!("`{:?}`", (l.get)(default)),
+        Value::Switch(l) => format!("`{}`", (l.get)(default)),
+        Value::Triple { lens, .. } => triple(*(lens.get)(default)),
+        Value::Optional { lens, unset, .. } => match ((lens.get)(default), unset) {
+            (Some(v), _) | (None, Unset::Means(v)) => triple(*v),
+            (None, Unset::Off { .. }) => "none".into(),
+        },
+        Value::Choice(c) => format!("`\"{}\"`", (c.get)(default)),
+        Value::Path(l) => match (l.get)(default) {
+            Some(p) => format!("`\"{p}\"`"),
+            None => "none".into(),
+        },
+        Value::Tables(count) => format!("{}", count(default)),
+    }
+}
+
+/// `text` (the documentation) with every generated table written anew from the
+/// descriptions; an error says which table has no place marked in it.
+pub fn update_docs(text: &str) -> Result<String, String> {
+    let mut out = text.to_string();
+    for table in TABLES {
+        let header = table.header();
+        let marker = start_marker(header);
+        let Some(at) = out.find(&marker) else {
+            return Err(format!(
+                "no `{marker}` … `{END}` marks where the fields of {header} are listed"
+            ));
+        };
+        let start = at + marker.len();
+        let Some(len) = out[start..].find(END) else {
+            return Err(format!("the table after `{marker}` has no `{END}`"));
+        };
+        out.replace_range(start..start + len, &format!("\n{}", markdown_table(table)));
+    }
+    Ok(out)
+}

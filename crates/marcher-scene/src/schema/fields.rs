@@ -1,0 +1,621 @@
+//! Every scene field outside `[fractal]`, a table at a time, in the documentation's order.
+//! Adding a field to `marcher_core::scene` means adding its entry here: validation, the
+//! seed reader, the viewer's panel and `docs/scene-format.md` follow from it.
+
+use super::{Check, Choice, Lens, Range, Section, Table, Unset, Value, light, scene};
+use marcher_core::Scene;
+use marcher_core::camera::PixelOrigin;
+use marcher_core::normal::NormalMethod;
+use marcher_core::scene::{
+    Encoding, EpsilonMode, Light, LightKind, MarchMethod, Precision, SCENE_VERSION, SpecularModel,
+    TrapMode,
+};
+
+/// Most samples per side of a pixel (N of N×N).
+pub const MAX_SAMPLES: u32 = 32;
+/// Most pixels per side of an image.
+const MAX_SIDE: f64 = 65_535.0;
+/// Largest camera coordinate (of the eye, the target and the up vector), in scene units:
+/// far beyond any fractal (whose march ends at `march.max_distance` ≤ 1e9), and small
+/// enough that the camera's arithmetic cannot overflow.
+const MAX_COORDINATE: f64 = 1.0e9;
+/// Largest colour component: far inside f32's range.
+const MAX_COLOUR: f64 = 1.0e6;
+/// Largest magnitude of an orbit-trap palette component (`a`, `b`, `c`, `d`): far inside
+/// f32's range, so that a + b·cos(…) is a finite colour.
+const MAX_PALETTE: f64 = 1.0e6;
+
+/// Where a field is in the scene (or the light): `lens!(camera.eye)`.
+macro_rules! lens {
+    ($($p:ident).+) => {
+        Lens { get: |s| &s.$($p).+, get_mut: |s| &mut s.$($p).+ }
+    };
+}
+
+/// An enumeration field and the string of each variant, as serde writes it.
+macro_rules! choice {
+    ($($p:ident).+ : $E:ident { $($v:ident = $n:literal),+ $(,)? }) => {
+        Value::Choice(Choice {
+            names: &[$($n),+],
+            get: |s| match s.$($p).+ { $($E::$v => $n),+ },
+            set: |s, name| {
+                let place = &mut s.$($p).+;
+                $(if name == $n { *place = $E::$v; })+
+            },
+        })
+    };
+}
+
+const fn triple<S>(lens: Lens<S, [f64; 3]>) -> Value<S> {
+    Value::Triple {
+        lens,
+        colour: false,
+    }
+}
+
+const fn colour<S>(lens: Lens<S, [f64; 3]>) -> Value<S> {
+    Value::Triple { lens, colour: true }
+}
+
+const COLOUR: Range = Range::closed(0.0, MAX_COLOUR);
+const COORDINATE: Range = Range::closed(-MAX_COORDINATE, MAX_COORDINATE);
+const PALETTE: Range = Range::closed(-MAX_PALETTE, MAX_PALETTE);
+
+static TOP: Section<Scene> = Section {
+    name: "",
+    header: "top level",
+    title: "Scene",
+    fields: &[
+        scene(
+            "version",
+            Value::Integer(lens!(version)),
+            "Format version; must be `{range}`.",
+        )
+        .check(Check::OneOf(&[SCENE_VERSION as f64]))
+        .message("this Marcher reads scene format version {range}, the file has {got}")
+        .hidden(),
+        scene(
+            "light",
+            Value::Tables(|s| s.lights.len()),
+            "The lights, written as `[[light]]` tables (see [`[[light]]`](#light)). Giving any \
+             `[[light]]` replaces the default light; `light = []` (before the first table \
+             header) means no lights, ambient only. At most {max}.",
+        )
+        .range(Range::closed(0.0, 64.0))
+        .message("at most {max} lights, and the scene has {got}")
+        .default_text("one default light")
+        .ui_range(0.0, 16.0),
+    ],
+};
+
+static IMAGE: Section<Scene> = Section {
+    name: "image",
+    header: "[image]",
+    title: "Image",
+    fields: &[
+        scene(
+            "width",
+            Value::Integer(lens!(image.width)),
+            "Width in pixels, {range}.",
+        )
+        .range(Range::closed(1.0, MAX_SIDE))
+        .label("width (export)")
+        .drag(1.0),
+        scene(
+            "height",
+            Value::Integer(lens!(image.height)),
+            "Height in pixels, {range}.",
+        )
+        .range(Range::closed(1.0, MAX_SIDE))
+        .label("height (export)")
+        .drag(1.0),
+        scene(
+            "samples",
+            Value::Integer(lens!(image.samples)),
+            "N for N×N supersampling, {range}.",
+        )
+        .range(Range::closed(1.0, MAX_SAMPLES as f64))
+        .label("samples (export)")
+        .ui_range(1.0, 16.0),
+    ],
+};
+
+static CAMERA: Section<Scene> = Section {
+    name: "camera",
+    header: "[camera]",
+    title: "Camera",
+    fields: &[
+        scene(
+            "eye",
+            triple(lens!(camera.eye)),
+            "Eye position (ray origin).",
+        )
+        .range(COORDINATE)
+        .ui_range(-1e6, 1e6),
+        scene(
+            "target",
+            triple(lens!(camera.target)),
+            "Point looked at, imaged at the image centre; must differ from `eye`.",
+        )
+        .range(COORDINATE)
+        .ui_range(-1e6, 1e6),
+        scene(
+            "up",
+            triple(lens!(camera.up)),
+            "World direction that appears upward in the image; need not be orthogonal to the \
+             view, but must be non-zero and not parallel to `target − eye`.",
+        )
+        .range(COORDINATE)
+        .ui_range(-1e6, 1e6),
+        scene(
+            "fov_y_deg",
+            Value::Number(lens!(camera.fov_y_deg)),
+            "Vertical field of view in degrees, {range}.",
+        )
+        .range(Range::open(0.0, 179.0))
+        .message("must be between {min} and {max} degrees (exclusive), got {got}")
+        .label("field of view °")
+        // Logarithmic down to deep zooms.
+        .ui_range(1e-6, 170.0)
+        .log(),
+        scene(
+            "pixel_origin",
+            choice!(camera.pixel_origin: PixelOrigin { Center = "center", Corner = "corner" }),
+            "Rays of pixel (x, y) go through (x + ½, y + ½) (`center`) or through its top-left \
+             corner (x, y) (`corner`, Mandelbulber2's convention); with supersampling the whole \
+             sample grid shifts by −½ pixel.",
+        ),
+    ],
+};
+
+static MARCH: Section<Scene> = Section {
+    name: "march",
+    header: "[march]",
+    title: "March",
+    fields: &[
+        scene(
+            "method",
+            choice!(march.method: MarchMethod {
+                Sphere = "sphere",
+                Brute = "brute",
+                BruteRandom = "brute_random",
+            }),
+            "How rays find the surface: sphere tracing with the distance estimate, or one of the \
+             two methods that use only the formula's inside test (see [Marching without a \
+             distance estimate](#marching-without-a-distance-estimate)).",
+        ),
+        scene(
+            "brute_steps",
+            Value::Integer(lens!(march.brute_steps)),
+            "Steps (`brute`) or samples (`brute_random`) per ray of the methods without a \
+             distance estimate, {range}; also the steps of their shadow rays. Ignored by \
+             `sphere`.",
+        )
+        .range(Range::closed(1.0, 1e6))
+        .ui_range(1.0, 1e5)
+        .log(),
+        scene(
+            "max_steps",
+            Value::Integer(lens!(march.max_steps)),
+            "Most distance-estimate steps per ray, {range} (also caps the steps of each shadow \
+             ray); sphere tracing only.",
+        )
+        .range(Range::closed(1.0, 1e6))
+        .ui_range(1.0, 1e5)
+        .log(),
+        scene(
+            "epsilon",
+            Value::Number(lens!(march.epsilon)),
+            "Hit threshold, {range}; in pixels or scene units, see `epsilon_mode`.",
+        )
+        .range(Range::above(0.0, 1e3))
+        // The seed's EpsilonOfDistanceEstimator, in scene units.
+        .seed(Range::above(0.0, 1.0))
+        .ui_range(1e-6, 1e3)
+        .log(),
+        scene(
+            "epsilon_mode",
+            choice!(march.epsilon_mode: EpsilonMode { Pixel = "pixel", Absolute = "absolute" }),
+            "`pixel`: ε(t) = epsilon · t · 2·tan(fov_y/2)/height, i.e. `epsilon` pixel \
+             footprints at distance t, so detail is resolved to about a pixel at every \
+             distance. `absolute`: ε(t) = epsilon, in scene units.",
+        )
+        .label("epsilon in"),
+        scene(
+            "max_distance",
+            Value::Number(lens!(march.max_distance)),
+            "Rays give up beyond this distance from the eye; above {min}, at most {max}.",
+        )
+        .range(Range::above(0.0, 1e9))
+        .ui_range(1e-3, 1e6)
+        .log(),
+        scene(
+            "step_scale",
+            Value::Number(lens!(march.step_scale)),
+            "Fraction of the distance estimate taken per step, in ({min}, {max}]; below 1 trades \
+             speed for robustness with poor estimates.",
+        )
+        .range(Range::above(0.0, 1.0))
+        .message(
+            "must be above {min} and at most {max} (a longer step could cross the surface), \
+             got {got}",
+        )
+        .ui_range(0.01, 1.0),
+        scene(
+            "relaxation",
+            Value::Number(lens!(march.relaxation)),
+            "Over-relaxation ω, {range} (Keinert et al. 2014): steps of ω·step_scale·d are kept \
+             only while the unbounding sphere at their end overlaps the one they started from \
+             (d + d_prev ≥ step), which proves the segment free of surface; otherwise the ray \
+             goes back to the plain step and marches unrelaxed from there. 1 is plain sphere \
+             tracing; 1.2–1.6 saves steps.",
+        )
+        .range(Range::below(1.0, 2.0))
+        .ui_range(1.0, 1.99),
+        scene(
+            "refine_steps",
+            Value::Integer(lens!(march.refine_steps)),
+            "Bisection steps refining each hit, {range}.",
+        )
+        .range(Range::closed(0.0, 64.0)),
+        scene(
+            "normal",
+            choice!(march.normal: NormalMethod { Central = "central", Forward = "forward" }),
+            "Gradient for the normal: central differences, de(p + h·e) − de(p − h·e) per axis \
+             (6 samples), or forward differences, de(p + h·e) − de(p) per axis (the seed's: 3 \
+             samples beyond de(p), 4 in all).",
+        )
+        .label("normals"),
+        scene(
+            "precision",
+            choice!(march.precision: Precision { F32 = "f32", F64 = "f64" }),
+            "The number type rays are traced in. `f32` runs in SIMD packets and resolves detail \
+             down to fields of view of about 0.01 degrees near unit coordinates (at 0.003 \
+             degrees `scenes/deep_zoom.toml` breaks up into speckles in f32). `f64` is for deep \
+             zooms: the camera, the rays, marching, normals, shadows, orbit traps and the \
+             clipping plane are computed in double precision, with the same formula code, in \
+             SIMD packets of f64 where the CPU has AVX2 or AVX-512 (then about 1.5–2.5× the f32 \
+             time; without AVX2 one ray at a time; see `docs/performance.md`). Formula \
+             parameters keep their stored single precision. Needs `method = \"sphere\"`.",
+        ),
+    ],
+};
+
+static MATERIAL: Section<Scene> = Section {
+    name: "material",
+    header: "[material]",
+    title: "Material",
+    fields: &[
+        scene(
+            "ambient",
+            colour(lens!(material.ambient)),
+            "Added unlit and unshadowed.",
+        )
+        .range(COLOUR),
+        scene(
+            "diffuse",
+            colour(lens!(material.diffuse)),
+            "Lambertian reflectance.",
+        )
+        .range(COLOUR),
+        scene(
+            "specular",
+            colour(lens!(material.specular)),
+            "Highlight colour.",
+        )
+        .range(COLOUR),
+        scene(
+            "exponent",
+            Value::Number(lens!(material.exponent)),
+            "Specular exponent (shininess), {range}.",
+        )
+        .range(Range::closed(0.0, 1e4))
+        .log(),
+        scene(
+            "specular_model",
+            choice!(material.specular_model: SpecularModel { Blinn = "blinn", Phong = "phong" }),
+            "`blinn`: cos = N·H with H = normalize(L + V). `phong`: cos = R·V with \
+             R = 2(N·L)N − L.",
+        )
+        .label("highlight"),
+    ],
+};
+
+static LIGHTING: Section<Scene> = Section {
+    name: "lighting",
+    header: "[lighting]",
+    title: "Lighting",
+    fields: &[
+        scene(
+            "shadows",
+            Value::Switch(lens!(lighting.shadows)),
+            "March from the surface towards each light to find shadows.",
+        ),
+        scene(
+            "attenuation",
+            triple(lens!(lighting.attenuation)),
+            "Per-channel fraction of light kept per unit distance, each {range}; `[1, 1, 1]` \
+             attenuates nothing.",
+        )
+        .range(Range::closed(0.0, 1.0))
+        .message(
+            "each channel is the fraction of light kept per unit distance, between {min} and \
+             {max}, got {got}",
+        )
+        .drag(0.002)
+        .decimals(3),
+    ],
+};
+
+fn directional(l: &Light) -> bool {
+    l.kind == LightKind::Directional
+}
+
+fn point(l: &Light) -> bool {
+    l.kind == LightKind::Point
+}
+
+/// The fields of each `[[light]]` table.
+pub static LIGHT: Section<Light> = Section {
+    name: "light",
+    header: "[[light]]",
+    title: "Lights",
+    fields: &[
+        light(
+            "type",
+            choice!(kind: LightKind { Directional = "directional", Point = "point" }),
+            "Light from a direction, infinitely far (the sun), or from a point in the scene.",
+        ),
+        light(
+            "direction",
+            Value::Optional {
+                lens: lens!(direction),
+                colour: false,
+                unset: Unset::Means(Light::DEFAULT_DIRECTION),
+            },
+            "Directional lights only: the direction *towards* the light, non-zero, any length \
+             (normalised). Refused on a point light.",
+        )
+        .check(Check::Direction)
+        .only(
+            directional,
+            Some("a point light has no direction (use `position`, or `type = \"directional\"`)"),
+        )
+        .ui_range(-1e3, 1e3),
+        light(
+            "position",
+            Value::Optional {
+                lens: lens!(position),
+                colour: false,
+                unset: Unset::Means(Light::DEFAULT_POSITION),
+            },
+            "Point lights only: the position. Refused on a directional light.",
+        )
+        .check(Check::Finite)
+        .only(
+            point,
+            Some("a directional light has no position (use `direction`, or `type = \"point\"`)"),
+        )
+        .ui_range(-1e4, 1e4),
+        light(
+            "color",
+            colour(lens!(color)),
+            "Linear-light colour, each component {range}.",
+        )
+        .range(COLOUR)
+        .label("colour"),
+        light("intensity", Value::Number(lens!(intensity)), "Multiplies `color`, {range}.")
+            .range(Range::closed(0.0, 1e6))
+            .ui_range(0.0, 100.0)
+            .log(),
+        // One key, two meanings: the documentation joins the two entries' texts.
+        light(
+            "radius",
+            Value::Number(lens!(radius)),
+            "Soft shadows; 0 gives hard shadows. Point light: its radius in scene units, \
+             {range}.",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .message("must be between {min} and {max} scene units, got {got}")
+        .only(point, None)
+        .ui_range(0.0, 10.0),
+        light(
+            "radius",
+            Value::Number(lens!(radius)),
+            "Directional light: its angular radius in degrees, {min} up to (not including) \
+             {max}.",
+        )
+        .range(Range::below(0.0, 45.0))
+        .message("a directional light's radius is an angle in degrees, from {min} up to {max}, got {got}")
+        .only(directional, None)
+        .label("radius °")
+        .ui_range(0.0, 44.9),
+    ],
+};
+
+static CLIP: Section<Scene> = Section {
+    name: "clip",
+    header: "[clip]",
+    title: "Clip",
+    fields: &[
+        scene(
+            "enabled",
+            Value::Switch(lens!(clip.enabled)),
+            "Cut the fractal open with a half-space.",
+        ),
+        scene(
+            "normal",
+            triple(lens!(clip.normal)),
+            "Normal of the cutting plane, pointing away from the part that is kept; any length \
+             (normalised), must be non-zero and finite when `enabled`.",
+        )
+        .check(Check::Direction)
+        .only(|s| s.clip.enabled, None)
+        .ui_range(-1e6, 1e6),
+        scene(
+            "offset",
+            Value::Number(lens!(clip.offset)),
+            "The plane is n̂·p = offset, n̂ the unit normal; finite.",
+        )
+        .check(Check::Finite)
+        .only(|s| s.clip.enabled, None)
+        .ui_range(-1e4, 1e4)
+        .drag(0.005),
+    ],
+};
+
+static ORBIT_TRAP: Section<Scene> = Section {
+    name: "orbit_trap",
+    header: "[orbit_trap]",
+    title: "Orbit trap",
+    fields: &[
+        scene(
+            "enabled",
+            Value::Switch(lens!(orbit_trap.enabled)),
+            "Colour the surface by orbit traps (the seed's ActivateOT).",
+        ),
+        scene(
+            "mode",
+            choice!(orbit_trap.mode: TrapMode {
+                Axes = "axes",
+                Origin = "origin",
+                Planes = "planes",
+                Point = "point",
+                Texture = "texture",
+            }),
+            "Which trap colours the surface; in this order the seed's OTType 0–4 (see below). \
+             Strings only.",
+        ),
+        scene(
+            "point",
+            triple(lens!(orbit_trap.point)),
+            "The trap point of mode `point`; finite.",
+        )
+        .check(Check::Finite)
+        .ui_range(-1e4, 1e4),
+        scene(
+            "scale",
+            Value::Number(lens!(orbit_trap.scale)),
+            "Trap distances are multiplied by it before they become colours or texture \
+             coordinates; above {min}, at most {max}.",
+        )
+        .range(Range::above(0.0, 1e6))
+        .ui_range(1e-3, 1e3)
+        .log(),
+        scene(
+            "blend",
+            Value::Number(lens!(orbit_trap.blend)),
+            "{range}: 1 replaces the material's diffuse colour by the trap colour, 0 leaves the \
+             material as it is, between mixes linearly.",
+        )
+        .range(Range::closed(0.0, 1.0)),
+        scene(
+            "palette.a",
+            triple(lens!(orbit_trap.palette.a)),
+            "Offset a of the cosine palette of modes `origin`, `planes` and `point`, \
+             colour(t) = a + b·cos(2π(c·t + d)) per channel (Quilez, *palettes*); each \
+             component between {min} and {max}.",
+        )
+        .range(PALETTE)
+        .ui_range(-10.0, 10.0),
+        scene(
+            "palette.b",
+            triple(lens!(orbit_trap.palette.b)),
+            "Amplitude b of the palette; each component between {min} and {max}.",
+        )
+        .range(PALETTE)
+        .ui_range(-10.0, 10.0),
+        scene(
+            "palette.c",
+            triple(lens!(orbit_trap.palette.c)),
+            "Frequency c of the palette, per unit of t; each component between {min} and {max}.",
+        )
+        .range(PALETTE)
+        .ui_range(-10.0, 10.0),
+        scene(
+            "palette.d",
+            triple(lens!(orbit_trap.palette.d)),
+            "Phase d of the palette, in turns; each component between {min} and {max}.",
+        )
+        .range(PALETTE)
+        .ui_range(-10.0, 10.0),
+        scene(
+            "texture",
+            Value::Path(lens!(orbit_trap.texture)),
+            "Mode `texture`: a PNG or JPEG file, relative to the folder of the scene file (of \
+             the PNG, for a scene embedded in a PNG); decoded as 8-bit sRGB into linear light, \
+             at most 64 Mpixels. Without one, mode `texture` uses a built-in checker. A texture \
+             that cannot be read is an error (`orbit_trap.texture: cannot read texture …`), \
+             whatever the mode. Once read, the path is made absolute: the scene embedded in a \
+             rendered PNG, or written by `marcher convert`, names the file absolutely so it is \
+             found from anywhere.",
+        ),
+    ],
+};
+
+static BACKGROUND: Section<Scene> = Section {
+    name: "background",
+    header: "[background]",
+    title: "Background",
+    fields: &[
+        scene(
+            "color",
+            colour(lens!(background.color)),
+            "What missing rays see; the bottom of the gradient when `top` is set.",
+        )
+        .range(COLOUR)
+        .label("colour"),
+        scene(
+            "top",
+            Value::Optional {
+                lens: lens!(background.top),
+                colour: true,
+                unset: Unset::Off {
+                    start: |s| s.background.color,
+                },
+            },
+            "If set, a vertical gradient: a missing ray of unit direction r sees \
+             color + (top − color)·0.5·(1 + r·u), u the camera's up vector (orthogonal to the \
+             view), so `top` is seen looking along u.",
+        )
+        .range(COLOUR)
+        .label("top (sky gradient)"),
+    ],
+};
+
+static OUTPUT: Section<Scene> = Section {
+    name: "output",
+    header: "[output]",
+    title: "Output",
+    fields: &[
+        scene(
+            "encoding",
+            choice!(output.encoding: Encoding { Srgb = "srgb", Linear = "linear" }),
+            "Transfer function of the PNG: the sRGB curve (IEC 61966-2-1, what displays \
+             expect; an sRGB chunk is written) or linear values as they are (for comparison \
+             with linear renderers).",
+        ),
+        scene(
+            "bit_depth",
+            Value::Integer(lens!(output.bit_depth)),
+            "Bits per channel of the RGB PNG: {range}.",
+        )
+        .check(Check::OneOf(&[8.0, 16.0])),
+    ],
+};
+
+/// Every table of a scene file, in the documentation's order (which is also the order
+/// validation checks them in).
+pub static TABLES: &[Table] = &[
+    Table::Scene(&TOP),
+    Table::Scene(&IMAGE),
+    Table::Scene(&CAMERA),
+    Table::Scene(&MARCH),
+    Table::Scene(&MATERIAL),
+    Table::Scene(&LIGHTING),
+    Table::Light(&LIGHT),
+    Table::Scene(&CLIP),
+    Table::Scene(&ORBIT_TRAP),
+    Table::Scene(&BACKGROUND),
+    Table::Scene(&OUTPUT),
+];
