@@ -1,18 +1,17 @@
 //! The side panel. The fractal's parameters are generated from the formulas' metadata
 //! (`ParamInfo`: name, kind, range, doc line as tooltip), so a new formula appears here
-//! without a line of viewer code; the rest of the scene (camera, material, lights, orbit
-//! trap, march settings) is the one fixed scene model.
+//! without a line of viewer code; the rest of the scene (camera, image, material, lights,
+//! colouring, march, output) from the scene fields' descriptions
+//! (`marcher_scene::schema`: kind, widget range, label, doc as tooltip), so a new scene
+//! field does too.
 
 use eframe::egui::{self, ComboBox, DragValue, Slider, Ui};
 use marcher_core::FORMULAS;
 use marcher_core::Fractal;
 use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
-use marcher_core::normal::NormalMethod;
 use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
-use marcher_core::scene::{
-    Background, CameraSpec, EpsilonMode, Image, Light, LightKind, Lighting, MarchMethod, MarchSpec,
-    Material, OrbitTrap, Precision, Scene, SpecularModel, TrapMode,
-};
+use marcher_core::scene::{Light, Scene};
+use marcher_scene::schema::{self, Check, Choice, Field, Lens, Section, Table, Unset, Value};
 
 /// Most `max_samples` the viewer's refinement offers.
 pub const MAX_PREVIEW_SAMPLES: u32 = 8;
@@ -24,9 +23,10 @@ pub struct ViewSettings {
     pub max_samples: u32,
 }
 
-/// Text for the window's fonts, which have no arrows: `z ← z² + c` reads `z := z² + c`.
+/// Text for the window's fonts, which have no arrows and no combining marks:
+/// `z ← z² + c` reads `z := z² + c`, and the unit normal n̂ reads n.
 pub fn displayable(text: &str) -> String {
-    text.replace('←', ":=")
+    text.replace('←', ":=").replace('\u{302}', "")
 }
 
 /// Whether a float parameter's slider should be logarithmic.
@@ -155,25 +155,6 @@ fn vec3(ui: &mut Ui, label: &str, v: &mut [f64; 3], speed: f64, range: (f64, f64
     ui.end_row();
 }
 
-fn colour(ui: &mut Ui, label: &str, c: &mut [f64; 3]) {
-    ui.label(label);
-    let mut rgb = [c[0] as f32, c[1] as f32, c[2] as f32];
-    ui.horizontal(|ui| {
-        if ui.color_edit_button_rgb(&mut rgb).changed() {
-            *c = rgb.map(|x| x as f64);
-        }
-        for x in c.iter_mut() {
-            ui.add(
-                DragValue::new(x)
-                    .speed(0.005)
-                    .range(0.0..=1e6)
-                    .max_decimals(3),
-            );
-        }
-    });
-    ui.end_row();
-}
-
 fn combination(ui: &mut Ui, c: &Combination) -> (Option<Combination>, Option<String>) {
     let op = c.operation();
     let mut members: Vec<(Fractal, Transform)> = c
@@ -227,6 +208,47 @@ fn combination(ui: &mut Ui, c: &Combination) -> (Option<Combination>, Option<Str
     }
 }
 
+/// The panel's groups of scene tables (by name), in order. A table in none of them gets a
+/// group of its own after these, so a new table shows without viewer code.
+const GROUPS: &[(&str, &[&str])] = &[
+    ("Camera", &["camera"]),
+    ("Image", &["image"]),
+    ("Material", &["material"]),
+    ("Lights", &["lighting", "light"]),
+    ("Colouring", &["orbit_trap", "background", "clip"]),
+    ("March", &["march"]),
+];
+
+/// The panel's groups after the fractal: [`GROUPS`], then each other table with a field to
+/// show.
+fn groups() -> Vec<(&'static str, Vec<&'static Table>)> {
+    let table = |name: &str| schema::TABLES.iter().find(|t| t.name() == name);
+    let mut out: Vec<_> = GROUPS
+        .iter()
+        .map(|(title, names)| (*title, names.iter().filter_map(|n| table(n)).collect()))
+        .collect();
+    for t in schema::TABLES {
+        let grouped = GROUPS.iter().any(|(_, names)| names.contains(&t.name()));
+        if !grouped && shows_a_field(t) {
+            out.push((t.title(), vec![t]));
+        }
+    }
+    out
+}
+
+/// Whether the panel has a row for any field of `table`.
+fn shows_a_field(table: &Table) -> bool {
+    match table {
+        Table::Scene(s) => s.fields.iter().any(shown),
+        Table::Light(_) => true,
+    }
+}
+
+/// Whether `field` gets a row of its own (an array of tables is drawn as its tables).
+fn shown<S>(field: &Field<S>) -> bool {
+    !field.ui.hidden && !matches!(field.value, Value::Tables(_))
+}
+
 /// The whole panel, one collapsible section after another; returns the message of a
 /// refused edit, if any.
 pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) -> Option<String> {
@@ -235,16 +257,9 @@ pub fn scene_panel(ui: &mut Ui, scene: &mut Scene, settings: &mut ViewSettings) 
         .show(ui, |ui| fractal_section(ui, &mut scene.fractal))
         .body_returned
         .flatten();
-    egui::CollapsingHeader::new("Camera").show(ui, |ui| camera_section(ui, &mut scene.camera));
-    egui::CollapsingHeader::new("Image")
-        .show(ui, |ui| image_section(ui, &mut scene.image, settings));
-    egui::CollapsingHeader::new("Material")
-        .show(ui, |ui| material_section(ui, &mut scene.material));
-    egui::CollapsingHeader::new("Lights").show(ui, |ui| {
-        lights_section(ui, &mut scene.lighting, &mut scene.lights)
-    });
-    egui::CollapsingHeader::new("Colouring").show(ui, |ui| colouring_section(ui, scene));
-    egui::CollapsingHeader::new("March").show(ui, |ui| march_section(ui, &mut scene.march));
+    for (title, tables) in groups() {
+        egui::CollapsingHeader::new(title).show(ui, |ui| group(ui, &tables, scene, settings));
+    }
     error
 }
 
@@ -267,91 +282,55 @@ fn fractal_section(ui: &mut Ui, fractal: &mut Fractal) -> Option<String> {
     }
 }
 
-/// Eye, target, up and field of view.
-fn camera_section(ui: &mut Ui, c: &mut CameraSpec) {
-    egui::Grid::new("camera").num_columns(2).show(ui, |ui| {
-        vec3(ui, "eye", &mut c.eye, 0.01, (-1e6, 1e6));
-        vec3(ui, "target", &mut c.target, 0.01, (-1e6, 1e6));
-        vec3(ui, "up", &mut c.up, 0.01, (-1e6, 1e6));
-        ui.label("field of view °");
-        // Logarithmic down to deep zooms, and only an edit clamps: a loaded 0.003° stays.
-        ui.add(
-            Slider::new(&mut c.fov_y_deg, 1e-6..=170.0)
-                .logarithmic(true)
-                .clamping(egui::SliderClamping::Edits),
-        );
-        ui.end_row();
-    });
-}
-
-/// The exported picture's size and samples, and the preview's samples.
-fn image_section(ui: &mut Ui, im: &mut Image, settings: &mut ViewSettings) {
-    egui::Grid::new("image").num_columns(2).show(ui, |ui| {
-        ui.label("size (export)").on_hover_text(
-            "The picture's size when exported or rendered by `marcher render`; the view keeps its shape",
-        );
-        ui.horizontal(|ui| {
-            ui.add(DragValue::new(&mut im.width).range(1..=65535));
-            ui.label("×");
-            ui.add(DragValue::new(&mut im.height).range(1..=65535));
-        });
-        ui.end_row();
-        ui.label("samples (export)")
-            .on_hover_text("N for N×N supersampling in the exported picture");
-        ui.add(Slider::new(&mut im.samples, 1..=16));
-        ui.end_row();
-        ui.label("preview samples")
-            .on_hover_text("The view refines up to N×N samples per pixel while nothing changes");
-        ui.add(Slider::new(&mut settings.max_samples, 1..=MAX_PREVIEW_SAMPLES));
-        ui.end_row();
-    });
-}
-
-/// Colours, specular exponent and highlight model.
-fn material_section(ui: &mut Ui, m: &mut Material) {
-    egui::Grid::new("material").num_columns(2).show(ui, |ui| {
-        colour(ui, "ambient", &mut m.ambient);
-        colour(ui, "diffuse", &mut m.diffuse);
-        colour(ui, "specular", &mut m.specular);
-        ui.label("exponent");
-        ui.add(Slider::new(&mut m.exponent, 0.0..=10000.0).logarithmic(true));
-        ui.end_row();
-        ui.label("highlight");
-        ComboBox::from_id_salt("specular-model")
-            .selected_text(format!("{:?}", m.specular_model))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut m.specular_model, SpecularModel::Blinn, "Blinn");
-                ui.selectable_value(&mut m.specular_model, SpecularModel::Phong, "Phong");
-            });
-        ui.end_row();
-    });
-}
-
-/// Shadows, attenuation, and each light (added, edited, removed; at most 16).
-fn lights_section(ui: &mut Ui, l: &mut Lighting, lights: &mut Vec<Light>) {
-    ui.checkbox(&mut l.shadows, "shadows");
-    egui::Grid::new("lighting").num_columns(2).show(ui, |ui| {
-        ui.label("attenuation")
-            .on_hover_text("Fraction of light kept per unit distance, per channel (1 = none)");
-        ui.horizontal(|ui| {
-            for x in &mut l.attenuation {
-                ui.add(
-                    DragValue::new(x)
-                        .speed(0.002)
-                        .range(0.0..=1.0)
-                        .max_decimals(3),
-                );
+/// The body of a group: each table's grid of fields (headed by its title where the group
+/// has several), the image's followed by the preview's own samples. Returns the rows drawn.
+fn group(ui: &mut Ui, tables: &[&Table], scene: &mut Scene, settings: &mut ViewSettings) -> usize {
+    let mut drawn = 0;
+    for table in tables {
+        if tables.len() > 1 {
+            ui.label(egui::RichText::new(table.title()).strong());
+        }
+        match table {
+            Table::Scene(section) => {
+                egui::Grid::new(section.name).num_columns(2).show(ui, |ui| {
+                    drawn += rows(ui, section.name, section.fields, scene);
+                    if section.name == "image" {
+                        preview_samples_row(ui, settings);
+                    }
+                });
             }
-        });
-        ui.end_row();
-    });
+            Table::Light(section) => drawn += lights(ui, section, &mut scene.lights),
+        }
+    }
+    drawn
+}
+
+/// The preview's samples: a setting of the viewer, not of the scene.
+fn preview_samples_row(ui: &mut Ui, settings: &mut ViewSettings) {
+    ui.label("preview samples")
+        .on_hover_text("The view refines up to N×N samples per pixel while nothing changes");
+    ui.add(Slider::new(
+        &mut settings.max_samples,
+        1..=MAX_PREVIEW_SAMPLES,
+    ));
+    ui.end_row();
+}
+
+/// Each light, to edit or remove, and a button to add one (up to the panel's most);
+/// returns the rows drawn.
+fn lights(ui: &mut Ui, section: &Section<Light>, lights: &mut Vec<Light>) -> usize {
+    let mut drawn = 0;
     let mut remove = None;
     for (i, light) in lights.iter_mut().enumerate() {
         egui::CollapsingHeader::new(format!("light {}", i + 1))
             .id_salt(("light", i))
             .default_open(i == 0)
             .show(ui, |ui| {
-                light_editor(ui, i, light);
+                egui::Grid::new(("light-grid", i))
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        drawn += rows(ui, ("light", i), section.fields, light)
+                    });
                 if ui.button("remove light").clicked() {
                     remove = Some(i);
                 }
@@ -360,195 +339,237 @@ fn lights_section(ui: &mut Ui, l: &mut Lighting, lights: &mut Vec<Light>) {
     if let Some(i) = remove {
         lights.remove(i);
     }
-    if lights.len() < 16 && ui.button("add light").clicked() {
+    let count = schema::scene_field("light");
+    let most = count
+        .widget_range()
+        .map_or(usize::MAX, |(_, hi)| hi as usize);
+    if lights.len() < most
+        && ui
+            .button("add light")
+            .on_hover_text(tooltip(count))
+            .clicked()
+    {
         lights.push(Light::default());
     }
+    drawn
 }
 
-/// The orbit trap and its palette, the background, and the clipping plane.
-fn colouring_section(ui: &mut Ui, scene: &mut Scene) {
-    let t = &mut scene.orbit_trap;
-    ui.checkbox(&mut t.enabled, "orbit trap");
-    egui::Grid::new("trap").num_columns(2).show(ui, |ui| {
-        trap_rows(ui, t);
-        background_rows(ui, &mut scene.background);
-    });
-    ui.checkbox(&mut scene.clip.enabled, "clip (cut open)");
-    egui::Grid::new("clip").num_columns(2).show(ui, |ui| {
-        vec3(ui, "clip normal", &mut scene.clip.normal, 0.01, (-1e6, 1e6));
-        ui.label("clip offset");
-        ui.add(
-            DragValue::new(&mut scene.clip.offset)
-                .speed(0.005)
-                .range(-1e4..=1e4),
-        );
-        ui.end_row();
-    });
+/// The tooltip of `field`: its documentation as the window's fonts can show it.
+fn tooltip<S>(field: &Field<S>) -> String {
+    displayable(&field.tooltip())
 }
 
-/// The orbit trap's rows of the colouring grid.
-fn trap_rows(ui: &mut Ui, t: &mut OrbitTrap) {
-    ui.label("mode");
-    ComboBox::from_id_salt("trap-mode")
-        .selected_text(format!("{:?}", t.mode).to_lowercase())
-        .show_ui(ui, |ui| {
-            for m in (0..5).filter_map(TrapMode::from_number) {
-                ui.selectable_value(&mut t.mode, m, format!("{m:?}").to_lowercase());
-            }
-        });
-    ui.end_row();
-    vec3(ui, "point", &mut t.point, 0.01, (-1e4, 1e4));
-    ui.label("scale");
-    ui.add(Slider::new(&mut t.scale, 1e-3..=1e3).logarithmic(true));
-    ui.end_row();
-    ui.label("blend");
-    ui.add(Slider::new(&mut t.blend, 0.0..=1.0));
-    ui.end_row();
-    let p = &mut t.palette;
-    vec3(ui, "palette a", &mut p.a, 0.01, (-10.0, 10.0));
-    vec3(ui, "palette b", &mut p.b, 0.01, (-10.0, 10.0));
-    vec3(ui, "palette c", &mut p.c, 0.01, (-10.0, 10.0));
-    vec3(ui, "palette d", &mut p.d, 0.01, (-10.0, 10.0));
-}
-
-/// The background's rows of the colouring grid: its colour and the optional sky gradient.
-fn background_rows(ui: &mut Ui, background: &mut Background) {
-    colour(ui, "background", &mut background.color);
-    let mut gradient = background.top.is_some();
-    ui.label("sky gradient");
-    ui.horizontal(|ui| {
-        if ui.checkbox(&mut gradient, "").changed() {
-            background.top = gradient.then_some(background.color);
+/// A row per field of `fields` that applies to `s`: its label, and its widget, both with
+/// the field's documentation as tooltip. A changed choice (a light's kind) sets the fields
+/// that apply only to some values back to their defaults. Returns the rows drawn.
+fn rows<S: Default>(
+    ui: &mut Ui,
+    salt: impl egui::AsIdSalt + Copy,
+    fields: &[Field<S>],
+    s: &mut S,
+) -> usize {
+    let mut drawn = 0;
+    let mut chose = false;
+    for field in fields {
+        if !shown(field) || !field.applies(s) {
+            continue;
         }
-    });
-    ui.end_row();
-    if let Some(top) = &mut background.top {
-        colour(ui, "background top", top);
+        ui.label(field.label_text()).on_hover_text(tooltip(field));
+        let id = egui::IdSalt::new((salt, field.key));
+        let r = ui.scope(|ui| widget(ui, id, field, s));
+        r.response.on_hover_text(tooltip(field));
+        chose |= r.inner && matches!(field.value, Value::Choice(_));
+        drawn += 1;
+        ui.end_row();
+    }
+    if chose {
+        reset_conditional(fields, s);
+    }
+    drawn
+}
+
+/// Sets every field of `fields` that applies only to some scenes (a light's direction,
+/// position and radius) back to its default.
+fn reset_conditional<S: Default>(fields: &[Field<S>], s: &mut S) {
+    let d = S::default();
+    for field in fields.iter().filter(|f| f.only.is_some()) {
+        match &field.value {
+            Value::Integer(l) => *(l.get_mut)(s) = *(l.get)(&d),
+            Value::Number(l) => *(l.get_mut)(s) = *(l.get)(&d),
+            Value::Switch(l) => *(l.get_mut)(s) = *(l.get)(&d),
+            Value::Triple { lens, .. } => *(lens.get_mut)(s) = *(lens.get)(&d),
+            Value::Optional { lens, .. } => *(lens.get_mut)(s) = *(lens.get)(&d),
+            Value::Choice(c) => (c.set)(s, (c.get)(&d)),
+            Value::Path(l) => *(l.get_mut)(s) = (l.get)(&d).clone(),
+            Value::Tables(_) => {}
+        }
     }
 }
 
-/// The ray marcher's settings.
-fn march_section(ui: &mut Ui, m: &mut MarchSpec) {
-    egui::Grid::new("march").num_columns(2).show(ui, |ui| {
-        ui.label("method");
-        ComboBox::from_id_salt("method")
-            .selected_text(format!("{:?}", m.method))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut m.method, MarchMethod::Sphere, "Sphere");
-                ui.selectable_value(&mut m.method, MarchMethod::Brute, "Brute");
-                ui.selectable_value(&mut m.method, MarchMethod::BruteRandom, "BruteRandom");
-            });
-        ui.end_row();
-        ui.label("max steps");
-        ui.add(Slider::new(&mut m.max_steps, 1..=100_000).logarithmic(true));
-        ui.end_row();
-        ui.label("brute steps");
-        ui.add(Slider::new(&mut m.brute_steps, 1..=100_000).logarithmic(true));
-        ui.end_row();
-        ui.label("epsilon");
-        ui.add(Slider::new(&mut m.epsilon, 1e-6..=1000.0).logarithmic(true));
-        ui.end_row();
-        ui.label("epsilon in");
-        ComboBox::from_id_salt("eps-mode")
-            .selected_text(format!("{:?}", m.epsilon_mode))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Pixel, "Pixel");
-                ui.selectable_value(&mut m.epsilon_mode, EpsilonMode::Absolute, "Absolute");
-            });
-        ui.end_row();
-        ui.label("max distance");
-        ui.add(Slider::new(&mut m.max_distance, 1e-3..=1e6).logarithmic(true));
-        ui.end_row();
-        ui.label("step scale");
-        ui.add(Slider::new(&mut m.step_scale, 0.01..=1.0));
-        ui.end_row();
-        ui.label("relaxation");
-        ui.add(Slider::new(&mut m.relaxation, 1.0..=1.99));
-        ui.end_row();
-        ui.label("refine steps");
-        ui.add(Slider::new(&mut m.refine_steps, 0..=64));
-        ui.end_row();
-        march_choice_rows(ui, m);
-    });
+/// The widget of `field` in `s`; whether it changed the value.
+fn widget<S>(ui: &mut Ui, id: egui::IdSalt, field: &Field<S>, s: &mut S) -> bool {
+    match &field.value {
+        Value::Integer(l) => integer(ui, id, field, (l.get_mut)(s)),
+        Value::Number(l) => number(ui, field, (l.get_mut)(s)),
+        Value::Switch(l) => ui.checkbox((l.get_mut)(s), "").changed(),
+        Value::Triple { lens, colour } => triple(ui, field, *colour, (lens.get_mut)(s)),
+        Value::Optional {
+            lens,
+            colour,
+            unset,
+        } => optional(ui, field, *colour, unset, lens, s),
+        Value::Choice(c) => choice(ui, id, c, s),
+        Value::Path(l) => {
+            let path = (l.get)(s).as_deref().unwrap_or("none");
+            ui.label(egui::RichText::new(path).weak());
+            false
+        }
+        Value::Tables(_) => false,
+    }
 }
 
-/// The march grid's last rows: the normals' method and the precision.
-fn march_choice_rows(ui: &mut Ui, m: &mut MarchSpec) {
-    ui.label("normals");
-    ComboBox::from_id_salt("normals")
-        .selected_text(format!("{:?}", m.normal))
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut m.normal, NormalMethod::Central, "Central");
-            ui.selectable_value(&mut m.normal, NormalMethod::Forward, "Forward");
-        });
-    ui.end_row();
-    ui.label("precision").on_hover_text(
-        "f64 for deep zooms (fields of view below about 0.01 degrees): about twice \
-         as slow in SIMD packets (one ray at a time without AVX2); needs the sphere \
-         method",
-    );
-    ComboBox::from_id_salt("precision")
-        .selected_text(format!("{:?}", m.precision))
-        .show_ui(ui, |ui| {
-            ui.selectable_value(&mut m.precision, Precision::F32, "F32");
-            ui.selectable_value(&mut m.precision, Precision::F64, "F64");
-        });
-    ui.end_row();
+/// A whole number: one of its values, a number to drag, or a slider. No widget changes a
+/// value it is only drawn with, even outside its range.
+fn integer<S>(ui: &mut Ui, id: egui::IdSalt, field: &Field<S>, x: &mut u32) -> bool {
+    if let Check::OneOf(values) = field.check {
+        let before = *x;
+        ComboBox::from_id_salt(id)
+            .selected_text(x.to_string())
+            .show_ui(ui, |ui| {
+                for &v in values {
+                    ui.selectable_value(x, v as u32, v.to_string());
+                }
+            });
+        return *x != before;
+    }
+    let range = field.widget_range();
+    let (lo, hi) = range.unwrap_or((0.0, f64::from(u32::MAX)));
+    let r = if field.ui.drag || range.is_none() {
+        ui.add(
+            DragValue::new(x)
+                .range(lo..=hi)
+                .clamp_existing_to_range(false)
+                .speed(field.ui.speed.unwrap_or(1.0)),
+        )
+    } else {
+        ui.add(
+            Slider::new(x, lo as u32..=hi as u32)
+                .logarithmic(field.ui.log)
+                .clamping(egui::SliderClamping::Edits),
+        )
+    };
+    r.changed()
 }
 
-fn light_editor(ui: &mut Ui, i: usize, light: &mut Light) {
-    egui::Grid::new(("light-grid", i))
-        .num_columns(2)
-        .show(ui, |ui| {
-            ui.label("type");
-            let before = light.kind;
-            ComboBox::from_id_salt(("light-kind", i))
-                .selected_text(format!("{:?}", light.kind))
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut light.kind, LightKind::Directional, "Directional");
-                    ui.selectable_value(&mut light.kind, LightKind::Point, "Point");
-                });
-            ui.end_row();
-            if light.kind != before {
-                // Each kind has its own placement field; the other one must be absent.
-                light.direction = None;
-                light.position = None;
-                light.radius = 0.0;
+/// A real number: a number to drag, or a slider.
+fn number<S>(ui: &mut Ui, field: &Field<S>, x: &mut f64) -> bool {
+    let range = field.widget_range();
+    let r = match range {
+        Some((lo, hi)) if !field.ui.drag => ui.add(
+            Slider::new(x, lo..=hi)
+                .logarithmic(field.ui.log)
+                .clamping(egui::SliderClamping::Edits),
+        ),
+        _ => {
+            let (lo, hi) = range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+            ui.add(
+                DragValue::new(x)
+                    .range(lo..=hi)
+                    .clamp_existing_to_range(false)
+                    .speed(field.ui.speed.unwrap_or(0.01)),
+            )
+        }
+    };
+    r.changed()
+}
+
+/// Three numbers to drag, after a colour button for a colour.
+fn triple<S>(ui: &mut Ui, field: &Field<S>, colour: bool, v: &mut [f64; 3]) -> bool {
+    let speed = field.ui.speed.unwrap_or(if colour { 0.005 } else { 0.01 });
+    let decimals = field.ui.decimals.unwrap_or(if colour { 3 } else { 4 });
+    let (lo, hi) = field
+        .widget_range()
+        .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+    ui.horizontal(|ui| {
+        let mut changed = false;
+        let mut rgb = v.map(|x| x as f32);
+        if colour && ui.color_edit_button_rgb(&mut rgb).changed() {
+            *v = rgb.map(f64::from);
+            changed = true;
+        }
+        for x in v.iter_mut() {
+            let drag = DragValue::new(x)
+                .speed(speed)
+                .range(lo..=hi)
+                .clamp_existing_to_range(false)
+                .max_decimals(decimals);
+            changed |= ui.add(drag).changed();
+        }
+        changed
+    })
+    .inner
+}
+
+/// Three numbers that may be left out: edited from the value they stand for when left out
+/// (written only once changed: drawing leaves the scene as it is), or switched on and off.
+fn optional<S>(
+    ui: &mut Ui,
+    field: &Field<S>,
+    colour: bool,
+    unset: &Unset<S>,
+    lens: &Lens<S, Option<[f64; 3]>>,
+    s: &mut S,
+) -> bool {
+    match unset {
+        Unset::Means(default) => {
+            let before = (lens.get)(s).unwrap_or(*default);
+            let mut v = before;
+            triple(ui, field, colour, &mut v);
+            if v != before {
+                *(lens.get_mut)(s) = Some(v);
             }
-            match light.kind {
-                LightKind::Directional => {
-                    // Drawing must not change the scene: the default is written only on edit.
-                    let mut d = light.direction.unwrap_or(Light::DEFAULT_DIRECTION);
-                    vec3(ui, "direction", &mut d, 0.01, (-1e3, 1e3));
-                    if d != light.direction.unwrap_or(Light::DEFAULT_DIRECTION) {
-                        light.direction = Some(d);
-                    }
-                    ui.label("radius °")
-                        .on_hover_text("Angular radius: soft shadows");
-                    ui.add(Slider::new(&mut light.radius, 0.0..=45.0));
+            v != before
+        }
+        Unset::Off { start } => {
+            ui.horizontal(|ui| {
+                let mut on = (lens.get)(s).is_some();
+                let mut changed = ui.checkbox(&mut on, "").changed();
+                if changed {
+                    *(lens.get_mut)(s) = on.then(|| start(s));
                 }
-                LightKind::Point => {
-                    let mut p = light.position.unwrap_or(Light::DEFAULT_POSITION);
-                    vec3(ui, "position", &mut p, 0.01, (-1e4, 1e4));
-                    if p != light.position.unwrap_or(Light::DEFAULT_POSITION) {
-                        light.position = Some(p);
-                    }
-                    ui.label("radius")
-                        .on_hover_text("Sphere light radius: soft shadows");
-                    ui.add(Slider::new(&mut light.radius, 0.0..=10.0));
+                if let Some(v) = (lens.get_mut)(s) {
+                    changed |= triple(ui, field, colour, v);
+                }
+                changed
+            })
+            .inner
+        }
+    }
+}
+
+/// One of a choice's strings.
+fn choice<S>(ui: &mut Ui, id: egui::IdSalt, c: &Choice<S>, s: &mut S) -> bool {
+    let current = (c.get)(s);
+    let mut picked = None;
+    ComboBox::from_id_salt(id)
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            for &name in c.names {
+                if ui.selectable_label(name == current, name).clicked() && name != current {
+                    picked = Some(name);
                 }
             }
-            ui.end_row();
-            colour(ui, "colour", &mut light.color);
-            ui.label("intensity");
-            ui.add(Slider::new(&mut light.intensity, 0.0..=100.0).logarithmic(true));
-            ui.end_row();
         });
+    if let Some(name) = picked {
+        (c.set)(s, name);
+    }
+    picked.is_some()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use marcher_core::scene::LightKind;
 
     fn run(mut f: impl FnMut(&mut Ui)) {
         let ctx = egui::Context::default();
@@ -612,16 +633,125 @@ mod tests {
         }
     }
 
+    /// Scenes with a light of each kind, an optional field of each sort set, the clip on,
+    /// and values outside the panel's narrower ranges (but valid).
+    fn edge_scenes() -> Vec<Scene> {
+        let mut scene = Scene::default();
+        scene.image.samples = 32;
+        scene.camera.eye = [0.0, 0.0, 2e6];
+        scene.march.max_steps = 500_000;
+        scene.background.top = Some([0.1, 0.2, 0.3]);
+        scene.clip.enabled = true;
+        scene.lights = vec![Light {
+            direction: Some([1.0, 1.0, 1.0]),
+            radius: 44.95,
+            intensity: 500.0,
+            ..Light::default()
+        }];
+        let mut point = scene.clone();
+        point.lights[0] = Light {
+            kind: LightKind::Point,
+            position: Some([1.0, 2.0, 3.0]),
+            radius: 100.0,
+            ..Light::default()
+        };
+        vec![Scene::default(), scene, point]
+    }
+
+    /// The rows the panel should draw for `table` of `scene`: a row per field shown that
+    /// applies (for the lights, those of the first, the one open).
+    fn expected_rows(table: &Table, scene: &Scene) -> usize {
+        match table {
+            Table::Scene(s) => s
+                .fields
+                .iter()
+                .filter(|f| shown(f) && f.applies(scene))
+                .count(),
+            Table::Light(s) => scene.lights.first().map_or(0, |l| {
+                s.fields.iter().filter(|f| shown(f) && f.applies(l)).count()
+            }),
+        }
+    }
+
     #[test]
-    fn every_character_of_the_formula_texts_is_in_the_windows_fonts() {
+    fn every_described_field_gets_a_row_and_drawing_changes_nothing() {
+        for mut scene in edge_scenes() {
+            let before = scene.clone();
+            let mut settings = ViewSettings { max_samples: 3 };
+            let (mut drawn, mut want) = (0, 0);
+            for (title, tables) in groups() {
+                // (egui may run a frame's code twice: the count of the last run is kept.)
+                let mut rows = 0;
+                run(|ui| rows = group(ui, &tables, &mut scene, &mut settings));
+                drawn += rows;
+                want += tables
+                    .iter()
+                    .map(|t| expected_rows(t, &before))
+                    .sum::<usize>();
+                assert_eq!(scene, before, "drawing {title} changed the scene");
+            }
+            let every: usize = schema::TABLES
+                .iter()
+                .map(|t| expected_rows(t, &before))
+                .sum();
+            assert_eq!(want, every, "every table is in a group");
+            assert_eq!(drawn, every);
+        }
+    }
+
+    #[test]
+    fn the_groups_name_tables_of_the_scene_and_hold_each_once() {
+        let mut seen = Vec::new();
+        for (title, tables) in groups() {
+            assert!(!tables.is_empty(), "{title}");
+            seen.extend(tables.iter().map(|t| t.name()));
+        }
+        let names: usize = GROUPS.iter().map(|(_, n)| n.len()).sum();
+        assert!(seen.len() >= names, "every table GROUPS names exists");
+        let mut unique = seen.clone();
+        unique.dedup();
+        assert_eq!(unique.len(), seen.len());
+        assert!(seen.contains(&"output"), "a table in no group gets its own");
+    }
+
+    #[test]
+    fn a_light_of_another_kind_starts_from_the_defaults_of_its_placement() {
+        let mut light = Light {
+            direction: Some([1.0, 0.0, 0.0]),
+            radius: 5.0,
+            intensity: 3.0,
+            kind: LightKind::Point,
+            ..Light::default()
+        };
+        reset_conditional(schema::LIGHT.fields, &mut light);
+        assert_eq!(light.direction, None);
+        assert_eq!(light.position, None);
+        assert_eq!(light.radius, 0.0);
+        assert_eq!((light.kind, light.intensity), (LightKind::Point, 3.0));
+    }
+
+    #[test]
+    fn every_character_of_the_formula_and_field_texts_is_in_the_windows_fonts() {
         let ctx = egui::Context::default();
         ctx.run_ui(egui::RawInput::default(), |_| {})
             .drop_without_applying_deltas();
-        let texts = FORMULAS
+        let formulas = FORMULAS
             .iter()
-            .flat_map(|f| std::iter::once(f.summary).chain(f.params.iter().map(|p| p.doc)));
-        for text in texts {
-            let shown = displayable(text);
+            .flat_map(|f| std::iter::once(f.summary).chain(f.params.iter().map(|p| p.doc)))
+            .map(displayable);
+        let mut fields = Vec::new();
+        for table in schema::TABLES {
+            match table {
+                Table::Scene(s) => {
+                    fields.extend(s.fields.iter().map(|f| (tooltip(f), f.label_text())))
+                }
+                Table::Light(s) => {
+                    fields.extend(s.fields.iter().map(|f| (tooltip(f), f.label_text())))
+                }
+            }
+        }
+        let texts = formulas.chain(fields.into_iter().flat_map(|(t, l)| [t, l]));
+        for shown in texts {
             ctx.fonts_mut(|fonts| {
                 for c in shown.chars().filter(|c| !c.is_whitespace()) {
                     assert!(
