@@ -8,9 +8,9 @@
 //! same bits.
 
 use crate::Fractal;
+use crate::packet::Pack;
 #[cfg(target_arch = "x86_64")]
 use crate::packet::cpu::{self, Avx2, Avx512, Fma};
-use crate::packet::Pack;
 use crate::pixel::{Kernel, PixelValue, Tile, stopped};
 use crate::scene::Precision;
 use core::sync::atomic::AtomicBool;

@@ -9,9 +9,10 @@
 //! DE: ½·r·ln r/dr (Hart's potential-based estimate; a lower bound in practice, tested
 //! along rays). The two forms are different surfaces: Mandelbulber2 uses the elevation.
 //!
-//! The angles' functions are the lane type's own (`lane::math`), so every lane width gives
-//! the same bits. rⁿ⁻¹ is a chain of multiplications for whole powers up to 16 (faster than
-//! exp(ln r·(n − 1)), and the same in every lane), else `pow`.
+//! For whole powers up to 16 the iteration needs no trigonometry: rⁿ·(cos nθ + i·sin nθ)
+//! is (ρ + i·z)ⁿ with ρ = √(x² + y²), and cos nφ + i·sin nφ is ((x + i·y)/ρ)ⁿ, each a few
+//! complex products (`angles_whole`). Other powers use the angles, with the lane type's own
+//! functions (`lane::math`), so every lane width gives the same bits either way.
 
 use super::{DeKind, Formula, Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
@@ -39,6 +40,24 @@ crate::formula_params! {
         /// The constant added in Julia mode.
         c: [f32; 3] = [0.0, 0.0, 0.0], range(-4.0, 4.0);
     }
+}
+
+/// (a + i·b)ᵏ by repeated squaring, for a whole k ≥ 1: the same products in the same order
+/// in every lane type.
+#[inline(always)]
+fn cpowi<T: Real>(z: (T, T), k: u32) -> (T, T) {
+    let mul = |(a, b): (T, T), (c, d): (T, T)| (a.mul_add(c, -(b * d)), a.mul_add(d, b * c));
+    let (mut out, mut base, mut k) = (None, z, k);
+    while k > 0 {
+        if k & 1 == 1 {
+            out = Some(out.map_or(base, |o| mul(o, base)));
+        }
+        k >>= 1;
+        if k > 0 {
+            base = mul(base, base);
+        }
+    }
+    out.unwrap_or((T::splat(1.0), T::splat(0.0)))
 }
 
 /// rᵏ by repeated squaring, for a whole k ≥ 0: the same products in the same order in every
@@ -79,6 +98,28 @@ impl Mandelbulb {
     /// One iteration: z ← zⁿ + c and the derivative's length, given r = |z|.
     #[inline(always)]
     fn step<T: Real>(&self, z: V3<T>, r: T, dr: T, c: V3<T>) -> (V3<T>, T) {
+        let (rn1, (ring, height, spin)) = match self.whole_power() {
+            Some(k) => (powi(r, k), self.angles_whole(z, k + 1)),
+            None => (r.pow(T::splat(self.power - 1.0)), self.angles_real(z, r)),
+        };
+        let n = T::splat(self.power);
+        let dr = if self.julia {
+            rn1 * dr * n
+        } else {
+            (rn1 * dr).mul_add(n, T::splat(1.0))
+        };
+        let z = V3::new(
+            ring.mul_add(spin.0, c.x),
+            ring.mul_add(spin.1, c.y),
+            height + c.z,
+        );
+        (z, dr)
+    }
+
+    /// For a real power: rⁿ·(cos nθ, sin nθ) (swapped in the polar form) and (cos nφ,
+    /// sin nφ), from the angles.
+    #[inline(always)]
+    fn angles_real<T: Real>(&self, z: V3<T>, r: T) -> (T, T, (T, T)) {
         let n = T::splat(self.power);
         // Guards keep the origin finite: there θ = φ = 0 and rⁿ = 0.
         let safe = r.max(T::splat(1e-30));
@@ -86,25 +127,41 @@ impl Mandelbulb {
         let theta = if self.polar { cz.acos() } else { cz.asin() };
         let theta = theta + T::splat(self.theta_offset_deg.to_radians());
         let phi = z.y.atan2(z.x) + T::splat(self.phi_offset_deg.to_radians());
-        let rn1 = match self.whole_power() {
-            Some(k) => powi(r, k),
-            None => r.pow(T::splat(self.power - 1.0)),
-        };
-        let dr = if self.julia {
-            rn1 * dr * n
-        } else {
-            (rn1 * dr).mul_add(n, T::splat(1.0))
-        };
-        let rn = rn1 * r;
+        let rn = r.pow(n);
         let (st, ct) = (theta * n).sin_cos();
         let (sp, cp) = (phi * n).sin_cos();
         let (ring, height) = if self.polar { (st, ct) } else { (ct, st) };
-        let z = V3::new(
-            (ring * cp).mul_add(rn, c.x),
-            (ring * sp).mul_add(rn, c.y),
-            height.mul_add(rn, c.z),
+        (ring * rn, height * rn, (cp, sp))
+    }
+
+    /// For a whole power n, without trigonometry: with ρ = √(x² + y²), the elevation's
+    /// rⁿ·(cos nθ + i·sin nθ) is (ρ + i·z)ⁿ (polar form: (z + i·ρ)ⁿ, read swapped), and
+    /// the azimuth's cos nφ + i·sin nφ is ((x + i·y)/ρ)ⁿ (1 on the z axis, as atan2(0, 0)
+    /// = 0); the angle offsets multiply each by a constant unit complex number.
+    #[inline(always)]
+    fn angles_whole<T: Real>(&self, z: V3<T>, n: u32) -> (T, T, (T, T)) {
+        let rho = z.x.mul_add(z.x, z.y * z.y).sqrt();
+        let (a, b) = if self.polar { (z.z, rho) } else { (rho, z.z) };
+        let elevation = cpowi((a, b), n);
+        let on_axis = rho.le(T::splat(0.0));
+        let inv = T::splat(1.0) / T::select(on_axis, T::splat(1.0), rho);
+        let unit = (
+            T::select(on_axis, T::splat(1.0), z.x * inv),
+            T::select(on_axis, T::splat(0.0), z.y * inv),
         );
-        (z, dr)
+        let azimuth = cpowi(unit, n);
+        let turn = |(re, im): (T, T), deg: f32| {
+            if deg == 0.0 {
+                return (re, im);
+            }
+            let (s, c) = (n as f32 * deg.to_radians()).sin_cos();
+            let (s, c) = (T::splat(s), T::splat(c));
+            (re.mul_add(c, -(im * s)), re.mul_add(s, im * c))
+        };
+        let (e_re, e_im) = turn(elevation, self.theta_offset_deg);
+        let spin = turn(azimuth, self.phi_offset_deg);
+        let (ring, height) = if self.polar { (e_im, e_re) } else { (e_re, e_im) };
+        (ring, height, spin)
     }
 
     fn constant<T: Real>(&self, p: V3<T>) -> V3<T> {
@@ -194,15 +251,34 @@ mod tests {
         assert!((next.to_glam() - Vec3::new(-0.5, 0.0, 0.0)).length() < 1e-6, "{next:?}");
     }
 
+    /// The trigonometry-free iteration of whole powers is the angles' iteration, in both
+    /// forms and with angle offsets.
     #[test]
     fn whole_and_real_powers_agree() {
-        let whole = Mandelbulb::default();
-        assert_eq!(whole.whole_power(), Some(7));
-        let real = Mandelbulb { power: 8.0 + 1e-6, ..Default::default() };
-        assert_eq!(real.whole_power(), None);
-        for p in [Vec3::new(0.6, 0.3, -0.2), Vec3::new(-0.1, 0.9, 0.4), Vec3::splat(0.7)] {
-            let (a, b) = (de(&whole, p), de(&real, p));
-            assert!((a - b).abs() <= 1e-3 * a.abs().max(1e-3), "{p}: {a} vs {b}");
+        assert_eq!(Mandelbulb::default().whole_power(), Some(7));
+        for (power, polar, offsets) in [
+            (8.0, false, [0.0, 0.0]),
+            (8.0, true, [0.0, 0.0]),
+            (3.0, false, [20.0, -35.0]),
+            (5.0, true, [-10.0, 50.0]),
+        ] {
+            let whole = Mandelbulb {
+                power,
+                polar,
+                theta_offset_deg: offsets[0],
+                phi_offset_deg: offsets[1],
+                ..Default::default()
+            };
+            // 2⁻²⁰ off a whole number: the angles' path, the same surface to f32 precision.
+            let real = Mandelbulb { power: power + 1.0 / 1_048_576.0, ..whole.clone() };
+            assert_eq!(real.whole_power(), None);
+            for p in [Vec3::new(0.6, 0.3, -0.2), Vec3::new(-0.1, 0.9, 0.4), Vec3::splat(0.7)] {
+                let z = V3::<f32>::splat(p);
+                let (a, _) = whole.step(z, z.length(), 1.0, z);
+                let (b, _) = real.step(z, z.length(), 1.0, z);
+                let (a, b) = (a.to_glam(), b.to_glam());
+                assert!((a - b).length() <= 1e-4 * a.length(), "{power} {polar} {p}: {a} vs {b}");
+            }
         }
     }
 

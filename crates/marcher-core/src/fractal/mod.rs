@@ -202,6 +202,7 @@ macro_rules! registry {
 
 pub mod combine;
 mod plane;
+pub mod slice;
 
 registry! {
     quat_julia::QuatJulia,
@@ -213,6 +214,9 @@ registry! {
     spheres::Spheres,
     mandelbulb::Mandelbulb,
     mandelbox::Mandelbox,
+    quat_mandelbrot::QuatMandelbrot,
+    quat_cubic_julia::QuatCubicJulia,
+    hypercomplex_julia::HypercomplexJulia,
 }
 
 impl Default for Fractal {

@@ -1,10 +1,12 @@
 //! Quaternion Julia set z ← z² + c (Hart, Sandin & Kauffman 1989), sliced to 3D.
 //!
-//! The point p = (x, y, z) starts the orbit at z₀ = (x, y, z, w) with w the slice.
+//! The point p = (x, y, z) starts the orbit at z₀ = (x, y, z, w), the slice's 4D point
+//! (w the slice's offset, the whole turned in 4D by its angles: see [`Slice`]).
 //! DE: ½·ln|zₙ|·|zₙ|/|z′ₙ| with the running derivative |z′ₙ| = 2·|zₙ₋₁|·|z′ₙ₋₁|, |z′₀| = 1
 //! (kept squared, as |z′ₙ|² = 4·|zₙ₋₁|²·|z′ₙ₋₁|², so an iteration needs no square root)
 //! — a lower bound on the distance (Dang, Kauffman & Sandin 2002).
 
+use super::slice::Slice;
 use super::{DeKind, Formula, Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
 use crate::quat::Quat;
@@ -20,10 +22,16 @@ crate::formula_params! {
         escape_radius: f32 = 2.0, range(1.0, 1.0e6);
         /// The fourth coordinate of the 3D slice through the 4D set (0 = the k = 0 slice).
         slice_w: f32 = 0.0, range(-4.0, 4.0);
+        /// The slice's turn in 4D: angles in degrees in the xw, yw and zw planes.
+        slice_rotation_deg: [f32; 3] = [0.0, 0.0, 0.0], range(-360.0, 360.0);
     }
 }
 
 impl QuatJulia {
+    fn slice(&self) -> Slice {
+        Slice::new(self.slice_w, self.slice_rotation_deg)
+    }
+
     /// R = (1 + √(1 + 4|c|))/2: every orbit from |z| > R grows without bound, since then
     /// |z² + c| ≥ |z|² − |c| > |z|. The 4D set lies within this radius.
     fn set_radius(&self) -> f32 {
@@ -40,7 +48,7 @@ impl Formula for QuatJulia {
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         let c = Quat::splat(self.c);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
-        let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
+        let mut z = self.slice().point(p);
         let mut r2 = z.norm2();
         // |z′|², so no square root per iteration: |z′|² ← 4·|z|²·|z′|², with |z| from
         // before the step (chain rule on z²). Where it overflows (about 64 iterations
@@ -75,7 +83,7 @@ impl Formula for QuatJulia {
         let c = Quat::splat(self.c);
         let r = self.escape_radius.min(self.set_radius());
         let bail2 = T::splat(r * r);
-        let mut z = Quat::new(p.x, p.y, p.z, T::splat(self.slice_w));
+        let mut z = self.slice().point(p);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
             // As in `de`: escaped lanes iterate on, and stay escaped (NaN ≤ R is false).
@@ -89,8 +97,6 @@ impl Formula for QuatJulia {
     }
 
     fn bounding_radius(&self) -> f32 {
-        // The slice adds its own offset in w to the 4D radius of the set.
-        let r = self.set_radius();
-        (r * r - self.slice_w * self.slice_w).max(0.0).sqrt() + 1e-3
+        self.slice().radius(self.set_radius()) + 1e-3
     }
 }

@@ -1,8 +1,12 @@
 //! The field tables of `docs/scene-format.md`, written from the descriptions. Each table
-//! there stands between `<!-- schema: [camera] -->` and `<!-- /schema -->`; the prose
-//! around them is the file's own.
+//! there stands between `<!-- schema: [camera] -->` and `<!-- /schema -->`, and each
+//! formula's parameters (from its own metadata, `marcher_core::params`) between
+//! `<!-- schema: formula quat_julia -->` and the same end; the prose around them is the
+//! file's own.
 
 use super::{Field, Section, TABLES, Table, Unset, Value};
+use marcher_core::params::{ParamKind, ParamValue};
+use marcher_core::{FORMULAS, Fractal};
 
 /// The end of a generated table in the documentation.
 const END: &str = "<!-- /schema -->";
@@ -90,23 +94,99 @@ fn default_text<S>(field: &Field<S>, default: &S) -> String {
     }
 }
 
+/// A bound of a parameter's range as the documentation writes numbers: `1e6`, `−4`, `0.5`.
+fn bound(x: f64) -> String {
+    let text = if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    };
+    text.replacen('-', "−", 1)
+}
+
+/// A parameter's value as a scene file writes it.
+fn param_value(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Float(x) => format!("`{x:?}`"),
+        ParamValue::Int(n) => format!("`{n}`"),
+        ParamValue::Bool(b) => format!("`{b}`"),
+        ParamValue::Vector(xs) => {
+            let xs: Vec<String> = xs.iter().map(|x| format!("{x}")).collect();
+            format!("`[{}]`", xs.join(", "))
+        }
+    }
+}
+
+/// The Markdown table of formula `tag`'s parameters, from their metadata:
+/// `| parameter | type | default | range | meaning |`.
+pub fn formula_table(tag: &str) -> Option<String> {
+    let fractal = Fractal::from_tag(tag)?;
+    let mut out =
+        String::from("| parameter | type | default | range | meaning |\n|---|---|---|---|---|\n");
+    for p in fractal.params() {
+        let kind = match p.kind {
+            ParamKind::Float => "number".to_string(),
+            ParamKind::Int => "integer".to_string(),
+            ParamKind::Bool => "boolean".to_string(),
+            ParamKind::Vector(n) => format!("{n} numbers"),
+        };
+        let range = match p.kind {
+            ParamKind::Bool => "—".to_string(),
+            _ => format!("{} to {}", bound(p.min), bound(p.max)),
+        };
+        let default = fractal
+            .get(p.name)
+            .map_or_else(String::new, |v| param_value(&v));
+        let meaning: Vec<&str> = p
+            .doc
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        out.push_str(&format!(
+            "| `{}` | {kind} | {default} | {range} | {} |\n",
+            p.name,
+            meaning.join(" ").replace('|', "\\|"),
+        ));
+    }
+    Some(out)
+}
+
+/// `out` with the text between `marker` and the next [`END`] replaced by `table`.
+fn replace_table(out: &mut String, marker: &str, what: &str, table: &str) -> Result<(), String> {
+    let Some(at) = out.find(marker) else {
+        return Err(format!(
+            "no `{marker}` … `{END}` marks where {what} are listed"
+        ));
+    };
+    let start = at + marker.len();
+    let Some(len) = out[start..].find(END) else {
+        return Err(format!("the table after `{marker}` has no `{END}`"));
+    };
+    out.replace_range(start..start + len, &format!("\n{table}"));
+    Ok(())
+}
+
 /// `text` (the documentation) with every generated table written anew from the
-/// descriptions; an error says which table has no place marked in it.
+/// descriptions and the formulas' metadata; an error says which table has no place marked
+/// in it.
 pub fn update_docs(text: &str) -> Result<String, String> {
     let mut out = text.to_string();
     for table in TABLES {
         let header = table.header();
-        let marker = start_marker(header);
-        let Some(at) = out.find(&marker) else {
-            return Err(format!(
-                "no `{marker}` … `{END}` marks where the fields of {header} are listed"
-            ));
-        };
-        let start = at + marker.len();
-        let Some(len) = out[start..].find(END) else {
-            return Err(format!("the table after `{marker}` has no `{END}`"));
-        };
-        out.replace_range(start..start + len, &format!("\n{}", markdown_table(table)));
+        let what = format!("the fields of {header}");
+        replace_table(
+            &mut out,
+            &start_marker(header),
+            &what,
+            &markdown_table(table),
+        )?;
+    }
+    for info in FORMULAS.iter().filter(|f| !f.params.is_empty()) {
+        let marker = start_marker(&format!("formula {}", info.tag));
+        let what = format!("the parameters of `{}`", info.tag);
+        let table = formula_table(info.tag).expect("a registered formula");
+        replace_table(&mut out, &marker, &what, &table)?;
     }
     Ok(out)
 }
