@@ -42,22 +42,33 @@ crate::formula_params! {
     }
 }
 
+/// (a + i·b)·(c + i·d). A function, not a closure: a closure would be compiled on its own,
+/// without the entry point's vector instructions.
+#[inline(always)]
+fn cmul<T: Real>((a, b): (T, T), (c, d): (T, T)) -> (T, T) {
+    (a.mul_add(c, -(b * d)), a.mul_add(d, b * c))
+}
+
 /// (a + i·b)ᵏ by repeated squaring, for a whole k ≥ 1: the same products in the same order
 /// in every lane type.
 #[inline(always)]
 fn cpowi<T: Real>(z: (T, T), k: u32) -> (T, T) {
-    let mul = |(a, b): (T, T), (c, d): (T, T)| (a.mul_add(c, -(b * d)), a.mul_add(d, b * c));
-    let (mut out, mut base, mut k) = (None, z, k);
+    // The lowest set bit of k starts the product, so no multiplication by 1 is needed.
+    let (mut base, mut k) = (z, k);
+    while k & 1 == 0 {
+        base = cmul(base, base);
+        k >>= 1;
+    }
+    let mut out = base;
+    k >>= 1;
     while k > 0 {
+        base = cmul(base, base);
         if k & 1 == 1 {
-            out = Some(out.map_or(base, |o| mul(o, base)));
+            out = cmul(out, base);
         }
         k >>= 1;
-        if k > 0 {
-            base = mul(base, base);
-        }
     }
-    out.unwrap_or((T::splat(1.0), T::splat(0.0)))
+    out
 }
 
 /// rᵏ by repeated squaring, for a whole k ≥ 0: the same products in the same order in every
@@ -75,6 +86,16 @@ fn powi<T: Real>(r: T, k: u32) -> T {
         }
     }
     out
+}
+
+/// `z` turned by n·`deg` degrees (a product with a constant unit complex number).
+#[inline(always)]
+fn turn<T: Real>(z: (T, T), n: u32, deg: f32) -> (T, T) {
+    if deg == 0.0 {
+        return z;
+    }
+    let (s, c) = (n as f32 * deg.to_radians()).sin_cos();
+    cmul(z, (T::splat(c), T::splat(s)))
 }
 
 impl Mandelbulb {
@@ -150,16 +171,8 @@ impl Mandelbulb {
             T::select(on_axis, T::splat(0.0), z.y * inv),
         );
         let azimuth = cpowi(unit, n);
-        let turn = |(re, im): (T, T), deg: f32| {
-            if deg == 0.0 {
-                return (re, im);
-            }
-            let (s, c) = (n as f32 * deg.to_radians()).sin_cos();
-            let (s, c) = (T::splat(s), T::splat(c));
-            (re.mul_add(c, -(im * s)), re.mul_add(s, im * c))
-        };
-        let (e_re, e_im) = turn(elevation, self.theta_offset_deg);
-        let spin = turn(azimuth, self.phi_offset_deg);
+        let (e_re, e_im) = turn(elevation, n, self.theta_offset_deg);
+        let spin = turn(azimuth, n, self.phi_offset_deg);
         let (ring, height) = if self.polar { (e_im, e_re) } else { (e_re, e_im) };
         (ring, height, spin)
     }
@@ -293,3 +306,4 @@ mod tests {
         assert!(julia.bounding_radius() >= 3.0);
     }
 }
+

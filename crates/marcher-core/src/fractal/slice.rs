@@ -48,13 +48,12 @@ impl Slice {
         let w = T::splat(self.w);
         match &self.rotation {
             None => Quat::new(p.x, p.y, p.z, w),
-            Some(m) => {
-                let row = |r: [f32; 4]| {
-                    let c = T::splat;
-                    c(r[0]).mul_add(p.x, c(r[1]).mul_add(p.y, c(r[2]).mul_add(p.z, c(r[3]) * w)))
-                };
-                Quat::new(row(m[0]), row(m[1]), row(m[2]), row(m[3]))
-            }
+            Some(m) => Quat::new(
+                row(m[0], p, w),
+                row(m[1], p, w),
+                row(m[2], p, w),
+                row(m[3], p, w),
+            ),
         }
     }
 
@@ -62,6 +61,14 @@ impl Slice {
     pub fn radius(&self, r4: f32) -> f32 {
         (r4 * r4 - self.w * self.w).max(0.0).sqrt()
     }
+}
+
+/// One row of the rotation applied to (p, w). A function, not a closure: a closure would be
+/// compiled on its own, without the entry point's vector instructions.
+#[inline(always)]
+fn row<T: Real>(r: [f32; 4], p: V3<T>, w: T) -> T {
+    let c = T::splat;
+    c(r[0]).mul_add(p.x, c(r[1]).mul_add(p.y, c(r[2]).mul_add(p.z, c(r[3]) * w)))
 }
 
 #[cfg(test)]

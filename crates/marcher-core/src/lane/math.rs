@@ -284,31 +284,45 @@ fn asin_parts<T: Real>(x: T) -> (T, T, T, T) {
         // both: its coefficients are selected per lane (R and S padded with zeros).
         let big = a.gt(d(0.625));
         let z = T::select(big, one - a, a * a);
-        let sel = |r: f64, p: f64| T::select(big, d(r), d(p));
         let num = z.mul_add(
-            sel(0.0, 4.253_011_369_004_428e-3),
-            sel(2.967_721_961_301_243e-3, -6.019_598_008_014_124e-1),
+            pick::<T>(big, 0.0, 4.253_011_369_004_428e-3),
+            pick::<T>(big, 2.967_721_961_301_243e-3, -6.019_598_008_014_124e-1),
         );
-        let num = z.mul_add(num, sel(-5.634_242_780_008_963e-1, 5.444_622_390_564_711));
-        let num = z.mul_add(num, sel(6.968_710_824_104_713, -1.626_247_967_210_700_2e1));
         let num = z.mul_add(
             num,
-            sel(-2.556_901_049_652_825e1, 1.956_261_983_317_594_8e1),
+            pick::<T>(big, -5.634_242_780_008_963e-1, 5.444_622_390_564_711),
         );
-        let num = z.mul_add(num, sel(2.853_665_548_261_061_6e1, -8.198_089_802_484_825));
-        let den = z.mul_add(sel(0.0, 1.0), sel(1.0, -1.474_091_372_988_853_8e1));
+        let num = z.mul_add(
+            num,
+            pick::<T>(big, 6.968_710_824_104_713, -1.626_247_967_210_700_2e1),
+        );
+        let num = z.mul_add(
+            num,
+            pick::<T>(big, -2.556_901_049_652_825e1, 1.956_261_983_317_594_8e1),
+        );
+        let num = z.mul_add(
+            num,
+            pick::<T>(big, 2.853_665_548_261_061_6e1, -8.198_089_802_484_825),
+        );
+        let den = z.mul_add(
+            pick::<T>(big, 0.0, 1.0),
+            pick::<T>(big, 1.0, -1.474_091_372_988_853_8e1),
+        );
         let den = z.mul_add(
             den,
-            sel(-2.194_779_531_642_920_7e1, 7.049_610_280_856_842e1),
-        );
-        let den = z.mul_add(den, sel(1.470_656_354_026_815e2, -1.471_791_292_232_726e2));
-        let den = z.mul_add(
-            den,
-            sel(-3.838_770_957_603_691e2, 1.395_105_614_657_485_7e2),
+            pick::<T>(big, -2.194_779_531_642_920_7e1, 7.049_610_280_856_842e1),
         );
         let den = z.mul_add(
             den,
-            sel(3.424_398_657_913_078_5e2, -4.918_853_881_490_881e1),
+            pick::<T>(big, 1.470_656_354_026_815e2, -1.471_791_292_232_726e2),
+        );
+        let den = z.mul_add(
+            den,
+            pick::<T>(big, -3.838_770_957_603_691e2, 1.395_105_614_657_485_7e2),
+        );
+        let den = z.mul_add(
+            den,
+            pick::<T>(big, 3.424_398_657_913_078_5e2, -4.918_853_881_490_881e1),
         );
         let ratio = z * num / den;
         let u = T::select(big, (z + z).sqrt(), a);
@@ -444,19 +458,29 @@ pub fn exp<T: Real>(x: T) -> T {
     exp_with_tail(x, T::splat(0.0))
 }
 
+/// `r` where `big` is set, else `p`, as f64 lanes. A function, not a closure: a closure
+/// would be compiled on its own, without the entry point's vector instructions.
+#[inline(always)]
+fn pick<T: Real>(big: T::Mask, r: f64, p: f64) -> T {
+    T::select(big, T::splat_f64(r), T::splat_f64(p))
+}
+
+/// Veltkamp's split of an f64 lane into a high half of 26 bits and the rest.
+#[inline(always)]
+fn veltkamp<T: Real>(v: T) -> (T, T) {
+    let t = v * T::splat_f64(134_217_729.0);
+    let hi = t - (t - v);
+    (hi, v - hi)
+}
+
 /// a·b − p exactly, for p the rounded a·b, |a| and |b| far below the overflow range:
 /// one fused multiply-add on f32 lanes, Dekker's product by Veltkamp splitting on f64
 /// lanes (whose multiply-add is unfused).
 #[inline(always)]
 fn product_error<T: Real>(a: T, b: T, p: T) -> T {
     if T::F64 {
-        let split = |v: T| {
-            let t = v * T::splat_f64(134_217_729.0);
-            let hi = t - (t - v);
-            (hi, v - hi)
-        };
-        let (ah, al) = split(a);
-        let (bh, bl) = split(b);
+        let (ah, al) = veltkamp(a);
+        let (bh, bl) = veltkamp(b);
         ((ah.mul_add(bh, -p) + ah * bl) + al * bh) + al * bl
     } else {
         a.mul_add(b, -p)
