@@ -2,11 +2,12 @@
 //!
 //! The orbit starts at the scene point's 4D point on the slice ([`Slice`]). Powers of one
 //! quaternion commute, so z³ = z²·z is well defined. DE: ½·|zₙ|·ln|zₙ|/|z′ₙ| with
-//! |z′| ← 3·|z|²·|z′|, |z′₀| = 1 (kept squared, so an iteration needs no square root).
+//! |z′| ← 3·|z|²·|z′|, |z′₀| = 1: the loop of `quat_julia` with the cube.
 
+use super::quat_julia::{escape_de, escape_inside};
 use super::slice::Slice;
-use super::{DeKind, Formula, Orbit, all_lanes};
-use crate::lane::{Mask, Real, V3};
+use super::{DeKind, Formula, Orbit};
+use crate::lane::{Real, V3};
 use crate::quat::Quat;
 
 crate::formula_params! {
@@ -43,42 +44,15 @@ impl Formula for QuatCubicJulia {
 
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        let c = Quat::splat(self.c);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
-        let mut z = self.slice().point(p);
-        let mut r2 = z.norm2();
-        let mut dz2 = T::splat(1.0);
-        let mut alive: T::Mask = all_lanes();
-        for _ in 0..self.iterations {
-            dz2 = T::select(alive, T::splat(9.0) * (r2 * r2) * dz2, dz2);
-            z = z.square() * z + c;
-            let next = z.norm2();
-            r2 = T::select(alive, next, r2);
-            orbit.visit(z, alive);
-            alive = next.le_where(bail2, alive);
-            if !alive.any() {
-                break;
-            }
-        }
-        let (r2, dz2) = (r2.max(T::splat(1e-30)), dz2.max(T::splat(1e-30)));
-        T::splat(0.25) * r2.ln() * (r2 / dz2).sqrt()
+        escape_de::<T, O, 3>(self.slice().point(p), Quat::splat(self.c), self.iterations, bail2, orbit)
     }
 
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-        let c = Quat::splat(self.c);
         let r = self.escape_radius.min(self.set_radius());
-        let bail2 = T::splat(r * r);
-        let mut z = self.slice().point(p);
-        let mut alive: T::Mask = all_lanes();
-        for _ in 0..self.iterations {
-            z = z.square() * z + c;
-            alive = z.norm2().le_where(bail2, alive);
-            if !alive.any() {
-                break;
-            }
-        }
-        alive
+        let (z, c) = (self.slice().point(p), Quat::splat(self.c));
+        escape_inside::<T, 3>(z, c, self.iterations, T::splat(r * r))
     }
 
     fn bounding_radius(&self) -> f32 {

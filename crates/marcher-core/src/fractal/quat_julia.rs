@@ -27,6 +27,68 @@ crate::formula_params! {
     }
 }
 
+/// zᴰ + c for D = 2 or 3.
+#[inline(always)]
+fn power_add<T: Real, const D: u32>(z: Quat<T>, c: Quat<T>) -> Quat<T> {
+    if D == 2 { z.square_add(c) } else { z.square() * z + c }
+}
+
+/// The distance estimate of the quaternion Julia set z ← zᴰ + c (D = 2 or 3) from z₀:
+/// ½·|z|·ln|z|/|z′| with |z′|² ← D²·|z|^(2(D−1))·|z′|² (chain rule on zᴰ, |z| from before
+/// the step), kept squared so an iteration needs no square root. Where it overflows (about
+/// 64 iterations deep) the true estimate is below 1e-19, and the result is 0.
+#[inline(always)]
+pub(super) fn escape_de<T: Real, O: Orbit<T>, const D: u32>(
+    mut z: Quat<T>,
+    c: Quat<T>,
+    iterations: u32,
+    bail2: T,
+    orbit: &mut O,
+) -> T {
+    let mut r2 = z.norm2();
+    let mut dz2 = T::splat(1.0);
+    let mut alive: T::Mask = all_lanes();
+    for _ in 0..iterations {
+        let grow = if D == 2 { T::splat(4.0) * r2 } else { T::splat(9.0) * (r2 * r2) };
+        dz2 = T::select(alive, grow * dz2, dz2);
+        // Escaped lanes keep their r2 and |z′|², but z iterates on in every lane (to
+        // infinity and NaN where escaped, which nothing reads): a select on z would put
+        // the escape test on the orbit's dependency chain, which bounds the loop.
+        z = power_add::<T, D>(z, c);
+        let next = z.norm2();
+        r2 = T::select(alive, next, r2);
+        orbit.visit(z, alive);
+        alive = next.le_where(bail2, alive);
+        if !alive.any() {
+            break;
+        }
+    }
+    // ½·|z|·ln|z|/|z′| = ¼·ln|z|²·√(|z|²/|z′|²): one square root, and the logarithm runs
+    // beside the division. Guards keep it finite where z or z′ vanish.
+    let (r2, dz2) = (r2.max(T::splat(1e-30)), dz2.max(T::splat(1e-30)));
+    T::splat(0.25) * r2.ln() * (r2 / dz2).sqrt()
+}
+
+/// Whether the orbit of z ← zᴰ + c from z₀ stays within √`bail2` for every iteration.
+/// Escaped lanes iterate on, and stay escaped (NaN ≤ R is false).
+#[inline(always)]
+pub(super) fn escape_inside<T: Real, const D: u32>(
+    mut z: Quat<T>,
+    c: Quat<T>,
+    iterations: u32,
+    bail2: T,
+) -> T::Mask {
+    let mut alive: T::Mask = all_lanes();
+    for _ in 0..iterations {
+        z = power_add::<T, D>(z, c);
+        alive = z.norm2().le_where(bail2, alive);
+        if !alive.any() {
+            break;
+        }
+    }
+    alive
+}
+
 impl QuatJulia {
     fn slice(&self) -> Slice {
         Slice::new(self.slice_w, self.slice_rotation_deg)
@@ -46,33 +108,8 @@ impl Formula for QuatJulia {
 
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        let c = Quat::splat(self.c);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
-        let mut z = self.slice().point(p);
-        let mut r2 = z.norm2();
-        // |z′|², so no square root per iteration: |z′|² ← 4·|z|²·|z′|², with |z| from
-        // before the step (chain rule on z²). Where it overflows (about 64 iterations
-        // deep) the true estimate is below 1e-19, and the result is 0.
-        let mut dz2 = T::splat(1.0);
-        let mut alive: T::Mask = all_lanes();
-        for _ in 0..self.iterations {
-            dz2 = T::select(alive, T::splat(4.0) * r2 * dz2, dz2);
-            // Escaped lanes keep their r2 and |z′|², but z iterates on in every lane (to
-            // infinity and NaN where escaped, which nothing reads): a select on z would put
-            // the escape test on the orbit's dependency chain, which bounds the loop.
-            z = z.square_add(c);
-            let next = z.norm2();
-            r2 = T::select(alive, next, r2);
-            orbit.visit(z, alive);
-            alive = next.le_where(bail2, alive);
-            if !alive.any() {
-                break;
-            }
-        }
-        // ½·|z|·ln|z|/|z′| = ¼·ln|z|²·√(|z|²/|z′|²): one square root, and the logarithm
-        // runs beside the division. Guards keep it finite where z or z′ vanish.
-        let (r2, dz2) = (r2.max(T::splat(1e-30)), dz2.max(T::splat(1e-30)));
-        T::splat(0.25) * r2.ln() * (r2 / dz2).sqrt()
+        escape_de::<T, O, 2>(self.slice().point(p), Quat::splat(self.c), self.iterations, bail2, orbit)
     }
 
     /// Inside when the orbit stays within R = (1 + √(1 + 4|c|))/2 for every iteration: an
@@ -80,20 +117,9 @@ impl Formula for QuatJulia {
     /// is as tight as the iteration count allows whatever the DE's escape radius.
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-        let c = Quat::splat(self.c);
         let r = self.escape_radius.min(self.set_radius());
-        let bail2 = T::splat(r * r);
-        let mut z = self.slice().point(p);
-        let mut alive: T::Mask = all_lanes();
-        for _ in 0..self.iterations {
-            // As in `de`: escaped lanes iterate on, and stay escaped (NaN ≤ R is false).
-            z = z.square_add(c);
-            alive = z.norm2().le_where(bail2, alive);
-            if !alive.any() {
-                break;
-            }
-        }
-        alive
+        let (z, c) = (self.slice().point(p), Quat::splat(self.c));
+        escape_inside::<T, 2>(z, c, self.iterations, T::splat(r * r))
     }
 
     fn bounding_radius(&self) -> f32 {

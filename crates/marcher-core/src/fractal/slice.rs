@@ -30,11 +30,9 @@ impl Slice {
         // R = R_zw·R_yw·R_xw: apply R_xw first, then R_yw, then R_zw (left-multiply).
         for (axis, a) in angles_deg.iter().enumerate() {
             let (s, c) = (*a as f64).to_radians().sin_cos();
-            for col in 0..4 {
-                let (u, w) = (m[axis][col], m[3][col]);
-                m[axis][col] = c * u - s * w;
-                m[3][col] = s * u + c * w;
-            }
+            let (u, v) = (m[axis], m[3]);
+            m[axis] = core::array::from_fn(|col| c * u[col] - s * v[col]);
+            m[3] = core::array::from_fn(|col| s * u[col] + c * v[col]);
         }
         Slice {
             w,
