@@ -274,6 +274,54 @@ pub fn pool_of(threads: usize) -> Result<rayon::ThreadPool, RenderError> {
         })
 }
 
+/// Fills the rows of a band that starts at image row `y0`, pixels `xs`: from the
+/// checkpoint where it holds them, else rendered (and then saved to the checkpoint, unless
+/// a cancel cut the band short).
+fn fill_band(
+    kernel: &Kernel,
+    opts: &RenderOptions,
+    xs: (u32, u32),
+    y0: u32,
+    rows: &mut [film::Row<'_>],
+    cancelled: &dyn Fn() -> bool,
+) {
+    let width = (xs.1 - xs.0) as usize;
+    let restored = opts
+        .checkpoint
+        .and_then(|c| c.restore(y0, rows.len() as u32, width as u32));
+    if let Some(values) = &restored {
+        for (row, values) in rows.iter_mut().zip(values.chunks(width.max(1))) {
+            row.set_run(0, values);
+        }
+        return;
+    }
+    // With a checkpoint the band's pixels are kept for it too.
+    let mut kept = opts
+        .checkpoint
+        .map(|_| vec![marcher_core::PixelValue::default(); width * rows.len()]);
+    simd::render_band(
+        kernel,
+        y0,
+        rows.len() as u32,
+        xs,
+        opts.lanes,
+        // A cancel is seen within the band, at its next tile or sample.
+        opts.cancel,
+        &mut |x, r, run| {
+            rows[r].set_run(x, run);
+            if let Some(k) = &mut kept {
+                k[r * width + x..][..run.len()].copy_from_slice(run);
+            }
+        },
+    );
+    // A band cut short by a cancel is incomplete: it is not saved.
+    if let (Some(c), Some(k)) = (opts.checkpoint, kept)
+        && !cancelled()
+    {
+        c.save(y0, rows.len() as u32, &k);
+    }
+}
+
 fn render_inner(
     scene: &Scene,
     opts: &RenderOptions,
@@ -308,43 +356,7 @@ fn render_inner(
         // it leaves out would hold every later one back from the sink until the end.
         let _stop_on_panic = OnUnwind(|| stop.store(true, Ordering::Relaxed));
         let (y0, rows) = (region.y + b.y, b.len());
-        let width = region.width as usize;
-        let restored = opts
-            .checkpoint
-            .and_then(|c| c.restore(y0, rows as u32, region.width));
-        b.with_rows(|rows| {
-            if let Some(values) = &restored {
-                for (row, values) in rows.iter_mut().zip(values.chunks(width.max(1))) {
-                    row.set_run(0, values);
-                }
-                return;
-            }
-            // With a checkpoint the band's pixels are kept for it too.
-            let mut kept = opts
-                .checkpoint
-                .map(|_| vec![marcher_core::PixelValue::default(); width * rows.len()]);
-            simd::render_band(
-                &kernel,
-                y0,
-                rows.len() as u32,
-                xs,
-                opts.lanes,
-                // A cancel is seen within the band, at its next tile or sample.
-                opts.cancel,
-                &mut |x, r, run| {
-                    rows[r].set_run(x, run);
-                    if let Some(k) = &mut kept {
-                        k[r * width + x..][..run.len()].copy_from_slice(run);
-                    }
-                },
-            );
-            // A band cut short by a cancel is incomplete: it is not saved.
-            if let (Some(c), Some(k)) = (opts.checkpoint, kept)
-                && !cancelled()
-            {
-                c.save(y0, rows.len() as u32, &k);
-            }
-        });
+        b.with_rows(|rows| fill_band(&kernel, opts, xs, y0, rows, &cancelled));
         let done_rows = rows_done.fetch_add(rows, Ordering::Relaxed) + rows;
         if let Some(p) = opts.progress {
             p(done_rows, total);

@@ -53,11 +53,18 @@ crate::formula_params! {
     }
 }
 
-/// The box fold of one coordinate.
+/// The box fold of one coordinate: V − x beyond L, −V − x below −L.
 #[inline(always)]
 fn box_fold<T: Real>(x: T, limit: T, value: T) -> T {
     let high = T::select(limit.lt(x), value - x, x);
     T::select(x.lt(-limit), -value - x, high)
+}
+
+/// Lowe's box fold (V = 2L) of one coordinate, 2·clamp(x, −L, L) − x: a function, not a
+/// closure, which would be compiled without the entry point's vector instructions.
+#[inline(always)]
+fn reflect<T: Real>(x: T, limit: T) -> T {
+    T::splat(2.0).mul_add(x.clamp(-limit, limit), -x)
 }
 
 impl Mandelbox {
@@ -94,11 +101,17 @@ impl Mandelbox {
     #[inline(always)]
     fn step<T: Real>(&self, z: V3<T>, dr: T, c: V3<T>, rotation: Option<&Rotation>) -> (V3<T>, T) {
         let (limit, value) = (T::splat(self.fold_limit), T::splat(self.fold_value));
-        let z = V3::new(
-            box_fold(z.x, limit, value),
-            box_fold(z.y, limit, value),
-            box_fold(z.z, limit, value),
-        );
+        let z = if self.fold_value == 2.0 * self.fold_limit {
+            // A reflection about ±L (Lowe's fold): 2·clamp(x, −L, L) − x, the same bits
+            // (2L is exact, and 2x − x is x) in two operations fewer.
+            V3::new(reflect(z.x, limit), reflect(z.y, limit), reflect(z.z, limit))
+        } else {
+            V3::new(
+                box_fold(z.x, limit, value),
+                box_fold(z.y, limit, value),
+                box_fold(z.z, limit, value),
+            )
+        };
         let o = V3::<T>::splat(glam::Vec3::from(self.offset));
         let q = z - o;
         let r2 = q.dot(q);
@@ -154,12 +167,15 @@ impl Formula for Mandelbox {
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
             let (next, next_dr) = self.step(z, dr, c, rotation.as_ref());
-            // Escaped lanes keep the z and dr they escaped with.
-            z = V3::select(alive, next, z);
+            // Escaped lanes keep the |z|² and dr they escaped with, but z iterates on in
+            // every lane (to infinity and NaN where escaped, which nothing reads), as in
+            // `quat_julia`: a select on z would lengthen the orbit's dependency chain.
             dr = T::select(alive, next_dr, dr);
-            r2 = z.dot(z);
+            z = next;
+            let next_r2 = z.dot(z);
+            r2 = T::select(alive, next_r2, r2);
             orbit.visit(Quat::new(z.x, z.y, z.z, T::splat(0.0)), alive);
-            alive = r2.le_where(bail2, alive);
+            alive = next_r2.le_where(bail2, alive);
             if !alive.any() {
                 break;
             }
