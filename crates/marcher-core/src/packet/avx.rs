@@ -270,16 +270,13 @@ macro_rules! arithmetic {
     };
 }
 
-/// The arithmetic both packet types share, from their intrinsics: `$p` names the
-/// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
-macro_rules! packet {
+/// A register packet type's operators, its lanes as an array (`$e`, `$n` of them) and a
+/// splat of its integer lanes (`$i`): what the f32 and f64 packets share.
+macro_rules! register_type {
     (
-        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
+        $t:ident, $n:literal, $v:ty, $vi:ty, $e:ty, $i:ty, set1i = $set1i:ident,
         add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
-        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident, fma = $fma:ident,
-        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
-        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, subi = $subi:ident,
-        srli = $srli:ident, cvt = $cvt:ident, casti = $casti:ident, castf = $castf:ident,
+        xor = $xor:ident, set1 = $set1:ident,
     ) => {
         arithmetic!(
             $t,
@@ -293,16 +290,87 @@ macro_rules! packet {
 
         impl $t {
             #[inline(always)]
-            fn to_array(self) -> [f32; $n] {
-                // SAFETY: a vector of $n f32 lanes has the layout of the array.
-                unsafe { core::mem::transmute::<$v, [f32; $n]>(self.0) }
+            fn to_array(self) -> [$e; $n] {
+                // SAFETY: a vector of $n lanes of $e has the layout of the array.
+                unsafe { core::mem::transmute::<$v, [$e; $n]>(self.0) }
             }
             #[inline(always)]
-            fn int(v: i32) -> $vi {
+            fn int(v: $i) -> $vi {
                 // SAFETY: see the module's safety note.
                 unsafe { $set1i(v) }
             }
         }
+    };
+}
+
+/// The `Real` methods the f32 and f64 register packets share: square root, floor, min and
+/// max, the compares and the select (expanded inside each type's `impl Real`).
+macro_rules! register_ops {
+    ($t:ident, $mask:ident, sqrt = $sqrt:ident, min = $min:ident, max = $max:ident) => {
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: see the module's safety note.
+            $t(unsafe { $sqrt(self.0) })
+        }
+        #[inline(always)]
+        fn floor(self) -> Self {
+            $t(floor(self.0))
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            // SAFETY: see the module's safety note. `min(a, b)` is `a < b ? a : b`.
+            $t(unsafe { $min(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            // SAFETY: see the module's safety note. `max(a, b)` is `a > b ? a : b`.
+            $t(unsafe { $max(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> $mask {
+            self.0.cmp_v::<_CMP_LT_OQ>(o.0)
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> $mask {
+            self.0.cmp_v::<_CMP_LE_OQ>(o.0)
+        }
+        #[inline(always)]
+        fn le_where(self, o: Self, m: $mask) -> $mask {
+            self.0.cmp_where_v::<_CMP_LE_OQ>(o.0, m)
+        }
+        #[inline(always)]
+        fn select(m: $mask, a: Self, b: Self) -> Self {
+            $t(blend(m, a.0, b.0))
+        }
+    };
+}
+
+/// The arithmetic both packet types share, from their intrinsics: `$p` names the
+/// intrinsics' prefix and `$ps`/`$si` the float and integer register types.
+macro_rules! packet {
+    (
+        $t:ident, $mask:ident, $n:literal, $v:ty, $vi:ty,
+        add = $add:ident, sub = $sub:ident, mul = $mul:ident, div = $div:ident,
+        sqrt = $sqrt:ident, min = $min:ident, max = $max:ident, fma = $fma:ident,
+        set1 = $set1:ident, loadu = $loadu:ident, xor = $xor:ident, and = $and:ident,
+        set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, subi = $subi:ident,
+        srli = $srli:ident, cvt = $cvt:ident, casti = $casti:ident, castf = $castf:ident,
+    ) => {
+        register_type!(
+            $t,
+            $n,
+            $v,
+            $vi,
+            f32,
+            i32,
+            set1i = $set1i,
+            add = $add,
+            sub = $sub,
+            mul = $mul,
+            div = $div,
+            xor = $xor,
+            set1 = $set1,
+        );
 
         impl Real for $t {
             type Mask = $mask;
@@ -331,11 +399,7 @@ macro_rules! packet {
             fn splat_f64(v: f64) -> Self {
                 Self::splat(v as f32)
             }
-            #[inline(always)]
-            fn sqrt(self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $sqrt(self.0) })
-            }
+            register_ops!($t, $mask, sqrt = $sqrt, min = $min, max = $max);
             #[inline(always)]
             fn ln(self) -> Self {
                 // ln_f32 step by step (see lane.rs), with the same plain operations.
@@ -359,39 +423,9 @@ macro_rules! packet {
                 $t(unsafe { $and(self.0, $castf(Self::int(0x7fff_ffff))) })
             }
             #[inline(always)]
-            fn floor(self) -> Self {
-                $t(floor(self.0))
-            }
-            #[inline(always)]
-            fn min(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note. `min(a, b)` is `a < b ? a : b`.
-                $t(unsafe { $min(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn max(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note. `max(a, b)` is `a > b ? a : b`.
-                $t(unsafe { $max(self.0, o.0) })
-            }
-            #[inline(always)]
             fn mul_add(self, a: Self, b: Self) -> Self {
                 // SAFETY: see the module's safety note.
                 $t(unsafe { $fma(self.0, a.0, b.0) })
-            }
-            #[inline(always)]
-            fn lt(self, o: Self) -> $mask {
-                self.0.cmp_v::<_CMP_LT_OQ>(o.0)
-            }
-            #[inline(always)]
-            fn le(self, o: Self) -> $mask {
-                self.0.cmp_v::<_CMP_LE_OQ>(o.0)
-            }
-            #[inline(always)]
-            fn le_where(self, o: Self, m: $mask) -> $mask {
-                self.0.cmp_where_v::<_CMP_LE_OQ>(o.0, m)
-            }
-            #[inline(always)]
-            fn select(m: $mask, a: Self, b: Self) -> Self {
-                $t(blend(m, a.0, b.0))
             }
         }
     };
@@ -464,28 +498,21 @@ macro_rules! packet64 {
         set1i = $set1i:ident, andi = $andi:ident, ori = $ori:ident, srli = $srli:ident,
         casti = $casti:ident, castf = $castf:ident,
     ) => {
-        arithmetic!(
+        register_type!(
             $t,
+            $n,
+            $v,
+            $vi,
+            f64,
+            i64,
+            set1i = $set1i,
             add = $add,
             sub = $sub,
             mul = $mul,
             div = $div,
             xor = $xor,
-            set1 = $set1
+            set1 = $set1,
         );
-
-        impl $t {
-            #[inline(always)]
-            fn to_array(self) -> [f64; $n] {
-                // SAFETY: a vector of $n f64 lanes has the layout of the array.
-                unsafe { core::mem::transmute::<$v, [f64; $n]>(self.0) }
-            }
-            #[inline(always)]
-            fn int(v: i64) -> $vi {
-                // SAFETY: see the module's safety note.
-                unsafe { $set1i(v) }
-            }
-        }
 
         impl Real for $t {
             type Mask = $mask;
@@ -525,11 +552,7 @@ macro_rules! packet64 {
                 // SAFETY: see the module's safety note.
                 $t(unsafe { $set1(v) })
             }
-            #[inline(always)]
-            fn sqrt(self) -> Self {
-                // SAFETY: see the module's safety note.
-                $t(unsafe { $sqrt(self.0) })
-            }
+            register_ops!($t, $mask, sqrt = $sqrt, min = $min, max = $max);
             #[inline(always)]
             fn ln(self) -> Self {
                 // ln_f64 step by step (see lane.rs), with the same plain operations; the
@@ -556,38 +579,8 @@ macro_rules! packet64 {
                 $t(unsafe { $and(self.0, $castf(Self::int(0x7fff_ffff_ffff_ffff))) })
             }
             #[inline(always)]
-            fn floor(self) -> Self {
-                $t(floor(self.0))
-            }
-            #[inline(always)]
-            fn min(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note. `min(a, b)` is `a < b ? a : b`.
-                $t(unsafe { $min(self.0, o.0) })
-            }
-            #[inline(always)]
-            fn max(self, o: Self) -> Self {
-                // SAFETY: see the module's safety note. `max(a, b)` is `a > b ? a : b`.
-                $t(unsafe { $max(self.0, o.0) })
-            }
-            #[inline(always)]
             fn mul_add(self, a: Self, b: Self) -> Self {
                 self * a + b
-            }
-            #[inline(always)]
-            fn lt(self, o: Self) -> $mask {
-                self.0.cmp_v::<_CMP_LT_OQ>(o.0)
-            }
-            #[inline(always)]
-            fn le(self, o: Self) -> $mask {
-                self.0.cmp_v::<_CMP_LE_OQ>(o.0)
-            }
-            #[inline(always)]
-            fn le_where(self, o: Self, m: $mask) -> $mask {
-                self.0.cmp_where_v::<_CMP_LE_OQ>(o.0, m)
-            }
-            #[inline(always)]
-            fn select(m: $mask, a: Self, b: Self) -> Self {
-                $t(blend(m, a.0, b.0))
             }
         }
     };
