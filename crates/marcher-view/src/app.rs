@@ -12,8 +12,9 @@ use eframe::egui::{self, Color32, Vec2};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// Width of the side panel, in points.
-pub const PANEL_WIDTH: f32 = 330.0;
+/// Width of the side panel, in points: room for the widest row of the field
+/// descriptions' widgets.
+pub const PANEL_WIDTH: f32 = 360.0;
 /// Height of the menu bar and the status line together, in points.
 pub const BARS_HEIGHT: f32 = 64.0;
 
@@ -390,8 +391,11 @@ impl ViewerApp {
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status(ui));
         if self.bench.is_none() {
+            // Exactly this wide, so the first window (`window_size`) fits the picture
+            // before any frame is drawn: a panel sized by its content came out a few
+            // points narrower or wider than any constant.
             egui::Panel::left("panel")
-                .default_size(PANEL_WIDTH)
+                .exact_size(PANEL_WIDTH)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
                         let (scene, settings) = (&mut self.doc.scene, &mut self.preview.settings);

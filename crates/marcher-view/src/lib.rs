@@ -61,7 +61,7 @@ pub fn picture_size(width: u32, height: u32) -> [f32; 2] {
 /// The window's first inner size for a picture of `width`×`height` pixels beside the
 /// panel (corrected once the panels are drawn).
 pub fn window_size(width: u32, height: u32, bench: bool) -> [f32; 2] {
-    let panel = if bench { 0.0 } else { app::PANEL_WIDTH + 16.0 };
+    let panel = if bench { 0.0 } else { app::PANEL_WIDTH };
     let [w, h] = picture_size(width, height);
     [w + panel, h + app::BARS_HEIGHT]
 }

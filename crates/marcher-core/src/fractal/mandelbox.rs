@@ -74,12 +74,17 @@ impl Mandelbox {
     /// |fold(z)| ≥ |z| − V√3; beyond f + |o| the sphere fold is the identity and the
     /// rotation keeps |z|, so |z′| ≥ |s|(|z| − V√3) − |c|, which exceeds |z| once
     /// |z| > (|s|V√3 + |c|)/(|s| − 1): from there the orbit grows without bound.
-    /// Mandelbrot mode (c = p): Lowe's cube of half-side 2(|s| + 1)/(|s| − 1) for his fold
-    /// (L = 1, V = 2), scaled with V/2 for other folds, and taken with √3 for its corners
-    /// — proved for his fold and positive scales, and for the others a generous estimate
-    /// (the set at scale −1.5 reaches 3.3 against a bound of 17; the registry's tests
-    /// check the DE outside it). Both at least the sphere fold's reach. For |s| ≤ 1 the
-    /// set fills space: no bound.
+    /// Mandelbrot mode (c = p), negative scale s < −1, no rotation, m ≤ f: a coordinate
+    /// x₀ = P of p beyond B = max(L, V + |o|∞) escapes. Beyond L the fold gives V − x, the
+    /// sphere fold scales z − o by k ≥ 1, and x − V + o_x > 0, so
+    /// x′ = s·(o_x + k(V − x − o_x)) + P ≥ |s|(x − V) + P: x stays ≥ P and
+    /// x′ − x ≥ |s|(P − V) > 0, growing without bound. The set lies in the cube of
+    /// half-side B (√3·B for its corners: 3.46 at the preset, whose set reaches 3.32).
+    /// Other Mandelbrot-mode boxes: Lowe's cube of half-side 2(|s| + 1)/(|s| − 1) for his
+    /// fold (L = 1, V = 2), scaled with V/2 for other folds — proved for his fold and
+    /// positive scales, a generous estimate otherwise (the registry's tests check the DE
+    /// outside it), and at least the sphere fold's reach. For |s| ≤ 1 the set fills space:
+    /// no bound.
     fn set_radius(&self) -> f32 {
         let s = self.scale.abs();
         if s <= 1.0 {
@@ -91,10 +96,33 @@ impl Mandelbox {
         let escape = if self.julia {
             let c = glam::Vec3::from(self.c).length();
             (s * v * root3 + c) / (s - 1.0)
+        } else if self.scale < 0.0
+            && self.rotation_deg == [0.0; 3]
+            && self.min_radius <= self.fixed_radius
+        {
+            let o = self.offset.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+            return self.fold_limit.max(self.fold_value + o) * root3;
         } else {
             v * (s + 1.0) / (s - 1.0) * root3
         };
         escape.max(fold)
+    }
+
+    /// A radius beyond which an iterate z's orbit provably escapes, whatever p within the
+    /// set's bound: the Julia-mode argument of [`Mandelbox::set_radius`] with |c| at most
+    /// that bound in Mandelbrot mode, (|s|·V√3 + |c|)/(|s| − 1), and at least the sphere
+    /// fold's reach.
+    fn escape_bail(&self) -> f32 {
+        let s = self.scale.abs();
+        let r = self.set_radius();
+        if !r.is_finite() {
+            return f32::INFINITY;
+        }
+        let v = self.fold_value.max(2.0 * self.fold_limit);
+        let root3 = 3f32.sqrt();
+        let c = if self.julia { glam::Vec3::from(self.c).length() } else { r };
+        let fold = self.fixed_radius + glam::Vec3::from(self.offset).length() + v * root3;
+        ((s * v * root3 + c) / (s - 1.0)).max(fold)
     }
 
     /// One Mandelbox iteration of `z` (and its running derivative) with `c` added.
@@ -184,14 +212,16 @@ impl Formula for Mandelbox {
         (r2.sqrt() - shift) / dr
     }
 
+    /// Inside when p lies within the set's bound and its orbit stays within
+    /// [`Mandelbox::escape_bail`] (or the escape radius, if smaller) for every iteration.
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         let rotation = Rotation::from_euler_deg(self.rotation_deg);
         let c = self.constant(p);
-        let r = self.set_radius().min(self.escape_radius);
-        let bail2 = T::splat(r * r);
+        let (bound, bail) = (self.set_radius(), self.escape_bail().min(self.escape_radius));
+        let bail2 = T::splat(bail * bail);
         let mut z = p;
-        let mut alive: T::Mask = all_lanes();
+        let mut alive: T::Mask = p.dot(p).le(T::splat(bound * bound));
         for _ in 0..self.iterations {
             // The derivative is not needed here, and its arithmetic compiles away.
             z = self.step(z, T::splat(1.0), c, rotation.as_ref()).0;
