@@ -171,13 +171,6 @@ impl Mandelbox {
         (z, dr)
     }
 
-    fn constant<T: Real>(&self, p: V3<T>) -> V3<T> {
-        if self.julia {
-            V3::splat(glam::Vec3::from(self.c))
-        } else {
-            p
-        }
-    }
 }
 
 impl Formula for Mandelbox {
@@ -188,7 +181,7 @@ impl Formula for Mandelbox {
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         let rotation = Rotation::from_euler_deg(self.rotation_deg);
-        let c = self.constant(p);
+        let c = super::julia_constant(self.julia, self.c, p);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
         let (mut z, mut dr) = (p, T::splat(1.0));
         let mut r2 = z.dot(z);
@@ -217,7 +210,7 @@ impl Formula for Mandelbox {
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         let rotation = Rotation::from_euler_deg(self.rotation_deg);
-        let c = self.constant(p);
+        let c = super::julia_constant(self.julia, self.c, p);
         let (bound, bail) = (self.set_radius(), self.escape_bail().min(self.escape_radius));
         let bail2 = T::splat(bail * bail);
         let mut z = p;
@@ -278,7 +271,7 @@ mod tests {
     fn julia_mode_adds_the_constant_not_the_point() {
         let m = Mandelbox { julia: true, c: [0.3, -0.2, 0.1], ..Default::default() };
         let p = V3::<f32>::splat(Vec3::new(0.0, 0.5, 0.0));
-        let (z, dr) = m.step(p, 1.0, m.constant(p), None);
+        let (z, dr) = m.step(p, 1.0, super::super::julia_constant(m.julia, m.c, p), None);
         assert_eq!(z.to_glam(), Vec3::new(0.3, -1.5 * 2.0 - 0.2, 0.1));
         // dr has no +1: the constant does not move with the point.
         assert_eq!(dr, 1.5 * 4.0);

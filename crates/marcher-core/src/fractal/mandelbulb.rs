@@ -121,7 +121,10 @@ impl Mandelbulb {
     fn step<T: Real>(&self, z: V3<T>, r: T, dr: T, c: V3<T>) -> (V3<T>, T) {
         let (rn1, (ring, height, spin)) = match self.whole_power() {
             Some(k) => (powi(r, k), self.angles_whole(z, k + 1)),
-            None => (r.pow(T::splat(self.power - 1.0)), self.angles_real(z, r)),
+            None => {
+                let rn1 = r.pow(T::splat(self.power - 1.0));
+                (rn1, self.angles_real(z, r, rn1 * r))
+            }
         };
         let n = T::splat(self.power);
         let dr = if self.julia {
@@ -138,9 +141,9 @@ impl Mandelbulb {
     }
 
     /// For a real power: rⁿ·(cos nθ, sin nθ) (swapped in the polar form) and (cos nφ,
-    /// sin nφ), from the angles.
+    /// sin nφ), from the angles, given r = |z| and `rn` = rⁿ.
     #[inline(always)]
-    fn angles_real<T: Real>(&self, z: V3<T>, r: T) -> (T, T, (T, T)) {
+    fn angles_real<T: Real>(&self, z: V3<T>, r: T, rn: T) -> (T, T, (T, T)) {
         let n = T::splat(self.power);
         // Guards keep the origin finite: there θ = φ = 0 and rⁿ = 0.
         let safe = r.max(T::splat(1e-30));
@@ -148,7 +151,6 @@ impl Mandelbulb {
         let theta = if self.polar { cz.acos() } else { cz.asin() };
         let theta = theta + T::splat(self.theta_offset_deg.to_radians());
         let phi = z.y.atan2(z.x) + T::splat(self.phi_offset_deg.to_radians());
-        let rn = r.pow(n);
         let (st, ct) = (theta * n).sin_cos();
         let (sp, cp) = (phi * n).sin_cos();
         let (ring, height) = if self.polar { (st, ct) } else { (ct, st) };
@@ -177,13 +179,6 @@ impl Mandelbulb {
         (ring, height, spin)
     }
 
-    fn constant<T: Real>(&self, p: V3<T>) -> V3<T> {
-        if self.julia {
-            V3::splat(glam::Vec3::from(self.c))
-        } else {
-            p
-        }
-    }
 }
 
 impl Formula for Mandelbulb {
@@ -193,7 +188,7 @@ impl Formula for Mandelbulb {
 
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        let c = self.constant(p);
+        let c = super::julia_constant(self.julia, self.c, p);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
         let (mut z, mut dr) = (p, T::splat(1.0));
         let mut r2 = z.dot(z);
@@ -217,7 +212,7 @@ impl Formula for Mandelbulb {
 
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-        let c = self.constant(p);
+        let c = super::julia_constant(self.julia, self.c, p);
         let r = self.set_radius().min(self.escape_radius);
         let bail2 = T::splat(r * r);
         let mut z = p;

@@ -242,6 +242,17 @@ impl Fractal {
     }
 }
 
+/// What an escape-time formula adds each iteration: the point `p` itself, or in Julia mode
+/// the constant `c` (the Mandelbulb's and the Mandelbox's `julia` and `c`).
+#[inline(always)]
+pub(crate) fn julia_constant<T: Real>(julia: bool, c: [f32; 3], p: V3<T>) -> V3<T> {
+    if julia {
+        V3::splat(glam::Vec3::from(c))
+    } else {
+        p
+    }
+}
+
 /// `true` in every lane: the starting mask of an iteration.
 #[inline(always)]
 pub(crate) fn all_lanes<M: Mask>() -> M {
