@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_core::FORMULAS;
 use marcher_core::fractal::DeKind;
+use marcher_core::fractal::hybrid::steps::STEPS;
 use marcher_render::output::{OutputError, Target};
 use marcher_render::{RenderError, RenderOptions, StreamError, Streamed};
 use std::io::IsTerminal;
@@ -196,6 +197,11 @@ fn list() {
             DeKind::LowerBound => "DE lower bound",
         };
         println!("{:width$}  {} ({de})", f.tag, f.summary);
+    }
+    println!("\nSteps of a hybrid ([[fractal.step]] type = \"…\"):");
+    let width = STEPS.iter().map(|s| s.tag.len()).max().unwrap_or(0);
+    for s in STEPS {
+        println!("  {:width$}  {}", s.tag, s.summary);
     }
 }
 

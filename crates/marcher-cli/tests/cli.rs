@@ -322,19 +322,30 @@ fn one_and_two_threads_give_identical_pngs() {
 }
 
 #[test]
-fn list_prints_a_line_per_formula() {
+fn list_prints_a_line_per_formula_then_the_hybrid_steps() {
     let o = marcher(&["list"]);
     assert_code(&o, 0);
     let text = stdout(&o);
-    let tags: Vec<&str> = text
+    let (formulas, steps) = text.split_once("\n\n").expect("formulas, then the steps");
+    let tags: Vec<&str> = formulas
         .lines()
         .map(|l| l.split_whitespace().next().unwrap_or(""))
         .collect();
     assert!(tags.contains(&"quat_julia"), "{text}");
-    assert!(tags.contains(&"sphere"), "{text}");
+    assert!(tags.contains(&"hybrid"), "{text}");
     let expected: Vec<&str> = marcher_core::FORMULAS.iter().map(|f| f.tag).collect();
     assert_eq!(tags, expected, "one line per formula, in order: {text}");
-    for line in text.lines() {
+    let step_tags: Vec<&str> = steps
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().next().unwrap_or(""))
+        .collect();
+    let library: Vec<&str> = marcher_core::fractal::hybrid::steps::STEPS
+        .iter()
+        .map(|s| s.tag)
+        .collect();
+    assert_eq!(step_tags, library, "{text}");
+    for line in formulas.lines() {
         assert!(
             line.ends_with("DE)") || line.ends_with("DE lower bound)"),
             "{line}"

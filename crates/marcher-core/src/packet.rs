@@ -14,6 +14,7 @@
 //! a width at run time. This layer depends only on the lane trait and the formulas.
 
 use crate::Fractal;
+use crate::fractal::hybrid::Hybrid;
 use crate::lane::{Mask, Real, V3, ln_f32};
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
@@ -420,12 +421,31 @@ macro_rules! evaluation {
         #[inline(never)]
         $(#[$feature])*
         fn $de(f: &Fractal, p: V3<$t>) -> $t {
-            f.de(p, &mut ())
+            // A hybrid runs in an entry point of its own, with the same instructions: in
+            // this one its chain's dispatch would make the function too large to compile
+            // in reasonable time (`Hybrid::de`).
+            #[inline(never)]
+            $(#[$feature])*
+            fn hybrid(h: &Hybrid, p: V3<$t>) -> $t {
+                h.de_inline(p, &mut ())
+            }
+            match f {
+                Fractal::Hybrid(h) => hybrid(h, p),
+                _ => f.de(p, &mut ()),
+            }
         }
         #[inline(never)]
         $(#[$feature])*
         fn $inside(f: &Fractal, p: V3<$t>) -> <$t as Real>::Mask {
-            f.inside(p)
+            #[inline(never)]
+            $(#[$feature])*
+            fn hybrid(h: &Hybrid, p: V3<$t>) -> <$t as Real>::Mask {
+                h.inside_inline(p)
+            }
+            match f {
+                Fractal::Hybrid(h) => hybrid(h, p),
+                _ => f.inside(p),
+            }
         }
     };
 }

@@ -265,6 +265,8 @@ macro_rules! formula_params {
                 name: &str,
                 value: &$crate::params::ParamValue,
             ) -> Result<(), $crate::params::ParamError> {
+                // Unread where the struct has no fields (a parameterless hybrid step).
+                let _ = value;
                 match name {
                     $( stringify!($field) => {
                         self.$field = <$ty as $crate::params::ParamType>::from_value(

@@ -177,9 +177,14 @@ pub fn work(scene: &Scene) -> u64 {
 }
 
 /// The iterations of one distance estimate of `f`: its `iterations` parameter (1 for
-/// formulas without one), summed over the members of a combination.
+/// formulas without one), summed over the members of a combination, times the steps run
+/// in each (with their repeats) for a hybrid.
 fn iterations(f: &Fractal) -> u64 {
     match f {
+        Fractal::Hybrid(h) => {
+            let steps: u64 = h.steps().iter().map(|s| u64::from(s.repeat)).sum();
+            u64::from(h.settings.iterations) * steps.max(1)
+        }
         Fractal::Combine(c) => c
             .members()
             .iter()

@@ -5,6 +5,7 @@
 
 use marcher_core::Scene as CoreScene;
 use marcher_core::fractal::DeKind;
+use marcher_core::fractal::hybrid::steps::{STEPS, Step};
 use marcher_core::params::{ParamKind, ParamValue};
 use marcher_core::{FORMULAS, Fractal};
 use marcher_render::{Film, Region, RenderError, RenderOptions};
@@ -391,26 +392,52 @@ fn fractals(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         d.set_item("summary", f.summary)?;
         d.set_item("exact", matches!(f.de_kind, DeKind::Exact))?;
         let defaults = Fractal::from_tag(f.tag);
-        let params = PyList::empty(py);
-        for p in f.params {
-            let pd = PyDict::new(py);
-            pd.set_item("name", p.name)?;
-            pd.set_item("doc", p.doc)?;
-            let kind = match p.kind {
-                ParamKind::Float => "float".to_string(),
-                ParamKind::Int => "int".to_string(),
-                ParamKind::Bool => "bool".to_string(),
-                ParamKind::Vector(n) => format!("vector{n}"),
-            };
-            pd.set_item("kind", kind)?;
-            pd.set_item("min", p.min)?;
-            pd.set_item("max", p.max)?;
-            let default = defaults.as_ref().and_then(|fr| fr.get(p.name));
-            pd.set_item("default", default.map(|v| param_to_py(py, &v)).transpose()?)?;
-            params.append(pd)?;
+        let get = |name: &str| defaults.as_ref().and_then(|fr| fr.get(name));
+        d.set_item("params", param_list(py, f.params, get)?)?;
+        if f.tag == "hybrid" {
+            // The step library: what a `[[fractal.step]]` table's `type` may be.
+            let steps = PyList::empty(py);
+            for s in STEPS {
+                let sd = PyDict::new(py);
+                sd.set_item("name", s.tag)?;
+                sd.set_item("summary", s.summary)?;
+                let step = Step::from_tag(s.tag);
+                let get = |name: &str| step.as_ref().and_then(|st| st.get(name));
+                sd.set_item("params", param_list(py, s.params, get)?)?;
+                steps.append(sd)?;
+            }
+            d.set_item("steps", steps)?;
         }
-        d.set_item("params", params)?;
         out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// Parameters as dicts of name, doc, kind, range and default (`default` gives it).
+fn param_list<'py>(
+    py: Python<'py>,
+    params: &[marcher_core::params::ParamInfo],
+    default: impl Fn(&str) -> Option<ParamValue>,
+) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    for p in params {
+        let pd = PyDict::new(py);
+        pd.set_item("name", p.name)?;
+        pd.set_item("doc", p.doc)?;
+        let kind = match p.kind {
+            ParamKind::Float => "float".to_string(),
+            ParamKind::Int => "int".to_string(),
+            ParamKind::Bool => "bool".to_string(),
+            ParamKind::Vector(n) => format!("vector{n}"),
+        };
+        pd.set_item("kind", kind)?;
+        pd.set_item("min", p.min)?;
+        pd.set_item("max", p.max)?;
+        pd.set_item(
+            "default",
+            default(p.name).map(|v| param_to_py(py, &v)).transpose()?,
+        )?;
+        out.append(pd)?;
     }
     Ok(out)
 }

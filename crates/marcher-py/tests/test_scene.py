@@ -102,6 +102,30 @@ def test_fractals_lists_every_formula_with_parameter_metadata():
             for v in values:
                 assert p["min"] <= float(v) <= p["max"], (f["name"], p["name"], v)
     assert fs["sphere"]["exact"] is True
+    new = {"mandelbulb", "mandelbox", "quat_mandelbrot", "quat_cubic_julia", "hypercomplex_julia", "hybrid"}
+    assert new <= set(fs)
+    steps = {s["name"]: s for s in fs["hybrid"]["steps"]}
+    assert {"box_fold", "sphere_fold", "mandelbulb", "quat_square", "menger", "add_point"} <= set(steps)
+    assert [p["name"] for p in steps["mandelbulb"]["params"]][0] == "power"
+    assert steps["mandelbulb"]["params"][0]["default"] == 8.0
+
+
+def test_a_hybrid_scene_round_trips_through_its_dict():
+    chain = [
+        {"type": "mandelbulb", "power": 6.0, "last": 2},
+        {"type": "add_point", "last": 2},
+        {"type": "box_fold", "first": 3},
+        {"type": "scale", "scale": -1.5, "first": 3, "repeat": 2},
+        {"type": "add_point", "first": 3},
+    ]
+    scene = marcher.Scene.from_dict({"fractal": {"type": "hybrid", "bound": 3.0, "step": chain}})
+    d = scene.to_dict()
+    assert d["fractal"]["bound"] == 3.0
+    assert [s["type"] for s in d["fractal"]["step"]] == [s["type"] for s in chain]
+    assert d["fractal"]["step"][3]["repeat"] == 2
+    assert marcher.Scene.from_dict(d).to_dict() == d
+    with pytest.raises(marcher.SceneError, match=r"fractal\.step\[1\]\.type: unknown step `nope`"):
+        marcher.Scene.from_dict({"fractal": {"type": "hybrid", "step": [chain[0], {"type": "nope"}]}})
 
 
 def test_the_package_ships_type_information():

@@ -252,3 +252,57 @@ fn a_textured_trap_uses_the_texture_file() {
     let t = s.orbit_trap.texture_image.as_ref().expect("texture loaded");
     assert_eq!(t.size(), (128, 128));
 }
+
+/// The scene `scene_rel` with its `[fractal]` table replaced by `fractal` (a TOML table
+/// whose `{bound}` is the scene's formula's bounding radius).
+fn with_fractal(scene_rel: &str, fractal: &str) -> marcher_core::Scene {
+    let text = std::fs::read_to_string(common::repo().join(scene_rel)).unwrap();
+    let formula = common::load(scene_rel).fractal;
+    let start = text.find("\n[fractal]").expect("a [fractal] table");
+    let end = text[start + 1..]
+        .find("\n[")
+        .map_or(text.len(), |k| start + 1 + k);
+    let fractal = fractal.replace("{bound}", &format!("{}", formula.bounding_radius()));
+    let text = format!("{}\n{}{}", &text[..start], fractal, &text[end..]);
+    marcher_scene::parse(&text, scene_rel, None).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A hybrid chain of a formula's steps renders the formula's image to the byte.
+#[test]
+fn a_chain_of_a_formulas_steps_renders_its_image() {
+    let cases = [
+        (
+            "scenes/mandelbulb.toml",
+            "[fractal]\ntype = \"hybrid\"\niterations = 12\nescape_radius = 2.0\nbound = {bound}\n\
+             [[fractal.step]]\ntype = \"mandelbulb\"\npower = 8.0\n[[fractal.step]]\ntype = \"add_point\"\n",
+        ),
+        (
+            "scenes/mandelbox.toml",
+            "[fractal]\ntype = \"hybrid\"\niterations = 15\nescape_radius = 100.0\nde_shift = 2.5\nbound = {bound}\n\
+             [[fractal.step]]\ntype = \"box_fold\"\n[[fractal.step]]\ntype = \"sphere_fold\"\n\
+             [[fractal.step]]\ntype = \"scale\"\nscale = -1.5\n[[fractal.step]]\ntype = \"add_point\"\n",
+        ),
+        (
+            "scenes/julia_turned.toml",
+            "[fractal]\ntype = \"hybrid\"\niterations = 14\nescape_radius = 4.0\nbound = {bound}\n\
+             slice_w = 0.1\nslice_rotation_deg = [35.0, 0.0, 20.0]\n\
+             [[fractal.step]]\ntype = \"quat_square\"\n\
+             [[fractal.step]]\ntype = \"add_c\"\nc = [-0.291, -0.399, 0.339, 0.437]\n",
+        ),
+    ];
+    for (scene, chain) in cases {
+        let mut formula = common::load(scene);
+        let mut hybrid = with_fractal(scene, chain);
+        assert_eq!(hybrid.fractal.tag(), "hybrid");
+        for s in [&mut formula, &mut hybrid] {
+            (s.image.width, s.image.height) = (96, 72);
+        }
+        let a = common::to_rgb8(&formula, &common::render(&formula, None, false));
+        let b = common::to_rgb8(&hybrid, &common::render(&hybrid, None, false));
+        let differ = a.data.iter().zip(&b.data).filter(|(x, y)| x != y).count();
+        assert_eq!(
+            differ, 0,
+            "{scene}: {differ} bytes differ between the formula and its chain"
+        );
+    }
+}

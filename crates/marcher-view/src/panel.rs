@@ -9,7 +9,9 @@ use eframe::egui::{self, ComboBox, DragValue, Slider, Ui};
 use marcher_core::FORMULAS;
 use marcher_core::Fractal;
 use marcher_core::fractal::combine::{Combination, Member, Operation, Transform};
-use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
+use marcher_core::fractal::hybrid::steps::{STEPS, Step};
+use marcher_core::fractal::hybrid::{ChainStep, Hybrid, MAX_REPEAT, MAX_STEPS};
+use marcher_core::params::{ParamError, ParamInfo, ParamKind, ParamValue};
 use marcher_core::scene::{Light, Scene};
 use marcher_scene::schema::{self, Check, Choice, Field, Lens, Section, Table, Unset, Value};
 
@@ -87,9 +89,41 @@ pub fn param_widget(ui: &mut Ui, info: &ParamInfo, value: &ParamValue) -> Option
     }
 }
 
-/// The grid of a fractal's parameters; returns how many rows it drew (one per parameter)
-/// and the message of a value the formula refused.
-pub fn params_grid(ui: &mut Ui, id: &str, fractal: &mut Fractal) -> (usize, Option<String>) {
+/// Something with described parameters: a fractal, a hybrid's step.
+pub trait Parameters {
+    /// The descriptions.
+    fn params(&self) -> &'static [ParamInfo];
+    /// The value of one.
+    fn get(&self, name: &str) -> Option<ParamValue>;
+    /// Sets one, checking it.
+    fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError>;
+}
+
+macro_rules! parameters {
+    ($($ty:ty),*) => {$(
+        impl Parameters for $ty {
+            fn params(&self) -> &'static [ParamInfo] {
+                <$ty>::params(self)
+            }
+            fn get(&self, name: &str) -> Option<ParamValue> {
+                <$ty>::get(self, name)
+            }
+            fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
+                <$ty>::set(self, name, value)
+            }
+        }
+    )*};
+}
+
+parameters!(Fractal, Step);
+
+/// The grid of a fractal's (or a step's) parameters; returns how many rows it drew (one
+/// per parameter) and the message of a value it refused.
+pub fn params_grid(
+    ui: &mut Ui,
+    id: &str,
+    fractal: &mut impl Parameters,
+) -> (usize, Option<String>) {
     let mut rows = 0;
     let mut error = None;
     egui::Grid::new(id)
@@ -271,15 +305,148 @@ fn fractal_section(ui: &mut Ui, fractal: &mut Fractal) -> Option<String> {
         formula_selector(ui, "formula", fractal, true);
     });
     ui.label(egui::RichText::new(displayable(fractal.info().summary)).weak());
-    if let Fractal::Combine(c) = fractal {
-        let (new, e) = combination(ui, c);
-        if let Some(new) = new {
-            *fractal = Fractal::Combine(new);
+    match fractal {
+        Fractal::Combine(c) => {
+            let (new, e) = combination(ui, c);
+            if let Some(new) = new {
+                *fractal = Fractal::Combine(new);
+            }
+            e
         }
-        e
-    } else {
-        params_grid(ui, "params", fractal).1
+        Fractal::Hybrid(_) => {
+            let e = params_grid(ui, "params", fractal).1;
+            let Fractal::Hybrid(h) = fractal else {
+                unreachable!("matched above")
+            };
+            let (new, chain_error) = chain_editor(ui, h);
+            if let Some(new) = new {
+                *h = new;
+            }
+            e.or(chain_error)
+        }
+        _ => params_grid(ui, "params", fractal).1,
     }
+}
+
+/// What the chain editor was asked to do with a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepEdit {
+    /// Swap it with the one before.
+    Up(usize),
+    /// Swap it with the one after.
+    Down(usize),
+    /// Take it out.
+    Remove(usize),
+    /// Add the library step with this tag at the end.
+    Add(&'static str),
+}
+
+/// `steps` after `edit` (an edit that cannot apply, such as moving the first step up,
+/// leaves them as they are).
+pub fn apply_step_edit(steps: &mut Vec<ChainStep>, edit: StepEdit) {
+    match edit {
+        StepEdit::Up(i) if i > 0 && i < steps.len() => steps.swap(i - 1, i),
+        StepEdit::Down(i) if i + 1 < steps.len() => steps.swap(i, i + 1),
+        StepEdit::Remove(i) if i < steps.len() && steps.len() > 1 => {
+            steps.remove(i);
+        }
+        StepEdit::Add(tag) if steps.len() < MAX_STEPS => {
+            if let Some(step) = Step::from_tag(tag) {
+                steps.push(ChainStep::new(step));
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The hybrid's chain: each step's type, parameters (from the step library's metadata),
+/// repeat and iteration window, with buttons to move it up or down or take it out, and a
+/// menu that adds a step. Returns the new hybrid if the chain changed, and the message of
+/// an edit it refused.
+fn chain_editor(ui: &mut Ui, h: &Hybrid) -> (Option<Hybrid>, Option<String>) {
+    let mut steps = h.steps().to_vec();
+    let before = steps.clone();
+    let mut error = None;
+    let mut edit = None;
+    for (i, chain) in steps.iter_mut().enumerate() {
+        egui::CollapsingHeader::new(format!("step {} · {}", i + 1, chain.step.tag()))
+            .id_salt(("step", i))
+            .default_open(false)
+            .show(ui, |ui| {
+                step_selector(ui, i, chain);
+                let (_, e) = params_grid(ui, &format!("step-params-{i}"), &mut chain.step);
+                error = error.take().or(e);
+                egui::Grid::new(("step-window", i)).show(ui, |ui| {
+                    ui.label("repeat").on_hover_text(
+                        "Runs this many times in a row in each iteration it runs in",
+                    );
+                    ui.add(DragValue::new(&mut chain.repeat).range(1..=MAX_REPEAT));
+                    ui.end_row();
+                    ui.label("first")
+                        .on_hover_text("The first iteration it runs in, from 1");
+                    ui.add(DragValue::new(&mut chain.first).range(1..=1000));
+                    ui.end_row();
+                    ui.label("last")
+                        .on_hover_text("The last iteration it runs in; 0 = to the end");
+                    ui.add(DragValue::new(&mut chain.last).range(0..=1000));
+                    ui.end_row();
+                });
+                ui.horizontal(|ui| {
+                    if ui.button("up").clicked() {
+                        edit = Some(StepEdit::Up(i));
+                    }
+                    if ui.button("down").clicked() {
+                        edit = Some(StepEdit::Down(i));
+                    }
+                    if ui.button("remove step").clicked() {
+                        edit = Some(StepEdit::Remove(i));
+                    }
+                });
+            });
+    }
+    ComboBox::from_id_salt("add-step")
+        .selected_text("add step")
+        .show_ui(ui, |ui| {
+            for info in STEPS {
+                if ui
+                    .selectable_label(false, info.tag)
+                    .on_hover_text(displayable(info.summary))
+                    .clicked()
+                {
+                    edit = Some(StepEdit::Add(info.tag));
+                }
+            }
+        });
+    if let Some(edit) = edit {
+        apply_step_edit(&mut steps, edit);
+    }
+    if steps == before {
+        return (None, error);
+    }
+    match h.with_steps(steps) {
+        Ok(new) => (Some(new), error),
+        Err(e) => (None, Some(e)),
+    }
+}
+
+/// The step's type; another type starts from its defaults, in the same iterations.
+fn step_selector(ui: &mut Ui, i: usize, chain: &mut ChainStep) {
+    let current = chain.step.tag();
+    ComboBox::from_id_salt(("step-type", i))
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            for info in STEPS {
+                let r = ui
+                    .selectable_label(info.tag == current, info.tag)
+                    .on_hover_text(displayable(info.summary));
+                if r.clicked()
+                    && info.tag != current
+                    && let Some(step) = Step::from_tag(info.tag)
+                {
+                    chain.step = step;
+                }
+            }
+        });
 }
 
 /// The body of a group: each table's grid of fields (headed by its title where the group
@@ -615,6 +782,7 @@ mod tests {
             Fractal::from_tag("union").unwrap(),
             Fractal::from_tag("difference").unwrap(),
             Fractal::from_tag("mandelbrot2d").unwrap(),
+            Fractal::from_tag("hybrid").unwrap(),
         ];
         for fractal in kinds {
             let mut scene = Scene {
@@ -738,6 +906,11 @@ mod tests {
         let formulas = FORMULAS
             .iter()
             .flat_map(|f| std::iter::once(f.summary).chain(f.params.iter().map(|p| p.doc)))
+            .chain(
+                STEPS
+                    .iter()
+                    .flat_map(|s| std::iter::once(s.summary).chain(s.params.iter().map(|p| p.doc))),
+            )
             .map(displayable);
         let mut fields = Vec::new();
         for table in schema::TABLES {
@@ -761,6 +934,56 @@ mod tests {
                 }
             });
         }
+    }
+
+    #[test]
+    fn the_chain_editor_adds_removes_and_reorders_steps_of_any_kind() {
+        let tags = |steps: &[ChainStep]| steps.iter().map(|s| s.step.tag()).collect::<Vec<_>>();
+        let mut steps = Fractal::from_tag("hybrid")
+            .map(|f| match f {
+                Fractal::Hybrid(h) => h.steps().to_vec(),
+                _ => unreachable!(),
+            })
+            .unwrap();
+        let n = steps.len();
+        for info in STEPS {
+            apply_step_edit(&mut steps, StepEdit::Add(info.tag));
+        }
+        assert_eq!(steps.len(), n + STEPS.len());
+        assert_eq!(
+            tags(&steps[n..]),
+            STEPS.iter().map(|s| s.tag).collect::<Vec<_>>()
+        );
+        let first_two = [steps[0].step.tag(), steps[1].step.tag()];
+        apply_step_edit(&mut steps, StepEdit::Down(0));
+        assert_eq!([steps[1].step.tag(), steps[0].step.tag()], first_two);
+        apply_step_edit(&mut steps, StepEdit::Up(1));
+        assert_eq!([steps[0].step.tag(), steps[1].step.tag()], first_two);
+        // Out of range or the last one: nothing happens.
+        let before = steps.clone();
+        apply_step_edit(&mut steps, StepEdit::Up(0));
+        let last = steps.len() - 1;
+        apply_step_edit(&mut steps, StepEdit::Down(last));
+        assert_eq!(steps, before);
+        apply_step_edit(&mut steps, StepEdit::Remove(0));
+        assert_eq!(tags(&steps), tags(&before[1..]));
+        // Every step kind draws its parameter rows, and drawing changes nothing.
+        for chain in &mut steps {
+            let before = chain.clone();
+            let mut rows = 0;
+            run(|ui| rows = params_grid(ui, "t", &mut chain.step).0);
+            assert_eq!(rows, chain.step.params().len(), "{}", chain.step.tag());
+            assert_eq!(*chain, before);
+        }
+        let mut one = vec![steps[0].clone()];
+        apply_step_edit(&mut one, StepEdit::Remove(0));
+        assert_eq!(one.len(), 1, "a chain keeps at least one step");
+        // The whole editor draws the chain as it is.
+        let Some(Fractal::Hybrid(h)) = Fractal::from_tag("hybrid") else {
+            unreachable!()
+        };
+        let hybrid = h.with_steps(steps).unwrap();
+        run(|ui| assert_eq!(chain_editor(ui, &hybrid), (None, None)));
     }
 
     #[test]

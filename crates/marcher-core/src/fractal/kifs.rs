@@ -117,9 +117,27 @@ fn fold_sum<T: Real>(a: T, b: T) -> (T, T) {
     (a.max(-b), b.max(-a))
 }
 
+/// p·s − `offset`: the scaling by s about the point c, with `offset` = c·(s − 1).
+#[inline(always)]
+pub(super) fn scale_about<T: Real>(p: V3<T>, scale: f32, offset: [f32; 3]) -> V3<T> {
+    let s = T::splat(scale);
+    let [ox, oy, oz] = offset.map(|o| T::splat(-o));
+    V3::new(p.x.mul_add(s, ox), p.y.mul_add(s, oy), p.z.mul_add(s, oz))
+}
+
+/// The Menger sponge's z step after the scaling, with h = ½·`offset_z`: Christensen's
+/// "if z < −h: z += 2h" as the reflection z ← |z + h| − h, the same up to the sign of z
+/// (which the next fold's abs drops), but continuous.
+#[inline(always)]
+pub(super) fn menger_edge<T: Real>(mut p: V3<T>, offset_z: f32) -> V3<T> {
+    let h = T::splat(0.5 * offset_z);
+    p.z = (p.z + h).abs() - h;
+    p
+}
+
 /// The tetrahedral fold, in Mandelbulber2's `sierpinski3d` order.
 #[inline(always)]
-fn fold_tetrahedral<T: Real>(p: V3<T>) -> V3<T> {
+pub(super) fn fold_tetrahedral<T: Real>(p: V3<T>) -> V3<T> {
     let mut p = sort_descending(p);
     (p.x, p.y) = fold_sum(p.x, p.y);
     (p.x, p.z) = fold_sum(p.x, p.z);
@@ -129,7 +147,7 @@ fn fold_tetrahedral<T: Real>(p: V3<T>) -> V3<T> {
 
 /// The octahedral fold: abs, then sort.
 #[inline(always)]
-fn fold_octahedral<T: Real>(p: V3<T>) -> V3<T> {
+pub(super) fn fold_octahedral<T: Real>(p: V3<T>) -> V3<T> {
     sort_descending(V3::new(p.x.abs(), p.y.abs(), p.z.abs()))
 }
 
@@ -158,14 +176,9 @@ impl Map {
         if ROTATE && let Some(r) = &self.after {
             p = r.apply(p);
         }
-        let s = T::splat(self.scale);
-        let [ox, oy, oz] = self.offset.map(|o| T::splat(-o));
-        p = V3::new(p.x.mul_add(s, ox), p.y.mul_add(s, oy), p.z.mul_add(s, oz));
+        p = scale_about(p, self.scale, self.offset);
         if FOLD == FOLD_MENGER {
-            // Christensen's "if z < −h: z += 2h" as the reflection z ← |z + h| − h: the
-            // same up to the sign of z (which the next fold's abs drops), but continuous.
-            let h = T::splat(0.5 * self.offset[2]);
-            p.z = (p.z + h).abs() - h;
+            p = menger_edge(p, self.offset[2]);
         }
         p
     }
@@ -173,7 +186,7 @@ impl Map {
 
 impl Kifs {
     /// K: the radius of a ball about the origin that holds the attractor, as used by the DE.
-    fn attractor_radius(&self) -> f32 {
+    pub(crate) fn attractor_radius(&self) -> f32 {
         let c = V3::<f32>::new(
             self.scale_point[0],
             self.scale_point[1],
@@ -250,7 +263,7 @@ impl Formula for Kifs {
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         let (r2, dr, _) = self.run(p, orbit);
-        (r2.sqrt() - T::splat(self.attractor_radius())) / dr
+        super::escape::linear_de(r2, self.attractor_radius(), dr)
     }
 
     #[inline(always)]

@@ -15,6 +15,7 @@
 //! along rays). Near the surface, where dr is large, the shift is a few millionths of a
 //! pixel's footprint, so the pictures match Mandelbulber2's (`scenes/peers/mandelbox.toml`).
 
+use super::escape::{Add, linear_de, scale_add};
 use super::{DeKind, Formula, Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
 use crate::quat::Quat;
@@ -55,7 +56,7 @@ crate::formula_params! {
 
 /// The box fold of one coordinate: V − x beyond L, −V − x below −L.
 #[inline(always)]
-fn box_fold<T: Real>(x: T, limit: T, value: T) -> T {
+fn fold_coordinate<T: Real>(x: T, limit: T, value: T) -> T {
     let high = T::select(limit.lt(x), value - x, x);
     T::select(x.lt(-limit), -value - x, high)
 }
@@ -125,52 +126,60 @@ impl Mandelbox {
         ((s * v * root3 + c) / (s - 1.0)).max(fold)
     }
 
-    /// One Mandelbox iteration of `z` (and its running derivative) with `c` added.
+    /// One Mandelbox iteration of `z` (and its running derivative), then what `add` adds:
+    /// the hybrid's `box_fold`, `sphere_fold`, `rotation` and `scale` steps in a row.
     #[inline(always)]
-    fn step<T: Real>(&self, z: V3<T>, dr: T, c: V3<T>, rotation: Option<&Rotation>) -> (V3<T>, T) {
-        let (limit, value) = (T::splat(self.fold_limit), T::splat(self.fold_value));
-        let z = if self.fold_value == 2.0 * self.fold_limit {
-            // A reflection about ±L (Lowe's fold): 2·clamp(x, −L, L) − x, the same bits
-            // (2L is exact, and 2x − x is x) in two operations fewer.
-            V3::new(reflect(z.x, limit), reflect(z.y, limit), reflect(z.z, limit))
-        } else {
-            V3::new(
-                box_fold(z.x, limit, value),
-                box_fold(z.y, limit, value),
-                box_fold(z.z, limit, value),
-            )
-        };
-        let o = V3::<T>::splat(glam::Vec3::from(self.offset));
-        let q = z - o;
-        let r2 = q.dot(q);
-        let (min2, fixed2) = (self.min_radius * self.min_radius, self.fixed_radius * self.fixed_radius);
-        let inner = T::splat(if min2 > 0.0 { fixed2 / min2 } else { 1.0 });
-        let inverted = T::splat(fixed2) / r2.max(T::splat(min2.max(1e-30)));
-        let factor = T::select(
-            r2.lt(T::splat(min2)),
-            inner,
-            T::select(r2.lt(T::splat(fixed2)), inverted, T::splat(1.0)),
-        );
-        let z = q * factor + o;
+    fn step<T: Real>(&self, z: V3<T>, dr: T, add: Add<V3<T>>, rotation: Option<&Rotation>) -> (V3<T>, T) {
+        let z = box_fold(z, self.fold_limit, self.fold_value);
+        let (z, dr) = sphere_fold(z, dr, self.min_radius, self.fixed_radius, self.offset);
         let z = match rotation {
             Some(r) => r.apply(z),
             None => z,
         };
-        let s = T::splat(self.scale);
-        let z = V3::new(
-            s.mul_add(z.x, c.x),
-            s.mul_add(z.y, c.y),
-            s.mul_add(z.z, c.z),
-        );
-        let grow = T::splat(self.scale.abs()) * factor;
-        let dr = if self.julia {
-            grow * dr
-        } else {
-            grow.mul_add(dr, T::splat(1.0))
-        };
-        (z, dr)
+        let z = scale_add(z, T::splat(self.scale), add);
+        (z, add.derivative(T::splat(self.scale.abs()), dr))
     }
+}
 
+/// The box fold of every coordinate: V − x beyond L, −V − x below −L.
+#[inline(always)]
+pub(super) fn box_fold<T: Real>(z: V3<T>, fold_limit: f32, fold_value: f32) -> V3<T> {
+    let (limit, value) = (T::splat(fold_limit), T::splat(fold_value));
+    if fold_value == 2.0 * fold_limit {
+        // A reflection about ±L (Lowe's fold): 2·clamp(x, −L, L) − x, the same bits
+        // (2L is exact, and 2x − x is x) in two operations fewer.
+        V3::new(reflect(z.x, limit), reflect(z.y, limit), reflect(z.z, limit))
+    } else {
+        V3::new(
+            fold_coordinate(z.x, limit, value),
+            fold_coordinate(z.y, limit, value),
+            fold_coordinate(z.z, limit, value),
+        )
+    }
+}
+
+/// The sphere fold about `offset` o, with r² = |z − o|²: where r² < m², z − o and dr are
+/// scaled by f²/m²; where m² ≤ r² < f², by f²/r².
+#[inline(always)]
+pub(super) fn sphere_fold<T: Real>(
+    z: V3<T>,
+    dr: T,
+    min_radius: f32,
+    fixed_radius: f32,
+    offset: [f32; 3],
+) -> (V3<T>, T) {
+    let o = V3::<T>::splat(glam::Vec3::from(offset));
+    let q = z - o;
+    let r2 = q.dot(q);
+    let (min2, fixed2) = (min_radius * min_radius, fixed_radius * fixed_radius);
+    let inner = T::splat(if min2 > 0.0 { fixed2 / min2 } else { 1.0 });
+    let inverted = T::splat(fixed2) / r2.max(T::splat(min2.max(1e-30)));
+    let factor = T::select(
+        r2.lt(T::splat(min2)),
+        inner,
+        T::select(r2.lt(T::splat(fixed2)), inverted, T::splat(1.0)),
+    );
+    (q * factor + o, factor * dr)
 }
 
 impl Formula for Mandelbox {
@@ -181,13 +190,13 @@ impl Formula for Mandelbox {
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         let rotation = Rotation::from_euler_deg(self.rotation_deg);
-        let c = super::julia_constant(self.julia, self.c, p);
+        let add = Add::julia_or_point(self.julia, self.c, p);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
         let (mut z, mut dr) = (p, T::splat(1.0));
         let mut r2 = z.dot(z);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            let (next, next_dr) = self.step(z, dr, c, rotation.as_ref());
+            let (next, next_dr) = self.step(z, dr, add, rotation.as_ref());
             // Escaped lanes keep the |z|² and dr they escaped with, but z iterates on in
             // every lane (to infinity and NaN where escaped, which nothing reads), as in
             // `quat_julia`: a select on z would lengthen the orbit's dependency chain.
@@ -201,8 +210,7 @@ impl Formula for Mandelbox {
                 break;
             }
         }
-        let shift = T::splat((self.scale - 1.0).abs());
-        (r2.sqrt() - shift) / dr
+        linear_de(r2, (self.scale - 1.0).abs(), dr)
     }
 
     /// Inside when p lies within the set's bound and its orbit stays within
@@ -210,14 +218,14 @@ impl Formula for Mandelbox {
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         let rotation = Rotation::from_euler_deg(self.rotation_deg);
-        let c = super::julia_constant(self.julia, self.c, p);
+        let add = Add::julia_or_point(self.julia, self.c, p);
         let (bound, bail) = (self.set_radius(), self.escape_bail().min(self.escape_radius));
         let bail2 = T::splat(bail * bail);
         let mut z = p;
         let mut alive: T::Mask = p.dot(p).le(T::splat(bound * bound));
         for _ in 0..self.iterations {
             // The derivative is not needed here, and its arithmetic compiles away.
-            z = self.step(z, T::splat(1.0), c, rotation.as_ref()).0;
+            z = self.step(z, T::splat(1.0), add, rotation.as_ref()).0;
             alive = z.dot(z).le_where(bail2, alive);
             if !alive.any() {
                 break;
@@ -244,16 +252,16 @@ mod tests {
     fn the_folds_are_lowes() {
         let m = Mandelbox::default();
         // Box fold: reflection about ±1 beyond the limit, nothing within.
-        let fold = |x: f32| box_fold(x, 1.0, 2.0);
+        let fold = |x: f32| fold_coordinate(x, 1.0, 2.0);
         assert_eq!([fold(1.5), fold(-3.0), fold(0.25)], [0.5, 1.0, 0.25]);
         // Sphere fold: one step from a point at radius 0.2 scales z by 4 (then ×s + p).
         let p = Vec3::new(0.2, 0.0, 0.0);
-        let (z, dr) = m.step(V3::<f32>::splat(p), 1.0, V3::<f32>::splat(p), None);
+        let (z, dr) = m.step(V3::<f32>::splat(p), 1.0, Add::Point(V3::<f32>::splat(p)), None);
         assert_eq!(z.to_glam(), Vec3::new(-1.5 * 0.8 + 0.2, 0.0, 0.0));
         assert_eq!(dr, 1.5 * 4.0 + 1.0);
         // Between the radii: inverted in the unit sphere, 0.5 → 2.
         let p = Vec3::new(0.0, 0.5, 0.0);
-        let (z, dr) = m.step(V3::<f32>::splat(p), 1.0, V3::<f32>::splat(p), None);
+        let (z, dr) = m.step(V3::<f32>::splat(p), 1.0, Add::Point(V3::<f32>::splat(p)), None);
         assert_eq!(z.to_glam(), Vec3::new(0.0, -1.5 * 2.0 + 0.5, 0.0));
         assert_eq!(dr, 1.5 * 4.0 + 1.0);
     }
@@ -271,7 +279,7 @@ mod tests {
     fn julia_mode_adds_the_constant_not_the_point() {
         let m = Mandelbox { julia: true, c: [0.3, -0.2, 0.1], ..Default::default() };
         let p = V3::<f32>::splat(Vec3::new(0.0, 0.5, 0.0));
-        let (z, dr) = m.step(p, 1.0, super::super::julia_constant(m.julia, m.c, p), None);
+        let (z, dr) = m.step(p, 1.0, Add::julia_or_point(m.julia, m.c, p), None);
         assert_eq!(z.to_glam(), Vec3::new(0.3, -1.5 * 2.0 - 0.2, 0.1));
         // dr has no +1: the constant does not move with the point.
         assert_eq!(dr, 1.5 * 4.0);

@@ -14,6 +14,7 @@
 //! complex products (`angles_whole`). Other powers use the angles, with the lane type's own
 //! functions (`lane::math`), so every lane width gives the same bits either way.
 
+use super::escape::{Add, log_de};
 use super::{DeKind, Formula, Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
 use crate::quat::Quat;
@@ -116,9 +117,10 @@ impl Mandelbulb {
         (n.fract() == 0.0 && (2.0..=16.0).contains(&n)).then_some(n as u32 - 1)
     }
 
-    /// One iteration: z ← zⁿ + c and the derivative's length, given r = |z|.
+    /// One iteration: z ← zⁿ (+ what `add` adds) and the derivative's length, given
+    /// r = |z|. A hybrid's `mandelbulb` step is this function.
     #[inline(always)]
-    fn step<T: Real>(&self, z: V3<T>, r: T, dr: T, c: V3<T>) -> (V3<T>, T) {
+    pub(super) fn step<T: Real>(&self, z: V3<T>, r: T, dr: T, add: Add<V3<T>>) -> (V3<T>, T) {
         let (rn1, (ring, height, spin)) = match self.whole_power() {
             Some(k) => (powi(r, k), self.angles_whole(z, k + 1)),
             None => {
@@ -126,17 +128,15 @@ impl Mandelbulb {
                 (rn1, self.angles_real(z, r, rn1 * r))
             }
         };
-        let n = T::splat(self.power);
-        let dr = if self.julia {
-            rn1 * dr * n
-        } else {
-            (rn1 * dr).mul_add(n, T::splat(1.0))
+        let dr = add.derivative(T::splat(self.power), rn1 * dr);
+        let z = match add {
+            Add::Nothing => V3::new(ring * spin.0, ring * spin.1, height),
+            Add::Constant(c) | Add::Point(c) => V3::new(
+                ring.mul_add(spin.0, c.x),
+                ring.mul_add(spin.1, c.y),
+                height + c.z,
+            ),
         };
-        let z = V3::new(
-            ring.mul_add(spin.0, c.x),
-            ring.mul_add(spin.1, c.y),
-            height + c.z,
-        );
         (z, dr)
     }
 
@@ -188,13 +188,13 @@ impl Formula for Mandelbulb {
 
     #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        let c = super::julia_constant(self.julia, self.c, p);
+        let add = Add::julia_or_point(self.julia, self.c, p);
         let bail2 = T::splat(self.escape_radius * self.escape_radius);
         let (mut z, mut dr) = (p, T::splat(1.0));
         let mut r2 = z.dot(z);
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
-            let (next, next_dr) = self.step(z, r2.sqrt(), dr, c);
+            let (next, next_dr) = self.step(z, r2.sqrt(), dr, add);
             // Escaped lanes keep the z and dr they escaped with.
             z = V3::select(alive, next, z);
             dr = T::select(alive, next_dr, dr);
@@ -205,21 +205,19 @@ impl Formula for Mandelbulb {
                 break;
             }
         }
-        // ½·r·ln r/dr = ¼·ln r²·r/dr; the guard keeps it finite where z vanishes.
-        let r2 = r2.max(T::splat(1e-30));
-        T::splat(0.25) * r2.ln() * r2.sqrt() / dr
+        log_de(r2, dr)
     }
 
     #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
-        let c = super::julia_constant(self.julia, self.c, p);
+        let add = Add::julia_or_point(self.julia, self.c, p);
         let r = self.set_radius().min(self.escape_radius);
         let bail2 = T::splat(r * r);
         let mut z = p;
         let mut alive: T::Mask = all_lanes();
         for _ in 0..self.iterations {
             // The derivative is not needed here, and its arithmetic compiles away.
-            let next = self.step(z, z.dot(z).sqrt(), T::splat(1.0), c).0;
+            let next = self.step(z, z.dot(z).sqrt(), T::splat(1.0), add).0;
             z = V3::select(alive, next, z);
             alive = z.dot(z).le_where(bail2, alive);
             if !alive.any() {
@@ -249,13 +247,13 @@ mod tests {
         // z² = r²·(cos 90°·cos 180°, cos 90°·sin 180°, sin 90°) = (0, 0, ½).
         let m = Mandelbulb { power: 2.0, ..Default::default() };
         let z = V3::<f32>::splat(Vec3::new(0.0, 0.5, 0.5));
-        let (next, dr) = m.step(z, z.length(), 1.0, V3::<f32>::splat(Vec3::ZERO));
+        let (next, dr) = m.step(z, z.length(), 1.0, Add::Point(V3::<f32>::splat(Vec3::ZERO)));
         assert!((next.to_glam() - Vec3::new(0.0, 0.0, 0.5)).length() < 1e-6, "{next:?}");
         assert!((dr - (2.0 * 0.5f32.sqrt() + 1.0)).abs() < 1e-6);
         // The polar form measures θ from the pole: θ = 45° again, z² = r²·(sin 90°·cos 180°,
         // sin 90°·sin 180°, cos 90°) = (−½, 0, 0).
         let m = Mandelbulb { polar: true, ..m };
-        let (next, _) = m.step(z, z.length(), 1.0, V3::<f32>::splat(Vec3::ZERO));
+        let (next, _) = m.step(z, z.length(), 1.0, Add::Point(V3::<f32>::splat(Vec3::ZERO)));
         assert!((next.to_glam() - Vec3::new(-0.5, 0.0, 0.0)).length() < 1e-6, "{next:?}");
     }
 
@@ -282,8 +280,8 @@ mod tests {
             assert_eq!(real.whole_power(), None);
             for p in [Vec3::new(0.6, 0.3, -0.2), Vec3::new(-0.1, 0.9, 0.4), Vec3::splat(0.7)] {
                 let z = V3::<f32>::splat(p);
-                let (a, _) = whole.step(z, z.length(), 1.0, z);
-                let (b, _) = real.step(z, z.length(), 1.0, z);
+                let (a, _) = whole.step(z, z.length(), 1.0, Add::Point(z));
+                let (b, _) = real.step(z, z.length(), 1.0, Add::Point(z));
                 let (a, b) = (a.to_glam(), b.to_glam());
                 assert!((a - b).length() <= 1e-4 * a.length(), "{power} {polar} {p}: {a} vs {b}");
             }

@@ -93,9 +93,11 @@ macro_rules! registry {
             )*
             /// `union`, `intersection` or `difference` of placed members.
             Combine(combine::Combination),
+            /// `hybrid`: a chain of steps from the step library.
+            Hybrid(hybrid::Hybrid),
         }
 
-        /// Every registered formula in registry order, then the combinations.
+        /// Every registered formula in registry order, then the hybrid and the combinations.
         pub const FORMULAS: &[FormulaInfo] = &[
             $( FormulaInfo {
                 tag: stringify!($module),
@@ -103,6 +105,7 @@ macro_rules! registry {
                 de_kind: <$module::$ty as Formula>::DE_KIND,
                 params: <$module::$ty as Params>::PARAMS,
             }, )*
+            FormulaInfo { tag: "hybrid", summary: HYBRID_SUMMARY, de_kind: DeKind::LowerBound, params: <hybrid::HybridSettings as Params>::PARAMS },
             FormulaInfo { tag: combine::Operation::ALL[0].1, summary: combine::Operation::ALL[0].2, de_kind: DeKind::LowerBound, params: &[] },
             FormulaInfo { tag: combine::Operation::ALL[1].1, summary: combine::Operation::ALL[1].2, de_kind: DeKind::LowerBound, params: &[] },
             FormulaInfo { tag: combine::Operation::ALL[2].1, summary: combine::Operation::ALL[2].2, de_kind: DeKind::LowerBound, params: &[] },
@@ -113,6 +116,7 @@ macro_rules! registry {
             pub fn from_tag(tag: &str) -> Option<Self> {
                 match tag {
                     $( stringify!($module) => Some(Fractal::$ty(Default::default())), )*
+                    "hybrid" => Some(Fractal::Hybrid(Default::default())),
                     _ => combine::Operation::from_tag(tag)
                         .map(|op| Fractal::Combine(combine::Combination::preset(op))),
                 }
@@ -122,6 +126,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(_) => stringify!($module), )*
                     Fractal::Combine(c) => c.operation().tag(),
+                    Fractal::Hybrid(_) => "hybrid",
                 }
             }
             /// The parameter descriptions.
@@ -129,6 +134,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(_) => <$module::$ty as Params>::PARAMS, )*
                     Fractal::Combine(_) => &[],
+                    Fractal::Hybrid(h) => h.params(),
                 }
             }
             /// The value of a parameter.
@@ -136,6 +142,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(f) => f.get(name), )*
                     Fractal::Combine(_) => None,
+                    Fractal::Hybrid(h) => h.get(name),
                 }
             }
             /// Sets a parameter, checking its shape and range.
@@ -146,6 +153,7 @@ macro_rules! registry {
                         let _ = value;
                         Err(ParamError::Unknown { expected: vec![] })
                     }
+                    Fractal::Hybrid(h) => h.set(name, value),
                 }
             }
             /// The distance estimate at `p`, reporting the orbit to `orbit`.
@@ -157,6 +165,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(f) => f.de(p, orbit), )*
                     Fractal::Combine(c) => c.de(p, orbit),
+                    Fractal::Hybrid(h) => h.de(p, orbit),
                 }
             }
             /// The inside/outside test.
@@ -165,6 +174,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(f) => f.inside(p), )*
                     Fractal::Combine(c) => c.inside(p),
+                    Fractal::Hybrid(h) => h.inside(p),
                 }
             }
             /// Radius of a sphere about the origin containing the surface.
@@ -172,13 +182,14 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(f) => f.bounding_radius(), )*
                     Fractal::Combine(c) => c.bounding_radius(),
+                    Fractal::Hybrid(h) => h.bounding_radius(),
                 }
             }
             /// The view of a formula of the complex plane; `None` for 3D formulas.
             pub fn plane(&self) -> Option<PlaneView> {
                 match self {
                     $( Fractal::$ty(f) => f.plane(), )*
-                    Fractal::Combine(_) => None,
+                    Fractal::Combine(_) | Fractal::Hybrid(_) => None,
                 }
             }
             /// The colour of a plane formula at (`x`, `y`), and whether it is in the set.
@@ -186,7 +197,7 @@ macro_rules! registry {
             pub fn plane_color(&self, x: f64, y: f64, pixel_size: f64) -> (glam::Vec3, bool) {
                 match self {
                     $( Fractal::$ty(f) => f.plane_color(x, y, pixel_size), )*
-                    Fractal::Combine(_) => (glam::Vec3::ZERO, false),
+                    Fractal::Combine(_) | Fractal::Hybrid(_) => (glam::Vec3::ZERO, false),
                 }
             }
             /// Exact distance or lower bound.
@@ -194,6 +205,7 @@ macro_rules! registry {
                 match self {
                     $( Fractal::$ty(_) => <$module::$ty as Formula>::DE_KIND, )*
                     Fractal::Combine(c) => c.de_kind(),
+                    Fractal::Hybrid(_) => DeKind::LowerBound,
                 }
             }
         }
@@ -201,6 +213,8 @@ macro_rules! registry {
 }
 
 pub mod combine;
+mod escape;
+pub mod hybrid;
 mod plane;
 pub mod slice;
 
@@ -218,6 +232,9 @@ registry! {
     quat_cubic_julia::QuatCubicJulia,
     hypercomplex_julia::HypercomplexJulia,
 }
+
+/// The hybrid's line in `marcher list`.
+const HYBRID_SUMMARY: &str = "Hybrid: a chain of steps (folds, scalings, rotations, powers, additions) iterated, as Mandelbulber2's hybrids";
 
 impl Default for Fractal {
     fn default() -> Self {
@@ -242,17 +259,6 @@ impl Fractal {
     }
 }
 
-/// What an escape-time formula adds each iteration: the point `p` itself, or in Julia mode
-/// the constant `c` (the Mandelbulb's and the Mandelbox's `julia` and `c`).
-#[inline(always)]
-pub(crate) fn julia_constant<T: Real>(julia: bool, c: [f32; 3], p: V3<T>) -> V3<T> {
-    if julia {
-        V3::splat(glam::Vec3::from(c))
-    } else {
-        p
-    }
-}
-
 /// `true` in every lane: the starting mask of an iteration.
 #[inline(always)]
 pub(crate) fn all_lanes<M: Mask>() -> M {
@@ -264,7 +270,9 @@ mod serde_impl {
     //! A fractal in a file is a table: `type = "<tag>"` plus its parameters by name.
     use super::Fractal;
     use super::combine::{Combination, Member, Operation, Transform};
-    use crate::params::{ParamError, ParamType, ParamValue};
+    use super::hybrid::steps::{STEPS, Step};
+    use super::hybrid::{ChainStep, Hybrid, HybridSettings};
+    use crate::params::{ParamError, ParamType, ParamValue, Params};
     use serde::de::{self, MapAccess, SeqAccess, Visitor};
     use serde::ser::SerializeMap;
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -327,12 +335,44 @@ mod serde_impl {
                     )?;
                     m.end()
                 }
+                Fractal::Hybrid(h) => {
+                    let mut m = s.serialize_map(None)?;
+                    write_params(self, &mut m)?;
+                    m.serialize_entry("step", &h.steps().iter().map(StepOut).collect::<Vec<_>>())?;
+                    m.end()
+                }
                 _ => {
                     let mut m = s.serialize_map(None)?;
                     write_params(self, &mut m)?;
                     m.end()
                 }
             }
+        }
+    }
+
+    /// A hybrid's step as written: `type`, its parameters, and `repeat`, `first` and
+    /// `last` where they are not the defaults.
+    struct StepOut<'a>(&'a ChainStep);
+
+    impl Serialize for StepOut<'_> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let c = self.0;
+            let mut m = s.serialize_map(None)?;
+            m.serialize_entry("type", c.step.tag())?;
+            for p in c.step.params() {
+                m.serialize_entry(p.name, &c.step.get(p.name).expect("listed parameter"))?;
+            }
+            let default = ChainStep::new(c.step.clone());
+            for (key, value, fallback) in [
+                ("repeat", c.repeat, default.repeat),
+                ("first", c.first, default.first),
+                ("last", c.last, default.last),
+            ] {
+                if value != fallback {
+                    m.serialize_entry(key, &value)?;
+                }
+            }
+            m.end()
         }
     }
 
@@ -389,6 +429,7 @@ mod serde_impl {
         entries: Vec<(String, ParamValue)>,
         placement: Option<Vec<(String, ParamValue)>>,
         members: Option<Vec<Table>>,
+        steps: Option<Vec<Table>>,
     }
 
     /// The entries of a `placement` table.
@@ -428,11 +469,13 @@ mod serde_impl {
                         entries: Vec::new(),
                         placement: None,
                         members: None,
+                        steps: None,
                     };
                     while let Some(key) = map.next_key::<String>()? {
                         match key.as_str() {
                             "type" => t.tag = Some(map.next_value()?),
                             "member" => t.members = Some(map.next_value()?),
+                            "step" => t.steps = Some(map.next_value()?),
                             "placement" => t.placement = Some(map.next_value::<PlacementIn>()?.0),
                             _ => t.entries.push((key, map.next_value()?)),
                         }
@@ -550,6 +593,12 @@ mod serde_impl {
                 "{path}.member: only union, intersection and difference have members"
             ));
         }
+        if tag == "hybrid" {
+            return build_hybrid(table.entries, table.steps, path);
+        }
+        if table.steps.is_some() {
+            return Err(format!("{path}.step: only a hybrid has steps"));
+        }
 
         for (key, value) in &table.entries {
             fractal
@@ -557,6 +606,84 @@ mod serde_impl {
                 .map_err(|e| format!("{path}.{key}: {e} (type {tag})"))?;
         }
         Ok(fractal)
+    }
+
+    /// Builds a hybrid from its settings (`entries`, over the preset's) and its step
+    /// tables (without any, the preset's chain).
+    fn build_hybrid(
+        entries: Vec<(String, ParamValue)>,
+        tables: Option<Vec<Table>>,
+        path: &str,
+    ) -> Result<Fractal, String> {
+        let Some(tables) = tables else {
+            let mut hybrid = Hybrid::default();
+            for (key, value) in &entries {
+                hybrid
+                    .set(key, value)
+                    .map_err(|e| format!("{path}.{key}: {e} (type hybrid)"))?;
+            }
+            return Ok(Fractal::Hybrid(hybrid));
+        };
+        let mut settings = HybridSettings::default();
+        for (key, value) in &entries {
+            settings
+                .set(key, value)
+                .map_err(|e| format!("{path}.{key}: {e} (type hybrid)"))?;
+        }
+        if tables.len() > super::hybrid::MAX_STEPS {
+            return Err(format!(
+                "{path}.step[{}]: at most {} steps",
+                super::hybrid::MAX_STEPS,
+                super::hybrid::MAX_STEPS
+            ));
+        }
+        let mut steps = Vec::new();
+        for (k, t) in tables.into_iter().enumerate() {
+            let at = format!("{path}.step[{k}]");
+            let nested = [
+                ("member", t.members.is_some()),
+                ("step", t.steps.is_some()),
+                ("placement", t.placement.is_some()),
+            ];
+            if let Some((key, _)) = nested.iter().find(|(_, given)| *given) {
+                return Err(format!(
+                    "{at}.{key}: a step has only its parameters and `repeat`, `first`, `last`"
+                ));
+            }
+            let tag = t
+                .tag
+                .ok_or_else(|| format!("{at}: a step needs `type`, one of: {}", step_tags()))?;
+            let step = Step::from_tag(&tag).ok_or_else(|| {
+                format!(
+                    "{at}.type: unknown step `{tag}`, expected one of: {}",
+                    step_tags()
+                )
+            })?;
+            let mut chain = ChainStep::new(step);
+            for (key, value) in &t.entries {
+                let count = |min: f64, max: f64| {
+                    u32::from_value(value, min, max).map_err(|e| format!("{at}.{key}: {e}"))
+                };
+                match key.as_str() {
+                    "repeat" => chain.repeat = count(1.0, super::hybrid::MAX_REPEAT as f64)?,
+                    "first" => chain.first = count(1.0, 1e6)?,
+                    "last" => chain.last = count(0.0, 1e6)?,
+                    _ => chain
+                        .step
+                        .set(key, value)
+                        .map_err(|e| format!("{at}.{key}: {e} (step {tag})"))?,
+                }
+            }
+            steps.push(chain);
+        }
+        Hybrid::new(settings, steps)
+            .map(Fractal::Hybrid)
+            .map_err(|e| format!("{path}.{e}"))
+    }
+
+    /// The step library's tags, for messages.
+    fn step_tags() -> String {
+        STEPS.iter().map(|s| s.tag).collect::<Vec<_>>().join(", ")
     }
 
     impl<'de> Deserialize<'de> for Fractal {

@@ -6,6 +6,7 @@
 //! (kept squared, as |z′ₙ|² = 4·|zₙ₋₁|²·|z′ₙ₋₁|², so an iteration needs no square root)
 //! — a lower bound on the distance (Dang, Kauffman & Sandin 2002).
 
+use super::escape::{Add, log_de_squared};
 use super::slice::Slice;
 use super::{DeKind, Formula, Orbit, all_lanes};
 use crate::lane::{Mask, Real, V3};
@@ -31,6 +32,16 @@ crate::formula_params! {
 #[inline(always)]
 fn power_add<T: Real, const D: u32>(z: Quat<T>, c: Quat<T>) -> Quat<T> {
     if D == 2 { z.square_add(c) } else { z.square() * z + c }
+}
+
+/// zᴰ (D = 2 or 3) and what `add` adds: the hybrid's `quat_square` and `quat_cube` steps.
+#[inline(always)]
+pub(super) fn power<T: Real, const D: u32>(z: Quat<T>, add: Add<Quat<T>>) -> Quat<T> {
+    match add {
+        Add::Nothing if D == 2 => z.square(),
+        Add::Nothing => z.square() * z,
+        Add::Constant(c) | Add::Point(c) => power_add::<T, D>(z, c),
+    }
 }
 
 /// The distance estimate of the quaternion Julia set z ← zᴰ + c (D = 2 or 3) from z₀:
@@ -63,10 +74,7 @@ pub(super) fn escape_de<T: Real, O: Orbit<T>, const D: u32>(
             break;
         }
     }
-    // ½·|z|·ln|z|/|z′| = ¼·ln|z|²·√(|z|²/|z′|²): one square root, and the logarithm runs
-    // beside the division. Guards keep it finite where z or z′ vanish.
-    let (r2, dz2) = (r2.max(T::splat(1e-30)), dz2.max(T::splat(1e-30)));
-    T::splat(0.25) * r2.ln() * (r2 / dz2).sqrt()
+    log_de_squared(r2, dz2)
 }
 
 /// Whether the orbit of z ← zᴰ + c from z₀ stays within √`bail2` for every iteration.

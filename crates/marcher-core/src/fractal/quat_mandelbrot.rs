@@ -54,8 +54,7 @@ impl Formula for QuatMandelbrot {
                 break;
             }
         }
-        let r2 = r2.max(T::splat(1e-30));
-        T::splat(0.25) * r2.ln() * r2.sqrt() / dz
+        super::escape::log_de(r2, dz)
     }
 
     /// Inside when |z| stays within 2 for every iteration: beyond 2 every orbit escapes.

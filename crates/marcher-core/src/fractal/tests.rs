@@ -46,25 +46,31 @@ fn every_parameter_round_trips_through_get_and_set() {
 
 #[test]
 fn de_is_finite_everywhere_including_the_origin() {
-    for f in every_fractal() {
-        let r = f.bounding_radius();
-        assert!(r > 0.0, "{}: bounding radius {r}", f.tag()); // +∞ for space-filling ones
-        assert!(f.de_at(Vec3::ZERO).is_finite(), "{} at the origin", f.tag());
-        for p in cube_points(1, 4000, sample_half_side(r, 2.0)).chain(cube_points(2, 500, 50.0)) {
-            let d = f.de_at(p);
-            assert!(d.is_finite(), "{}: de({p}) = {d}", f.tag());
-        }
+    every_fractal().for_each(|f| check_finite(&f));
+}
+
+/// `f`'s DE is finite at the origin, about its bound and far out.
+pub(super) fn check_finite(f: &Fractal) {
+    let r = f.bounding_radius();
+    assert!(r > 0.0, "{}: bounding radius {r}", f.tag()); // +∞ for space-filling ones
+    assert!(f.de_at(Vec3::ZERO).is_finite(), "{} at the origin", f.tag());
+    for p in cube_points(1, 4000, sample_half_side(r, 2.0)).chain(cube_points(2, 500, 50.0)) {
+        let d = f.de_at(p);
+        assert!(d.is_finite(), "{}: de({p}) = {d}", f.tag());
     }
 }
 
 #[test]
 fn de_is_positive_outside_the_bounding_sphere() {
-    for f in every_fractal() {
-        let r = f.bounding_radius();
-        // Vacuous for formulas without a bound (r = +∞): nothing lies outside.
-        for p in cube_points(3, 4000, sample_half_side(r, 3.0)).filter(|p| p.length() > r) {
-            assert!(f.de_at(p) > 0.0, "{}: de({p}) = {}", f.tag(), f.de_at(p));
-        }
+    every_fractal().for_each(|f| check_positive_outside(&f));
+}
+
+/// `f`'s DE is positive outside its bounding sphere.
+pub(super) fn check_positive_outside(f: &Fractal) {
+    let r = f.bounding_radius();
+    // Vacuous for formulas without a bound (r = +∞): nothing lies outside.
+    for p in cube_points(3, 4000, sample_half_side(r, 3.0)).filter(|p| p.length() > r) {
+        assert!(f.de_at(p) > 0.0, "{}: de({p}) = {}", f.tag(), f.de_at(p));
     }
 }
 
@@ -83,65 +89,69 @@ fn brute_force_hit(f: &Fractal, ro: Vec3, rd: Vec3, t_max: f32) -> Option<f32> {
 
 #[test]
 fn de_never_exceeds_the_distance_along_random_rays() {
-    for f in every_fractal() {
-        let r = f.bounding_radius();
-        let mut checked = 0;
-        // Rays aim at points of the set where enough are found (a set much smaller than its
-        // bound, such as the Mandelbox's, is missed by most rays aimed at random points).
-        let targets: Vec<Vec3> = if r.is_finite() {
-            let inside = |p: &Vec3| f.inside(crate::lane::V3::<f32>::splat(*p));
-            let found = [1.0, 0.5, 0.25, 0.125]
-                .map(|k| {
-                    cube_points(7, 20_000, k * r)
-                        .filter(inside)
-                        .take(150)
-                        .collect::<Vec<_>>()
-                })
-                .into_iter()
-                .find(|found| found.len() == 150);
-            found.unwrap_or_else(|| cube_points(5, 150, 0.5 * r).collect())
+    every_fractal().for_each(|f| check_lower_bound(&f, 150));
+}
+
+/// Along `rays` random rays that hit `f` (found by brute force with the inside test), its
+/// DE never exceeds the distance left to the hit.
+pub(super) fn check_lower_bound(f: &Fractal, rays: u32) {
+    let r = f.bounding_radius();
+    let mut checked = 0;
+    // Rays aim at points of the set where enough are found (a set much smaller than its
+    // bound, such as the Mandelbox's, is missed by most rays aimed at random points).
+    let targets: Vec<Vec3> = if r.is_finite() {
+        let inside = |p: &Vec3| f.inside(crate::lane::V3::<f32>::splat(*p));
+        let found = [1.0, 0.5, 0.25, 0.125]
+            .map(|k| {
+                cube_points(7, 20_000, k * r)
+                    .filter(inside)
+                    .take(rays as usize)
+                    .collect::<Vec<_>>()
+            })
+            .into_iter()
+            .find(|found| found.len() == rays as usize);
+        found.unwrap_or_else(|| cube_points(5, rays, 0.5 * r).collect())
+    } else {
+        cube_points(5, rays, 0.5 * r).collect()
+    };
+    for (i, (a, b)) in cube_points(4, rays, 1.0).zip(targets).enumerate() {
+        let (ro, rd, t_max) = if r.is_finite() {
+            let ro = a.normalize_or(Vec3::X) * (1.5 * r);
+            (ro, (b - ro).normalize(), 3.0 * r)
         } else {
-            cube_points(5, 150, 0.5 * r).collect()
-        };
-        for (i, (a, b)) in cube_points(4, 150, 1.0).zip(targets).enumerate() {
-            let (ro, rd, t_max) = if r.is_finite() {
-                let ro = a.normalize_or(Vec3::X) * (1.5 * r);
-                (ro, (b - ro).normalize(), 3.0 * r)
-            } else {
-                // No bound to start outside of: start from points of the box of side 10
-                // in empty space, in random directions, and look 10 units ahead.
-                let ro = a * 5.0;
-                let rd = cube_points(6, 150, 1.0)
-                    .nth(i)
-                    .unwrap()
-                    .normalize_or(Vec3::Z);
-                if f.inside(crate::lane::V3::<f32>::splat(ro)) {
-                    continue;
-                }
-                (ro, rd, 10.0)
-            };
-            let Some(t_hit) = brute_force_hit(&f, ro, rd, t_max) else {
+            // No bound to start outside of: start from points of the box of side 10
+            // in empty space, in random directions, and look 10 units ahead.
+            let ro = a * 5.0;
+            let rd = cube_points(6, rays, 1.0)
+                .nth(i)
+                .unwrap()
+                .normalize_or(Vec3::Z);
+            if f.inside(crate::lane::V3::<f32>::splat(ro)) {
                 continue;
-            };
-            // Every point before the hit must see a DE no larger than what is left to go —
-            // within the bounding sphere, the only place the marcher evaluates the DE (it
-            // clips every ray to the sphere first).
-            let t_enter = if r.is_finite() {
-                crate::march::sphere_interval(ro, rd, r).map_or(0.0, |(t0, _)| t0)
-            } else {
-                0.0
-            };
-            for k in 0..8 {
-                let t = t_enter + (t_hit - t_enter) * k as f32 / 8.0;
-                let d = f.de_at(ro + rd * t);
-                assert!(
-                    d <= (t_hit - t) + 1e-3,
-                    "{} ray {i}: de = {d} at t = {t} but the surface is at {t_hit}",
-                    f.tag()
-                );
             }
-            checked += 1;
+            (ro, rd, 10.0)
+        };
+        let Some(t_hit) = brute_force_hit(f, ro, rd, t_max) else {
+            continue;
+        };
+        // Every point before the hit must see a DE no larger than what is left to go —
+        // within the bounding sphere, the only place the marcher evaluates the DE (it
+        // clips every ray to the sphere first).
+        let t_enter = if r.is_finite() {
+            crate::march::sphere_interval(ro, rd, r).map_or(0.0, |(t0, _)| t0)
+        } else {
+            0.0
+        };
+        for k in 0..8 {
+            let t = t_enter + (t_hit - t_enter) * k as f32 / 8.0;
+            let d = f.de_at(ro + rd * t);
+            assert!(
+                d <= (t_hit - t) + 1e-3,
+                "{} ray {i}: de = {d} at t = {t} but the surface is at {t_hit}",
+                f.tag()
+            );
         }
-        assert!(checked > 20, "{}: only {checked} rays hit", f.tag());
+        checked += 1;
     }
+    assert!(checked > rays / 7, "{}: only {checked} rays hit", f.tag());
 }

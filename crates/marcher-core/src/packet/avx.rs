@@ -23,6 +23,7 @@
 use super::cpu::{Avx2, Avx512, Registers};
 use super::{Lanes, X2};
 use crate::Fractal;
+use crate::fractal::hybrid::Hybrid;
 use crate::lane::{Mask, Real, V3};
 use core::arch::x86_64::*;
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign};

@@ -5,7 +5,8 @@
 //! file's own.
 
 use super::{Field, Section, TABLES, Table, Unset, Value};
-use marcher_core::params::{ParamKind, ParamValue};
+use marcher_core::fractal::hybrid::steps::{STEPS, Step};
+use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
 use marcher_core::{FORMULAS, Fractal};
 
 /// The end of a generated table in the documentation.
@@ -121,9 +122,20 @@ fn param_value(v: &ParamValue) -> String {
 /// `| parameter | type | default | range | meaning |`.
 pub fn formula_table(tag: &str) -> Option<String> {
     let fractal = Fractal::from_tag(tag)?;
+    Some(params_table(fractal.params(), |name| fractal.get(name)))
+}
+
+/// The Markdown table of hybrid step `tag`'s parameters, as [`formula_table`].
+pub fn step_table(tag: &str) -> Option<String> {
+    let step = Step::from_tag(tag)?;
+    Some(params_table(step.params(), |name| step.get(name)))
+}
+
+/// The table of `params`, with the defaults `default` gives.
+fn params_table(params: &[ParamInfo], default: impl Fn(&str) -> Option<ParamValue>) -> String {
     let mut out =
         String::from("| parameter | type | default | range | meaning |\n|---|---|---|---|---|\n");
-    for p in fractal.params() {
+    for p in params {
         let kind = match p.kind {
             ParamKind::Float => "number".to_string(),
             ParamKind::Int => "integer".to_string(),
@@ -134,9 +146,7 @@ pub fn formula_table(tag: &str) -> Option<String> {
             ParamKind::Bool => "—".to_string(),
             _ => format!("{} to {}", bound(p.min), bound(p.max)),
         };
-        let default = fractal
-            .get(p.name)
-            .map_or_else(String::new, |v| param_value(&v));
+        let default = default(p.name).map_or_else(String::new, |v| param_value(&v));
         let meaning: Vec<&str> = p
             .doc
             .lines()
@@ -149,7 +159,7 @@ pub fn formula_table(tag: &str) -> Option<String> {
             meaning.join(" ").replace('|', "\\|"),
         ));
     }
-    Some(out)
+    out
 }
 
 /// `out` with the text between `marker` and the next [`END`] replaced by `table`.
@@ -186,6 +196,12 @@ pub fn update_docs(text: &str) -> Result<String, String> {
         let marker = start_marker(&format!("formula {}", info.tag));
         let what = format!("the parameters of `{}`", info.tag);
         let table = formula_table(info.tag).expect("a registered formula");
+        replace_table(&mut out, &marker, &what, &table)?;
+    }
+    for info in STEPS.iter().filter(|s| !s.params.is_empty()) {
+        let marker = start_marker(&format!("step {}", info.tag));
+        let what = format!("the parameters of the step `{}`", info.tag);
+        let table = step_table(info.tag).expect("a library step");
         replace_table(&mut out, &marker, &what, &table)?;
     }
     Ok(out)
