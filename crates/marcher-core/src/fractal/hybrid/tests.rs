@@ -325,8 +325,8 @@ fn a_chain_of_a_formulas_steps_has_its_bits() {
             Pack::<16>::from_lanes(|k| ps[k].z),
         );
         let (want, got) = (formula.de(p, &mut ()), chain_fractal.de(p, &mut ()));
-        for k in 0..16 {
-            let want = floored(ps[k], want.0[k], chain.settings.bound);
+        for (k, &q) in ps.iter().enumerate() {
+            let want = floored(q, want.0[k], chain.settings.bound);
             assert_eq!(got.0[k].to_bits(), want.to_bits(), "{tag} lane {k}");
         }
     }
