@@ -446,7 +446,7 @@ impl Run<'_> {
             self.png,
             scene,
             opts,
-            scene.output.encoding,
+            scene.output.transfer(),
             scene.output.bit_depth,
             Some(self.toml),
         )

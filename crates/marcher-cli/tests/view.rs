@@ -227,8 +227,14 @@ impl Shot {
                 .collect(),
             aovs: None,
         };
-        marcher_render::write_png(path, &film, marcher_core::scene::Encoding::Linear, 8, None)
-            .unwrap();
+        marcher_render::write_png(
+            path,
+            &film,
+            marcher_core::scene::Encoding::Linear.into(),
+            8,
+            None,
+        )
+        .unwrap();
     }
 }
 

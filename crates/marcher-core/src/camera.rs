@@ -87,6 +87,34 @@ macro_rules! camera {
                 self.up
             }
 
+            /// The unit view direction.
+            pub fn forward(&self) -> $v {
+                self.forward
+            }
+
+            /// Thin-lens rays over lanes: from the lens point `lu`·right + `lv`·up off the
+            /// eye (scene units) towards where the pinhole ray `rd` meets the plane of
+            /// focus, `focus` ahead of the eye along the view direction. Points on that
+            /// plane are seen through every lens point at the same place, so they stay
+            /// sharp; others blur into a disc. Returns the rays' origins and unit
+            /// directions.
+            #[inline(always)]
+            pub fn lens_rays<T: Real>(&self, rd: V3<T>, lu: T, lv: T, focus: $f) -> (V3<T>, V3<T>) {
+                let c = T::$splat;
+                let (f, r, u, e) = (self.forward, self.right, self.up, self.eye);
+                let along = rd.x * c(f.x) + rd.y * c(f.y) + rd.z * c(f.z);
+                let s = c(focus) / along;
+                let o = V3::new(
+                    c(e.x) + c(r.x) * lu + c(u.x) * lv,
+                    c(e.y) + c(r.y) * lu + c(u.y) * lv,
+                    c(e.z) + c(r.z) * lu + c(u.z) * lv,
+                );
+                let focal = V3::new(c(e.x) + rd.x * s, c(e.y) + rd.y * s, c(e.z) + rd.z * s);
+                let d = focal - o;
+                let inv = c(1.0) / (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
+                (o, d * inv)
+            }
+
             /// `direction` over lanes: the same operations in the same order (plain
             /// products and sums, no fused multiply-adds), at this camera's precision, so
             /// every lane holds `direction`'s bits.

@@ -37,6 +37,8 @@ pub struct MarchLimits {
     /// Over-relaxation ω ∈ [1, 2): steps of ω times the estimate while the unbounding
     /// spheres overlap (Keinert et al. 2014); 1 is plain sphere tracing.
     pub relaxation: f32,
+    /// Width of the glowing shell per unit distance (`shade::glow`); 0 gathers no glow.
+    pub glow_per_t: f32,
 }
 
 /// Where the lanes of a packet whose ray is done are evaluated while the others march on:
@@ -58,6 +60,8 @@ pub struct March<T: Real> {
     pub t: T,
     /// Distance-estimate evaluations spent stepping (refinement not counted).
     pub steps: T,
+    /// The glow gathered on the way (`shade::glow`), 0 unless `glow_per_t` asks for it.
+    pub glow: T,
 }
 
 /// Traces rays `ro + t·rd` for t in [`t_near`, `t_far`] against the distance estimate `de`.
@@ -80,6 +84,8 @@ pub fn sphere_trace<T: Real>(
     let scale = T::splat(limits.step_scale);
     let mut omega = T::splat(limits.relaxation.max(1.0));
     let relaxing = limits.relaxation > 1.0;
+    let glowing = limits.glow_per_t > 0.0;
+    let mut glow = T::splat(0.0);
     let mut t = t_near;
     let mut t_prev = t_near;
     let mut d_prev = T::splat(0.0);
@@ -92,6 +98,10 @@ pub fn sphere_trace<T: Real>(
         }
         let d = de.de(parked(active, ro.along(rd, t)));
         steps = T::select(active, steps + one, steps);
+        if glowing {
+            let add = crate::shade::glow::glow_step(d, t, limits.glow_per_t);
+            glow = T::select(active, glow + add, glow);
+        }
         let mut ok = active;
         if relaxing {
             // The relaxed step overshot the spheres' union: redo it plainly, relax no more.
@@ -130,7 +140,12 @@ pub fn sphere_trace<T: Real>(
         }
         t = T::select(hit, b, t);
     }
-    March { hit, t, steps }
+    March {
+        hit,
+        t,
+        steps,
+        glow,
+    }
 }
 
 /// [`sphere_interval`] over lanes, with the same operations in the same order: (near, far)
@@ -229,6 +244,7 @@ mod tests {
         step_scale: 1.0,
         refine_steps: 20,
         relaxation: 1.0,
+        glow_per_t: 0.0,
     };
 
     #[test]
@@ -423,6 +439,7 @@ pub fn brute_march<T: Real>(
         hit,
         t,
         steps: count,
+        glow: T::splat(0.0),
     }
 }
 
@@ -463,6 +480,7 @@ pub fn brute_random(
             hit: false,
             t: t_far,
             steps: samples as f32,
+            glow: 0.0,
         };
     };
     let mut a = outside_before;
@@ -474,6 +492,7 @@ pub fn brute_random(
         hit: true,
         t: a,
         steps: samples as f32,
+        glow: 0.0,
     }
 }
 

@@ -18,8 +18,13 @@ use crate::march::{
 };
 use crate::normal::{NormalMethod, estimate_normal};
 use crate::packet::{Lanes, MAX_LANES};
-use crate::sample::grid_offset;
-use crate::scene::{EpsilonMode, LightKind, MarchMethod, Precision, Scene, SpecularModel};
+use crate::sample::{disc_point, grid_offset};
+use crate::scene::{
+    EpsilonMode, LightKind, MarchMethod, OcclusionMode, Precision, Scene, SpecularModel,
+};
+use crate::shade::ao::{hemisphere_direction, occlusion_de, occlusion_rays};
+use crate::shade::fog::{fog_share, through_fog};
+use crate::shade::glow::add_glow;
 use crate::shade::{TrapColoring, hard_shadow, phong, phong_lanes, soft_shadow};
 use core::sync::atomic::AtomicBool;
 use glam::{DVec3, Vec3};
@@ -41,6 +46,12 @@ pub struct PixelValue {
     pub normal: Vec3,
     /// Marching steps the ray took.
     pub steps: u32,
+    /// What ambient occlusion left of the ambient light: 1 open (and where the ray missed,
+    /// or occlusion is off), 0 closed in.
+    pub ao: f32,
+    /// The surface's diffuse colour (the orbit trap's, where it colours); the background
+    /// where the ray missed.
+    pub albedo: Vec3,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -106,6 +117,30 @@ struct Traced<T: Real> {
     /// Zero where the ray missed.
     normal: V3<T>,
     steps: T,
+    /// 1 where the ray missed.
+    ao: T,
+    /// The background where the ray missed.
+    albedo: V3<T>,
+}
+
+/// Ambient occlusion as prepared for the kernel.
+#[derive(Clone, Copy, Debug)]
+struct Occlusion {
+    mode: OcclusionMode,
+    samples: u32,
+    step: f32,
+    length: f32,
+    /// The material's strength.
+    strength: f32,
+}
+
+/// The medium between the eye and the surface: glow and fog, as prepared for the kernel.
+#[derive(Clone, Copy, Debug)]
+struct Medium {
+    /// Intensity × colour of a full glow; `None` when off.
+    glow: Option<(f32, Vec3)>,
+    /// (density, colour, start); `None` when off.
+    fog: Option<(f32, Vec3, f32)>,
 }
 
 /// A scene prepared for rendering at its image size.
@@ -134,6 +169,12 @@ pub struct Kernel {
     ln_attenuation: Option<Vec3>,
     background: Vec3,
     background_top: Option<Vec3>,
+    occlusion: Occlusion,
+    medium: Medium,
+    /// 2^exposure.
+    exposure: f32,
+    /// The thin lens: (radius, distance of the plane in focus); `None` for a pinhole.
+    lens: Option<(f32, f32)>,
     samples: u32,
     trap: Option<TrapColoring>,
     /// The view of a formula of the complex plane, drawn instead of marching.
@@ -144,6 +185,18 @@ pub struct Kernel {
     clip_f64: Option<(DVec3, f64)>,
     width: u32,
     height: u32,
+}
+
+/// The sphere the rays are traced in: the fractal's bounding sphere, widened with the glow
+/// on by five shell widths at the far side of the sphere, so that the glow's halo (e^(−5)
+/// of a step's worth at that distance) does not end at the bounding sphere's edge.
+fn glow_bound(scene: &Scene, camera: &Camera) -> f32 {
+    let bound = scene.fractal.bounding_radius();
+    if scene.glow.intensity <= 0.0 {
+        return bound;
+    }
+    let far = camera.eye.length() + bound;
+    bound + 5.0 * scene.glow.radius as f32 * camera.pixel_angle() * far
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -211,7 +264,7 @@ impl Kernel {
             camera,
             camera_f64,
             precision: m.precision,
-            bound: scene.fractal.bounding_radius(),
+            bound: glow_bound(scene, &camera),
             fractal: scene.fractal.clone(),
             eps,
             limits: MarchLimits {
@@ -219,6 +272,11 @@ impl Kernel {
                 step_scale: m.step_scale as f32,
                 refine_steps: m.refine_steps,
                 relaxation: m.relaxation as f32,
+                glow_per_t: if scene.glow.intensity > 0.0 {
+                    (scene.glow.radius as f32 * camera.pixel_angle()).max(1e-30)
+                } else {
+                    0.0
+                },
             },
             method: m.method,
             brute_steps: m.brute_steps.max(1),
@@ -235,6 +293,39 @@ impl Kernel {
                 .then(|| att.max(Vec3::splat(1e-6)).min(Vec3::ONE).ln()),
             background: v3(scene.background.color),
             background_top: scene.background.top.map(v3),
+            occlusion: Occlusion {
+                mode: if mat.occlusion > 0.0 {
+                    scene.ao.mode
+                } else {
+                    OcclusionMode::Off
+                },
+                samples: scene.ao.samples,
+                step: scene.ao.step as f32,
+                length: scene.ao.length as f32,
+                strength: mat.occlusion as f32,
+            },
+            medium: Medium {
+                glow: (scene.glow.intensity > 0.0)
+                    .then(|| (scene.glow.intensity as f32, v3(scene.glow.color))),
+                fog: (scene.fog.density > 0.0).then(|| {
+                    (
+                        scene.fog.density as f32,
+                        v3(scene.fog.color),
+                        scene.fog.start as f32,
+                    )
+                }),
+            },
+            exposure: (scene.output.exposure as f32).exp2(),
+            lens: (cam.aperture > 0.0).then(|| {
+                let to_target =
+                    (DVec3::from_array(cam.target) - DVec3::from_array(cam.eye)).length();
+                let focus = if cam.focus_distance > 0.0 {
+                    cam.focus_distance
+                } else {
+                    to_target
+                };
+                (cam.aperture as f32, focus.max(1e-9) as f32)
+            }),
             samples: img.samples.max(1),
             trap: TrapColoring::new(&scene.orbit_trap),
             plane: scene.fractal.plane(),
@@ -357,8 +448,19 @@ impl Kernel {
                 let (px, py) = at(k);
                 (py * self.width + px).wrapping_mul(n * n).wrapping_add(i)
             };
-            let traced =
-                self.trace_lanes::<T>(|k| (at(k).0 as f32 + dx, at(k).1 as f32 + dy), seed);
+            // Each sample's point on the lens (with depth of field), from the pixel.
+            let mut lens = [(0.0, 0.0); MAX_LANES];
+            if self.lens.is_some() {
+                for (k, l) in lens.iter_mut().enumerate().take(T::LANES) {
+                    let (px, py) = at(k);
+                    *l = disc_point(py.wrapping_mul(self.width).wrapping_add(px), i, n * n);
+                }
+            }
+            let traced = self.trace_lanes::<T>(
+                |k| (at(k).0 as f32 + dx, at(k).1 as f32 + dy),
+                |k| lens[k],
+                seed,
+            );
             sum = sum + traced.color;
             if i == middle {
                 aov = Some(traced);
@@ -371,13 +473,16 @@ impl Kernel {
             sum.z / T::splat((n * n) as f32),
         ));
         let (depth, normal, steps) = (unpack(aov.depth), Lanes3::of(aov.normal), unpack(aov.steps));
+        let (ao, albedo) = (unpack(aov.ao), Lanes3::of(aov.albedo));
         for k in 0..T::LANES {
             if let Some(j) = slot(k) {
                 out[j] = PixelValue {
-                    color: color.at(k),
+                    color: color.at(k) * self.exposure,
                     depth: depth[k],
                     normal: normal.at(k),
                     steps: steps[k] as u32,
+                    ao: ao[k],
+                    albedo: albedo.at(k),
                 };
             }
         }
@@ -412,10 +517,12 @@ impl Kernel {
             }
         }
         PixelValue {
-            color: sum / (n * n) as f32,
+            color: sum / (n * n) as f32 * self.exposure,
             depth: if inside_at_centre { 0.0 } else { f32::INFINITY },
             normal: Vec3::ZERO,
             steps: 0,
+            ao: 1.0,
+            albedo: Vec3::ZERO,
         }
     }
 
@@ -444,6 +551,7 @@ impl Kernel {
                     hit: false,
                     t: 0.0,
                     steps: 0.0,
+                    glow: 0.0,
                 }; MAX_LANES];
                 for (k, f) in found.iter_mut().enumerate().take(T::LANES) {
                     if near[k] < far[k] {
@@ -458,6 +566,7 @@ impl Kernel {
                     hit,
                     t: T::from_lanes(|k| found[k].t),
                     steps: T::from_lanes(|k| found[k].steps),
+                    glow: T::splat(0.0),
                 }
             }
         }
@@ -505,6 +614,7 @@ impl Kernel {
     fn trace_lanes<T: Lanes>(
         &self,
         xy: impl Fn(usize) -> (f32, f32),
+        lens: impl Fn(usize) -> (f32, f32),
         seed: impl Fn(usize) -> u32,
     ) -> Traced<T> {
         let lanes = T::LANES;
@@ -521,6 +631,20 @@ impl Kernel {
                 self.camera.directions(x, y),
             )
         };
+        // With depth of field, from the sample's point on the lens through the pinhole ray's
+        // point on the plane in focus.
+        let (ro, rd) = match self.lens {
+            None => (ro, rd),
+            Some((radius, focus)) => {
+                let lu = T::from_lanes(|k| lens(k).0 * radius);
+                let lv = T::from_lanes(|k| lens(k).1 * radius);
+                if T::F64 {
+                    self.camera_f64.lens_rays(rd, lu, lv, focus as f64)
+                } else {
+                    self.camera.lens_rays(rd, lu, lv, focus)
+                }
+            }
+        };
         let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
         let m = self.find_surface(ro, rd, near, far, &seed);
         let zero = V3::splat(Vec3::ZERO);
@@ -536,9 +660,14 @@ impl Kernel {
             depth: T::splat(f32::INFINITY),
             normal: zero,
             steps: m.steps,
+            ao: T::splat(1.0),
+            albedo: background,
         };
         if !m.hit.any() {
-            return missed;
+            return Traced {
+                color: self.through_medium(background, &m),
+                ..missed
+            };
         }
         let p = ro.along(rd, m.t);
         let eps = self.eps.at(m.t);
@@ -580,7 +709,11 @@ impl Kernel {
             }
         };
         let at = Hit { p, n, eps, rd };
-        let mut color = V3::splat(self.ambient);
+        let open = self.open_sky(&m, &at, &seed);
+        let mut color = match open {
+            None => V3::splat(self.ambient),
+            Some(open) => V3::splat(self.ambient) * open,
+        };
         for light in &self.lights {
             self.add_light(light, &m, &at, albedo, &mut color);
         }
@@ -589,11 +722,65 @@ impl Kernel {
             color = Lanes3::from_fn(lanes, |k| c.at(k) * (ln_a * ts[k]).exp()).packed();
         }
         Traced {
-            color: V3::select(m.hit, color, background),
+            color: self.through_medium(V3::select(m.hit, color, background), &m),
             depth: T::select(m.hit, m.t, missed.depth),
             normal: V3::select(m.hit, n, zero),
             steps: m.steps,
+            ao: open.map_or(missed.ao, |open| T::select(m.hit, open, missed.ao)),
+            albedo: V3::select(m.hit, albedo, background),
         }
+    }
+
+    /// What ambient occlusion leaves of the ambient light at the hit lanes of `m`: 1 −
+    /// strength × occlusion, clamped to [0, 1]; `None` when occlusion is off.
+    #[inline(always)]
+    fn open_sky<T: Lanes>(
+        &self,
+        m: &March<T>,
+        at: &Hit<T>,
+        seed: &impl Fn(usize) -> u32,
+    ) -> Option<T> {
+        let o = &self.occlusion;
+        let occluded = match o.mode {
+            OcclusionMode::Off => return None,
+            OcclusionMode::De => occlusion_de(self, at.p, at.n, o.step, o.samples),
+            OcclusionMode::Rays => {
+                let normals = Lanes3::of(at.n);
+                let direction = |j: u32| {
+                    Lanes3::from_fn(T::LANES, |k| {
+                        hemisphere_direction(normals.at(k), seed(k), j, o.samples)
+                    })
+                    .packed()
+                };
+                let steps = self.limits.max_steps;
+                occlusion_rays(
+                    self, at.p, at.eps, o.length, o.samples, steps, m.hit, direction,
+                )
+            }
+        };
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
+        Some(T::select(
+            m.hit,
+            occluded
+                .mul_add(T::splat(-o.strength), one)
+                .clamp(zero, one),
+            one,
+        ))
+    }
+
+    /// `color` as the eye sees it through the medium along the rays of `m`: with the glow
+    /// they gathered added, then through the fog up to the hit (all fog where they missed).
+    #[inline(always)]
+    fn through_medium<T: Lanes>(&self, color: V3<T>, m: &March<T>) -> V3<T> {
+        let mut color = color;
+        if let Some((intensity, glow)) = self.medium.glow {
+            color = add_glow(color, m.glow, glow, intensity);
+        }
+        if let Some((density, fog, start)) = self.medium.fog {
+            let t = T::select(m.hit, m.t, T::splat(f32::INFINITY));
+            color = through_fog(color, fog, fog_share(t, density, start));
+        }
+        color
     }
 
     /// Adds one light's reflection to the hit lanes of `color`: a shadow ray per lane

@@ -32,6 +32,12 @@ pub struct Scene {
     pub material: Material,
     /// Shadows and attenuation.
     pub lighting: Lighting,
+    /// Ambient occlusion.
+    pub ao: Occlusion,
+    /// Distance fog.
+    pub fog: Fog,
+    /// Volumetric glow near the surface.
+    pub glow: Glow,
     /// The lights (`[[light]]` tables).
     #[cfg_attr(feature = "serde", serde(rename = "light"))]
     pub lights: Vec<Light>,
@@ -55,6 +61,9 @@ impl Default for Scene {
             fractal: Fractal::default(),
             material: Material::default(),
             lighting: Lighting::default(),
+            ao: Occlusion::default(),
+            fog: Fog::default(),
+            glow: Glow::default(),
             lights: vec![Light::default()],
             clip: Clip::default(),
             orbit_trap: OrbitTrap::default(),
@@ -102,6 +111,10 @@ pub struct CameraSpec {
     pub fov_y_deg: f64,
     /// Rays through pixel centres (`center`) or top-left corners (`corner`).
     pub pixel_origin: PixelOrigin,
+    /// Radius of the thin lens, in scene units; 0 is a pinhole (everything sharp).
+    pub aperture: f64,
+    /// Distance of the plane in focus along the view direction; 0 focuses on the target.
+    pub focus_distance: f64,
 }
 
 impl Default for CameraSpec {
@@ -112,6 +125,8 @@ impl Default for CameraSpec {
             up: [0.0, 1.0, 0.0],
             fov_y_deg: 45.0,
             pixel_origin: PixelOrigin::Center,
+            aperture: 0.0,
+            focus_distance: 0.0,
         }
     }
 }
@@ -235,6 +250,9 @@ pub struct Material {
     pub exponent: f64,
     /// Highlight model.
     pub specular_model: SpecularModel,
+    /// How strongly ambient occlusion darkens this material's ambient light: the
+    /// occlusion found (0 open, 1 closed in) times this, taken from 1 and clamped to 0.
+    pub occlusion: f64,
 }
 
 impl Default for Material {
@@ -245,6 +263,7 @@ impl Default for Material {
             specular: [0.4, 0.4, 0.4],
             exponent: 40.0,
             specular_model: SpecularModel::Blinn,
+            occlusion: 1.0,
         }
     }
 }
@@ -266,6 +285,97 @@ impl Default for Lighting {
         Lighting {
             shadows: true,
             attenuation: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+/// How ambient occlusion is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum OcclusionMode {
+    /// No ambient occlusion.
+    #[default]
+    Off,
+    /// From the distance estimate at a few points along the normal (fast, smooth).
+    De,
+    /// From rays cast over the hemisphere about the normal, cosine-weighted (exact, noisy
+    /// at few rays).
+    Rays,
+}
+
+/// Ambient occlusion: how much of the open sky above a surface point the fractal hides,
+/// which darkens the ambient light there.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Occlusion {
+    /// The method.
+    pub mode: OcclusionMode,
+    /// `de`: points along the normal; `rays`: rays over the hemisphere.
+    pub samples: u32,
+    /// `de`: spacing of the points along the normal, in scene units.
+    pub step: f64,
+    /// `rays`: how far a ray looks for the surface, in scene units.
+    pub length: f64,
+}
+
+impl Default for Occlusion {
+    fn default() -> Self {
+        Occlusion {
+            mode: OcclusionMode::Off,
+            samples: 5,
+            step: 0.02,
+            length: 0.2,
+        }
+    }
+}
+
+/// Distance fog: the colour seen through a distance d of it is mixed towards its own colour
+/// by 1 − e^(−density·(d − start)).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Fog {
+    /// Extinction per scene unit; 0 turns the fog off.
+    pub density: f64,
+    /// Its colour (linear light), which rays that miss see wherever there is fog.
+    pub color: [f64; 3],
+    /// Distance from the eye where the fog begins.
+    pub start: f64,
+}
+
+impl Default for Fog {
+    fn default() -> Self {
+        Fog {
+            density: 0.0,
+            color: [0.5, 0.55, 0.6],
+            start: 0.0,
+        }
+    }
+}
+
+/// Volumetric glow: light a ray gathers while it passes close to the surface, summed over
+/// its marching steps, so that it grows with the steps taken near the surface and with how
+/// close the ray comes.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Glow {
+    /// Brightness of a full glow; 0 turns the glow off.
+    pub intensity: f64,
+    /// Its colour (linear light).
+    pub color: [f64; 3],
+    /// Width of the glowing shell about the surface, in pixels at the step's distance.
+    pub radius: f64,
+}
+
+impl Default for Glow {
+    fn default() -> Self {
+        Glow {
+            intensity: 0.0,
+            color: [0.4, 0.6, 1.0],
+            radius: 8.0,
         }
     }
 }
@@ -481,6 +591,58 @@ pub enum Encoding {
     Linear,
 }
 
+/// How linear light above 1 is brought into the displayable range before encoding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ToneMap {
+    /// Values are clipped at 1.
+    #[default]
+    None,
+    /// x / (1 + x) per channel.
+    Reinhard,
+    /// The ACES filmic curve (Narkowicz's fit), per channel.
+    Aces,
+}
+
+impl ToneMap {
+    /// Linear light `x` mapped into [0, 1] by the curve (`None` leaves it as it is, for the
+    /// encoder to clip); negative values and NaN give 0, +∞ gives 1.
+    #[inline(always)]
+    pub fn apply(self, x: f32) -> f32 {
+        match self {
+            ToneMap::None => x,
+            ToneMap::Reinhard => {
+                let x = if x > 0.0 { x.min(1e30) } else { 0.0 };
+                x / (1.0 + x)
+            }
+            ToneMap::Aces => {
+                let x = if x > 0.0 { x.min(1e18) } else { 0.0 };
+                ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).min(1.0)
+            }
+        }
+    }
+}
+
+/// What the encoders do to linear light (exposure already applied by the renderer): tone
+/// map it, then encode it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Transfer {
+    /// The transfer function of the 8/16-bit values.
+    pub encoding: Encoding,
+    /// The curve applied first.
+    pub tone_map: ToneMap,
+}
+
+impl From<Encoding> for Transfer {
+    fn from(encoding: Encoding) -> Self {
+        Transfer {
+            encoding,
+            tone_map: ToneMap::None,
+        }
+    }
+}
+
 /// Pixel encoding of the output.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
@@ -490,6 +652,21 @@ pub struct Output {
     pub encoding: Encoding,
     /// Bits per channel of the PNG: 8 or 16.
     pub bit_depth: u32,
+    /// Exposure in stops: the renderer scales light by 2^exposure (the EXR's colour too),
+    /// before the PNG's tone mapping.
+    pub exposure: f64,
+    /// The tone-mapping curve of the PNG (the EXR keeps linear light).
+    pub tone_map: ToneMap,
+}
+
+impl Output {
+    /// What the encoders do to linear light.
+    pub fn transfer(&self) -> Transfer {
+        Transfer {
+            encoding: self.encoding,
+            tone_map: self.tone_map,
+        }
+    }
 }
 
 impl Default for Output {
@@ -497,6 +674,8 @@ impl Default for Output {
         Output {
             encoding: Encoding::Srgb,
             bit_depth: 8,
+            exposure: 0.0,
+            tone_map: ToneMap::None,
         }
     }
 }

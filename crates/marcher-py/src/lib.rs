@@ -180,9 +180,13 @@ impl PyScene {
         }
         let film = render_cancellable(py, &scene, None, false, None)?;
         let toml = marcher_scene::to_toml_string(&scene);
-        let bytes =
-            marcher_render::png_bytes(&film, marcher_core::scene::Encoding::Srgb, 8, Some(&toml))
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        // Shown on a display: sRGB, with the scene's tone mapping.
+        let transfer = marcher_core::scene::Transfer {
+            encoding: marcher_core::scene::Encoding::Srgb,
+            tone_map: scene.output.tone_map,
+        };
+        let bytes = marcher_render::png_bytes(&film, transfer, 8, Some(&toml))
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok(PyBytes::new(py, &bytes))
     }
 }
@@ -331,6 +335,11 @@ fn film_to_numpy<'py>(py: Python<'py>, film: Film) -> PyResult<Bound<'py, PyAny>
         PyArray1::from_vec(py, a.normal.into_iter().flatten().collect()).reshape([h, w, 3])?,
     )?;
     d.set_item("steps", PyArray1::from_vec(py, a.steps).reshape([h, w])?)?;
+    d.set_item("ao", PyArray1::from_vec(py, a.ao).reshape([h, w])?)?;
+    d.set_item(
+        "albedo",
+        PyArray1::from_vec(py, a.albedo.into_iter().flatten().collect()).reshape([h, w, 3])?,
+    )?;
     Ok(d.into_any())
 }
 
@@ -373,7 +382,8 @@ fn save_png(
     let written = match scene {
         Some(s) => py.detach(|| marcher_render::setup::write_scene_png(&path, &film, &s.inner)),
         None => py.detach(|| {
-            marcher_render::write_png(&path, &film, marcher_core::scene::Encoding::Srgb, 8, None)
+            let srgb = marcher_core::scene::Encoding::Srgb.into();
+            marcher_render::write_png(&path, &film, srgb, 8, None)
         }),
     };
     written.map_err(|e| {

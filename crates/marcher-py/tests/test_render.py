@@ -68,9 +68,11 @@ def test_save_png_without_a_scene_writes_plain_srgb(tmp_path):
         marcher.save_png(tmp_path / "no" / "such" / "dir.png", im)
 
 
-def test_aovs_add_depth_normal_and_steps(julia):
+def test_aovs_add_depth_normal_steps_ao_and_albedo(julia):
     r = marcher.render(julia, width=64, height=48, samples=1, aovs=True)
-    assert set(r) == {"color", "depth", "normal", "steps"}
+    assert set(r) == {"color", "depth", "normal", "steps", "ao", "albedo"}
+    assert r["ao"].shape == (48, 64) and (r["ao"] == 1).all()  # occlusion is off
+    assert r["albedo"].shape == (48, 64, 3)
     assert r["color"].shape == (48, 64, 3)
     assert r["depth"].shape == (48, 64) and r["depth"].dtype == np.float32
     assert r["normal"].shape == (48, 64, 3)
@@ -213,3 +215,24 @@ def test_save_png_writes_through_a_link_and_refuses_a_directory(tmp_path, julia)
     (tmp_path / "folder").mkdir()
     with pytest.raises(OSError, match="is a directory"):
         marcher.save_png(str(tmp_path / "folder"), img, julia)
+
+
+def test_occlusion_fog_and_glow_are_scene_fields_that_change_the_picture(julia_path):
+    d = marcher.Scene.load(julia_path).to_dict()
+    assert d["ao"]["mode"] == "off" and d["fog"]["density"] == 0 and d["glow"]["intensity"] == 0
+    assert d["material"]["occlusion"] == 1 and d["output"]["tone_map"] == "none"
+    plain = marcher.Scene.from_dict(d)
+    d["ao"] = {"mode": "rays", "samples": 8, "length": 0.5}
+    d["material"]["ambient"] = [0.5, 0.5, 0.5]
+    occluded = marcher.Scene.from_dict(d)
+    assert occluded.to_dict()["ao"]["mode"] == "rays"
+    a = marcher.render(plain, width=48, height=36, samples=1, aovs=True)
+    b = marcher.render(occluded, width=48, height=36, samples=1, aovs=True)
+    hit = np.isfinite(b["depth"])
+    assert (b["ao"][hit] <= 1).all() and (b["ao"][hit] >= 0).all() and (b["ao"][hit] < 1).any()
+    d["fog"] = {"density": 1.0, "color": [1.0, 0.0, 0.0]}
+    foggy = marcher.render(marcher.Scene.from_dict(d), width=48, height=36, samples=1)
+    assert np.allclose(foggy[~hit], [1.0, 0.0, 0.0])
+    assert not np.array_equal(a["color"], b["color"])
+    with pytest.raises(marcher.SceneError, match="ao.mode"):
+        marcher.Scene.from_dict({"ao": {"mode": "sometimes"}})

@@ -2,7 +2,7 @@
 
 use crate::Film;
 use crate::output::{Staged, Target, WriteTimes, stage, write_atomically};
-use marcher_core::scene::Encoding;
+use marcher_core::scene::{Encoding, ToneMap, Transfer};
 use std::io::Write;
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -22,6 +22,13 @@ pub fn linear_to_srgb(v: f32) -> f32 {
 #[inline(always)]
 pub fn encode_u8(v: f32, encoding: Encoding) -> u8 {
     round_half_up(encode_value(v, encoding) * 255.0) as u8
+}
+
+/// The 8-bit value a linear colour channel becomes in a PNG through `transfer`: tone
+/// mapped, then encoded (the viewer's frames are these bytes).
+#[inline(always)]
+pub fn display_u8(v: f32, transfer: Transfer) -> u8 {
+    encode_u8(transfer.tone_map.apply(v), transfer.encoding)
 }
 
 /// `x.round()` for 0 ≤ x < 2²⁴ (half away from zero), from a truncating conversion and an
@@ -60,19 +67,20 @@ fn io_other(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-/// Encodes the film's colour as an RGB PNG of `bit_depth` 8 or 16 bits with `encoding`,
+/// Encodes the film's colour as an RGB PNG of `bit_depth` 8 or 16 bits through `transfer`
+/// (the scene's `output.transfer()`: its tone mapping, then its encoding),
 /// embedding `scene_toml` (if given) in a `marcher:scene` iTXt chunk. Rows are converted
 /// (in parallel on the current rayon pool, up to 64 rows at a time) and compressed as they
 /// stream into the file, so no copy of the image is held.
 pub fn write_png(
     path: &Path,
     film: &Film,
-    encoding: Encoding,
+    transfer: Transfer,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<()> {
     write_atomically(path, |w| {
-        encode_png(w, film, encoding, bit_depth, scene_toml)
+        encode_png(w, film, transfer, bit_depth, scene_toml)
     })
     .map(|_| ())
 }
@@ -80,12 +88,12 @@ pub fn write_png(
 /// The PNG file's bytes (see [`write_png`]).
 pub fn png_bytes(
     film: &Film,
-    encoding: Encoding,
+    transfer: Transfer,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<Vec<u8>> {
     let mut out = Vec::new();
-    encode_png(&mut out, film, encoding, bit_depth, scene_toml)?;
+    encode_png(&mut out, film, transfer, bit_depth, scene_toml)?;
     Ok(out)
 }
 
@@ -97,14 +105,14 @@ const PNG_STREAM_CHUNK: usize = 1 << 16;
 fn encode_png<W: Write + Send>(
     w: W,
     film: &Film,
-    encoding: Encoding,
+    transfer: Transfer,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> std::io::Result<()> {
     let format = PngFormat {
         width: film.width,
         height: film.height,
-        encoding,
+        transfer,
         sixteen: bit_depth == 16,
     };
     png_stream(w, format, scene_toml, |stream| {
@@ -119,7 +127,7 @@ fn encode_png<W: Write + Send>(
             let out = &mut bytes[..rows.len() / width * row_bytes];
             out.par_chunks_mut(row_bytes)
                 .zip(rows.par_chunks(width))
-                .for_each(|(out, pixels)| quantise_row(pixels, out, encoding, format.sixteen));
+                .for_each(|(out, pixels)| quantise_row(pixels, out, transfer, format.sixteen));
             stream.write_all(out)?;
         }
         Ok(())
@@ -131,7 +139,7 @@ fn encode_png<W: Write + Send>(
 struct PngFormat {
     width: u32,
     height: u32,
-    encoding: Encoding,
+    transfer: Transfer,
     sixteen: bool,
 }
 
@@ -152,7 +160,7 @@ fn png_stream<W: Write + Send>(
     let mut enc = png::Encoder::new(w, format.width, format.height);
     enc.set_color(png::ColorType::Rgb);
     enc.set_compression(png::Compression::Fastest);
-    if format.encoding == Encoding::Srgb {
+    if format.transfer.encoding == Encoding::Srgb {
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     }
     enc.add_text_chunk(
@@ -201,14 +209,14 @@ pub fn write_png_while_rendering(
     path: &Path,
     scene: &marcher_core::Scene,
     opts: &crate::RenderOptions,
-    encoding: Encoding,
+    transfer: Transfer,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> Result<Streamed, crate::StreamError> {
     let target = Target::of(path)
         .map_err(|e| crate::StreamError::Rows(std::io::Error::other(e.to_string())))?;
     let (mut streamed, staged) =
-        stage_png_while_rendering(&target, scene, opts, encoding, bit_depth, scene_toml)?;
+        stage_png_while_rendering(&target, scene, opts, transfer, bit_depth, scene_toml)?;
     streamed.write.rename = staged.commit().map_err(crate::StreamError::Rows)?;
     Ok(streamed)
 }
@@ -219,7 +227,7 @@ pub fn stage_png_while_rendering(
     target: &Target,
     scene: &marcher_core::Scene,
     opts: &crate::RenderOptions,
-    encoding: Encoding,
+    transfer: Transfer,
     bit_depth: u32,
     scene_toml: Option<&str>,
 ) -> Result<(Streamed, Staged), crate::StreamError> {
@@ -227,7 +235,7 @@ pub fn stage_png_while_rendering(
     let format = PngFormat {
         width: region.width,
         height: region.height,
-        encoding,
+        transfer,
         sixteen: bit_depth == 16,
     };
     let mut outcome = None;
@@ -235,7 +243,7 @@ pub fn stage_png_while_rendering(
         png_stream(w, format, scene_toml, |stream| {
             let mut samples = vec![0u8; format.row_bytes()];
             let mut write = |row: &[[f32; 3]]| {
-                quantise_row(row, &mut samples, encoding, format.sixteen);
+                quantise_row(row, &mut samples, transfer, format.sixteen);
                 stream.write_all(&samples)
             };
             let start = Instant::now();
@@ -268,32 +276,54 @@ pub fn stage_png_while_rendering(
     }
 }
 
-/// One row of linear pixels as PNG samples: 8-bit, or 16-bit big-endian. The encoding is
-/// chosen once per row, so the linear loops vectorise, with AVX2 where the CPU has it.
-fn quantise_row(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
+/// One row of linear pixels as PNG samples: 8-bit, or 16-bit big-endian, each value tone
+/// mapped then encoded. The curve and the encoding are chosen once per row, so the loops
+/// vectorise, with AVX2 where the CPU has it.
+fn quantise_row(pixels: &[[f32; 3]], out: &mut [u8], transfer: Transfer, sixteen: bool) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.
-        return unsafe { quantise_row_avx2(pixels, out, encoding, sixteen) };
+        return unsafe { quantise_row_avx2(pixels, out, transfer, sixteen) };
     }
-    quantise_row_body(pixels, out, encoding, sixteen)
+    quantise_row_body(pixels, out, transfer, sixteen)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn quantise_row_avx2(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
-    quantise_row_body(pixels, out, encoding, sixteen)
+fn quantise_row_avx2(pixels: &[[f32; 3]], out: &mut [u8], transfer: Transfer, sixteen: bool) {
+    quantise_row_body(pixels, out, transfer, sixteen)
 }
 
 #[inline(always)]
-fn quantise_row_body(pixels: &[[f32; 3]], out: &mut [u8], encoding: Encoding, sixteen: bool) {
+fn quantise_row_body(pixels: &[[f32; 3]], out: &mut [u8], transfer: Transfer, sixteen: bool) {
+    match transfer.tone_map {
+        ToneMap::None => quantise_mapped(pixels, out, transfer.encoding, sixteen, |v| v),
+        ToneMap::Reinhard => quantise_mapped(pixels, out, transfer.encoding, sixteen, |v| {
+            ToneMap::Reinhard.apply(v)
+        }),
+        ToneMap::Aces => quantise_mapped(pixels, out, transfer.encoding, sixteen, |v| {
+            ToneMap::Aces.apply(v)
+        }),
+    }
+}
+
+#[inline(always)]
+fn quantise_mapped(
+    pixels: &[[f32; 3]],
+    out: &mut [u8],
+    encoding: Encoding,
+    sixteen: bool,
+    curve: impl Fn(f32) -> f32,
+) {
     let values = pixels.as_flattened();
     match (encoding, sixteen) {
-        (Encoding::Linear, false) => quantise(values, out, |v| encode_u8(v, Encoding::Linear)),
-        (Encoding::Srgb, false) => quantise(values, out, |v| encode_u8(v, Encoding::Srgb)),
+        (Encoding::Linear, false) => {
+            quantise(values, out, |v| encode_u8(curve(v), Encoding::Linear))
+        }
+        (Encoding::Srgb, false) => quantise(values, out, |v| encode_u8(curve(v), Encoding::Srgb)),
         (encoding, true) => {
             for (o, &v) in out.chunks_exact_mut(2).zip(values) {
-                let e = encode_value(v, encoding);
+                let e = encode_value(curve(v), encoding);
                 o.copy_from_slice(&(round_half_up(e * 65535.0) as u16).to_be_bytes());
             }
         }
@@ -307,8 +337,11 @@ fn quantise(values: &[f32], out: &mut [u8], f: impl Fn(f32) -> u8) {
     }
 }
 
-/// Writes the film as a float32 EXR: linear `R`, `G`, `B`, and — when the film has AOVs —
-/// `Z` (ray distance, +∞ for misses), `N.X`, `N.Y`, `N.Z` (world normal) and `steps`.
+/// Writes the film as a float32 EXR: linear `R`, `G`, `B` (exposure applied, never tone
+/// mapped or clipped), and — when the film has AOVs — `Z` (ray distance, +∞ for misses),
+/// `N.X`, `N.Y`, `N.Z` (world normal), `steps`, `ao` (what ambient occlusion left, 1 where
+/// open) and `albedo.R`, `albedo.G`, `albedo.B` (the surface's diffuse colour, the
+/// background where the ray missed).
 pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
     stage_exr(path, film)?.commit().map(|_| ())
 }
@@ -328,6 +361,10 @@ pub fn stage_exr(path: &Path, film: &Film) -> std::io::Result<Staged> {
             "steps",
             a.steps.iter().map(|&s| s as f32).collect(),
         ));
+        list.push(channel("ao", a.ao.clone()));
+        for (i, c) in ["albedo.R", "albedo.G", "albedo.B"].into_iter().enumerate() {
+            list.push(channel(c, a.albedo.iter().map(|v| v[i]).collect()));
+        }
     }
     let layer = Layer::new(
         (film.width as usize, film.height as usize),
@@ -398,11 +435,11 @@ mod tests {
         let pixels: Vec<[f32; 3]> = values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         for encoding in [Encoding::Linear, Encoding::Srgb] {
             let mut out = vec![0u8; values.len()];
-            quantise_row(&pixels, &mut out, encoding, false);
+            quantise_row(&pixels, &mut out, encoding.into(), false);
             let want: Vec<u8> = values.iter().map(|&v| encode_u8(v, encoding)).collect();
             assert_eq!(out, want, "{encoding:?}, 8 bits");
             let mut out = vec![0u8; 2 * values.len()];
-            quantise_row(&pixels, &mut out, encoding, true);
+            quantise_row(&pixels, &mut out, encoding.into(), true);
             for (o, &v) in out.chunks_exact(2).zip(&values) {
                 let e = encode_value(v, encoding);
                 let want = (e * 65535.0).round() as u16;
@@ -411,6 +448,46 @@ mod tests {
                     want,
                     "{encoding:?}, 16 bits, {v}"
                 );
+            }
+        }
+    }
+
+    /// With a tone-mapping curve, a row is its values mapped then quantised one by one; the
+    /// curves keep 0 at 0, bring every value into [0, 1], rise with the value, and take +∞
+    /// to white and NaN to black.
+    #[test]
+    fn a_tone_mapped_row_is_its_values_mapped_then_quantised() {
+        let values: Vec<f32> = (0..600)
+            .map(|i| match i % 100 {
+                0 => f32::NAN,
+                1 => f32::INFINITY,
+                2 => -3.0,
+                _ => (i as f32 / 40.0).powi(2),
+            })
+            .collect();
+        let pixels: Vec<[f32; 3]> = values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        for tone_map in [ToneMap::Reinhard, ToneMap::Aces] {
+            assert_eq!(tone_map.apply(0.0), 0.0);
+            assert_eq!(tone_map.apply(f32::INFINITY), 1.0);
+            let mut last = 0.0;
+            for i in 0..2000 {
+                let y = tone_map.apply(i as f32 / 100.0);
+                assert!(
+                    (0.0..=1.0).contains(&y) && y >= last,
+                    "{tone_map:?} {i}: {y}"
+                );
+                last = y;
+            }
+            for encoding in [Encoding::Linear, Encoding::Srgb] {
+                let transfer = Transfer { encoding, tone_map };
+                let mut out = vec![0u8; values.len()];
+                quantise_row(&pixels, &mut out, transfer, false);
+                let want: Vec<u8> = values
+                    .iter()
+                    .map(|&v| encode_u8(tone_map.apply(v), encoding))
+                    .collect();
+                assert_eq!(out, want, "{tone_map:?} {encoding:?}");
+                assert_eq!((out[0], out[1]), (0, 255), "NaN and +∞");
             }
         }
     }

@@ -2,7 +2,7 @@
 
 use marcher_core::PixelValue;
 
-/// Depth, normal and step-count buffers.
+/// Depth, normal, step-count, ambient-occlusion and albedo buffers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Aovs {
     /// Distance from the eye along the ray; +∞ where the ray missed.
@@ -11,6 +11,11 @@ pub struct Aovs {
     pub normal: Vec<[f32; 3]>,
     /// Marching steps of the ray.
     pub steps: Vec<u32>,
+    /// What ambient occlusion left of the ambient light: 1 open (and where the ray missed
+    /// or occlusion is off), 0 closed in.
+    pub ao: Vec<f32>,
+    /// The surface's diffuse colour, linear; the background where the ray missed.
+    pub albedo: Vec<[f32; 3]>,
 }
 
 /// A rendered image.
@@ -28,11 +33,17 @@ pub struct Film {
 
 /// Memory per pixel of a film (the PNG encoder streams rows and holds no copy).
 pub(crate) fn bytes_per_pixel(aovs: bool) -> u64 {
-    12 + if aovs { 4 + 12 + 4 } else { 0 }
+    12 + if aovs { 4 + 12 + 4 + 4 + 12 } else { 0 }
 }
 
-/// One row of the depth, normal and step buffers.
-type AovRow<'a> = (&'a mut [f32], &'a mut [[f32; 3]], &'a mut [u32]);
+/// One row of each AOV buffer.
+struct AovRow<'a> {
+    depth: &'a mut [f32],
+    normal: &'a mut [[f32; 3]],
+    steps: &'a mut [u32],
+    ao: &'a mut [f32],
+    albedo: &'a mut [[f32; 3]],
+}
 
 /// Mutable access to one row of every buffer.
 pub(crate) struct Row<'a> {
@@ -54,11 +65,13 @@ impl Row<'_> {
         for (c, v) in color.iter_mut().zip(run) {
             *c = v.color.to_array();
         }
-        if let Some((d, n, s)) = &mut self.aovs {
+        if let Some(a) = &mut self.aovs {
             for (i, v) in run.iter().enumerate() {
-                d[x + i] = v.depth;
-                n[x + i] = v.normal.to_array();
-                s[x + i] = v.steps;
+                a.depth[x + i] = v.depth;
+                a.normal[x + i] = v.normal.to_array();
+                a.steps[x + i] = v.steps;
+                a.ao[x + i] = v.ao;
+                a.albedo[x + i] = v.albedo.to_array();
             }
         }
     }
@@ -154,6 +167,8 @@ impl Film {
                 depth: vec![0.0; n],
                 normal: vec![[0.0; 3]; n],
                 steps: vec![0; n],
+                ao: vec![0.0; n],
+                albedo: vec![[0.0; 3]; n],
             }),
         }
     }
@@ -174,12 +189,22 @@ impl Film {
                 .zip(a.depth.chunks_mut(w))
                 .zip(a.normal.chunks_mut(w))
                 .zip(a.steps.chunks_mut(w))
+                .zip(a.ao.chunks_mut(w))
+                .zip(a.albedo.chunks_mut(w))
                 .enumerate()
-                .map(|(y, (((color, d), n), s))| Row {
-                    y: y as u32,
-                    color,
-                    aovs: Some((d, n, s)),
-                })
+                .map(
+                    |(y, (((((color, depth), normal), steps), ao), albedo))| Row {
+                        y: y as u32,
+                        color,
+                        aovs: Some(AovRow {
+                            depth,
+                            normal,
+                            steps,
+                            ao,
+                            albedo,
+                        }),
+                    },
+                )
                 .collect(),
         }
     }

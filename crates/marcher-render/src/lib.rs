@@ -15,8 +15,9 @@ mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{
-    Streamed, encode_u8, linear_to_srgb, png_bytes, stage_exr, stage_png_while_rendering,
-    write_bytes_atomically, write_exr, write_png, write_png_while_rendering,
+    Streamed, display_u8, encode_u8, linear_to_srgb, png_bytes, stage_exr,
+    stage_png_while_rendering, write_bytes_atomically, write_exr, write_png,
+    write_png_while_rendering,
 };
 pub use film::{Aovs, Film};
 pub use output::WriteTimes;

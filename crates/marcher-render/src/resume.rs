@@ -16,7 +16,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-const MAGIC: &[u8; 16] = b"marcher resume 2";
+const MAGIC: &[u8; 16] = b"marcher resume 3";
 
 /// What decides a render's pixels, as a checkpoint's key: the complete scene (`toml`, as
 /// embedded in its PNG), the version of Marcher (another version may render other bits),
@@ -38,9 +38,10 @@ pub fn key_of(scene: &Scene, toml: &str) -> String {
     )
 }
 
-/// Bytes of one pixel in a record: colour, and with AOVs depth, normal and steps.
+/// Bytes of one pixel in a record: colour, and with AOVs depth, normal, steps, ambient
+/// occlusion and albedo.
 fn pixel_bytes(aovs: bool) -> usize {
-    if aovs { 32 } else { 12 }
+    if aovs { 48 } else { 12 }
 }
 
 /// The finished bands of a render, read from its checkpoint file, and the file that the
@@ -182,6 +183,8 @@ impl Checkpoint {
                         v.depth = f(&p[12..]);
                         v.normal = glam::Vec3::new(f(&p[16..]), f(&p[20..]), f(&p[24..]));
                         v.steps = u32::from_le_bytes([p[28], p[29], p[30], p[31]]);
+                        v.ao = f(&p[32..]);
+                        v.albedo = glam::Vec3::new(f(&p[36..]), f(&p[40..]), f(&p[44..]));
                     }
                     v
                 })
@@ -207,6 +210,10 @@ impl Checkpoint {
                     record.extend_from_slice(&c.to_le_bytes());
                 }
                 record.extend_from_slice(&v.steps.to_le_bytes());
+                record.extend_from_slice(&v.ao.to_le_bytes());
+                for c in v.albedo.to_array() {
+                    record.extend_from_slice(&c.to_le_bytes());
+                }
             }
         }
         let crc = crc32fast::hash(&record);
@@ -287,6 +294,8 @@ mod tests {
                 depth: i as f32,
                 normal: glam::Vec3::X,
                 steps: i,
+                ao: 1.0 - i as f32 / 8.0,
+                albedo: glam::Vec3::new(0.1, 0.2, i as f32),
             })
             .collect();
         let (c, found) = Checkpoint::open(&path, "scene A", true).unwrap();

@@ -120,7 +120,7 @@ pub fn write_scene_png(path: &Path, film: &Film, scene: &Scene) -> std::io::Resu
     crate::write_png(
         path,
         film,
-        scene.output.encoding,
+        scene.output.transfer(),
         scene.output.bit_depth,
         Some(&toml),
     )

@@ -20,9 +20,55 @@ fn one_and_two_threads_give_identical_films() {
     let a = common::render(&s, Some(1), true);
     let b = common::render(&s, Some(2), true);
     assert!(a == b, "films differ between thread counts");
-    let pa = marcher_render::png_bytes(&a, s.output.encoding, 8, Some("x")).unwrap();
-    let pb = marcher_render::png_bytes(&b, s.output.encoding, 8, Some("x")).unwrap();
+    let pa = marcher_render::png_bytes(&a, s.output.transfer(), 8, Some("x")).unwrap();
+    let pb = marcher_render::png_bytes(&b, s.output.transfer(), 8, Some("x")).unwrap();
     assert_eq!(pa, pb);
+}
+
+/// The effects too: occlusion by rays (directions hashed from the pixel), the glow
+/// gathered per step, fog and tone mapping give the same film and bytes on any thread
+/// count, and a region renders the whole image's pixels.
+#[test]
+fn the_effects_give_identical_films_on_any_thread_count_and_region() {
+    for rel in [
+        "scenes/kifs_menger_ao_rays.toml",
+        "scenes/mandelbox_fog_glow.toml",
+        "scenes/julia_glow.toml",
+        "scenes/julia_dof.toml",
+    ] {
+        let mut s = common::load(rel);
+        s.image.width = 48;
+        s.image.height = 36;
+        let a = common::render(&s, Some(1), true);
+        let b = common::render(&s, Some(2), true);
+        assert!(a == b, "{rel}: films differ between thread counts");
+        let pa = marcher_render::png_bytes(&a, s.output.transfer(), 8, None).unwrap();
+        let pb = marcher_render::png_bytes(&b, s.output.transfer(), 8, None).unwrap();
+        assert_eq!(pa, pb, "{rel}");
+        let region = marcher_render::render(
+            &s,
+            &RenderOptions {
+                region: Some(marcher_render::Region {
+                    x: 7,
+                    y: 5,
+                    width: 20,
+                    height: 13,
+                }),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for y in 0..13 {
+            for x in 0..20 {
+                let whole = a.color[((y + 5) * 48 + x + 7) as usize];
+                assert_eq!(
+                    region.color[(y * 20 + x) as usize],
+                    whole,
+                    "{rel} at ({x}, {y})"
+                );
+            }
+        }
+    }
 }
 
 #[test]
@@ -146,8 +192,9 @@ fn sixteen_bit_and_linear_encodings_write_what_they_say() {
     };
     use marcher_core::scene::Encoding;
     let (depth16, px16) =
-        decode(marcher_render::png_bytes(&film, Encoding::Srgb, 16, None).unwrap());
-    let (depth8, px8) = decode(marcher_render::png_bytes(&film, Encoding::Srgb, 8, None).unwrap());
+        decode(marcher_render::png_bytes(&film, Encoding::Srgb.into(), 16, None).unwrap());
+    let (depth8, px8) =
+        decode(marcher_render::png_bytes(&film, Encoding::Srgb.into(), 8, None).unwrap());
     assert_eq!(
         (depth16, depth8),
         (png::BitDepth::Sixteen, png::BitDepth::Eight)
@@ -161,7 +208,8 @@ fn sixteen_bit_and_linear_encodings_write_what_they_say() {
         );
     }
     // Linear output writes the linear value; sRGB lifts dark values.
-    let (_, lin) = decode(marcher_render::png_bytes(&film, Encoding::Linear, 8, None).unwrap());
+    let (_, lin) =
+        decode(marcher_render::png_bytes(&film, Encoding::Linear.into(), 8, None).unwrap());
     let v = film.color[0][0];
     assert_eq!(lin[0], (v * 255.0).round() as u8);
     assert_eq!(
@@ -176,7 +224,7 @@ fn encode_u8_gives_the_bytes_of_the_8_bit_png() {
     use marcher_core::scene::Encoding;
     let film = common::render(&small_julia(), None, false);
     for enc in [Encoding::Srgb, Encoding::Linear] {
-        let bytes = marcher_render::png_bytes(&film, enc, 8, None).unwrap();
+        let bytes = marcher_render::png_bytes(&film, enc.into(), 8, None).unwrap();
         let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
             .read_info()
             .unwrap();
@@ -208,6 +256,11 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/sphere.toml",
         "scenes/peers/sierpinski.toml",
         "scenes/plane/julia.toml",
+        // Occlusion of both kinds, fog, glow, exposure and tone mapping.
+        "scenes/mandelbox_fog_glow.toml",
+        "scenes/kifs_menger_ao_rays.toml",
+        "scenes/julia_glow.toml",
+        "scenes/julia_dof.toml",
     ];
     // The same in double precision (f64 packets), the deep zoom and the clipped, trapped and
     // combined scenes among them.
@@ -219,6 +272,9 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/julia_cut.toml",
         "scenes/peers/sierpinski.toml",
         "scenes/kifs_tetrahedron.toml",
+        "scenes/kifs_menger_ao_rays.toml",
+        "scenes/mandelbox_fog_glow.toml",
+        "scenes/julia_dof.toml",
     ];
     let all = scenes.iter().map(|&r| (r, Precision::F32));
     for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {
@@ -401,7 +457,7 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
                 &path,
                 &s,
                 opts,
-                s.output.encoding,
+                s.output.transfer(),
                 bits,
                 Some("x = 1"),
             )
@@ -417,7 +473,7 @@ fn the_png_written_while_rendering_is_the_png_written_after() {
         let film = streamed.film;
         let after = common::render(&s, threads, true);
         assert!(film.as_ref() == Some(&after), "the films differ");
-        let want = marcher_render::png_bytes(&after, s.output.encoding, bits, Some("x = 1"));
+        let want = marcher_render::png_bytes(&after, s.output.transfer(), bits, Some("x = 1"));
         let want = want.unwrap();
         assert_eq!(
             std::fs::read(&path).unwrap(),
@@ -497,8 +553,9 @@ fn a_failing_row_sink_or_a_cancel_stops_the_render_and_writes_nothing() {
         ..Default::default()
     };
     let path = dir.join("cancelled.png");
-    let e = marcher_render::write_png_while_rendering(&path, &s, &opts, s.output.encoding, 8, None)
-        .unwrap_err();
+    let e =
+        marcher_render::write_png_while_rendering(&path, &s, &opts, s.output.transfer(), 8, None)
+            .unwrap_err();
     assert!(
         matches!(
             e,

@@ -96,7 +96,7 @@ fn png_of(scene: &Scene) -> Vec<u8> {
     )
     .unwrap();
     let toml = marcher_scene::to_toml_string(scene);
-    marcher_render::png_bytes(&film, scene.output.encoding, 8, Some(&toml)).unwrap()
+    marcher_render::png_bytes(&film, scene.output.transfer(), 8, Some(&toml)).unwrap()
 }
 
 #[test]

@@ -127,7 +127,7 @@ fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
             "{} is missing: run with MARCHER_BLESS=1 to create it",
             golden.display()
         );
-        marcher_render::write_png(&golden, &film, s.output.encoding, 8, None).unwrap();
+        marcher_render::write_png(&golden, &film, s.output.transfer(), 8, None).unwrap();
         return;
     }
     let ours = common::to_rgb8(&s, &film);
@@ -151,7 +151,7 @@ fn check_golden(name: &str, scene_rel: &str, width: u32, height: u32) {
         let dir = common::repo().join("tests/golden-failures");
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join(format!("{name}.png"));
-        marcher_render::write_png(&out, &film, s.output.encoding, 8, None).unwrap();
+        marcher_render::write_png(&out, &film, s.output.transfer(), 8, None).unwrap();
         let changed = diffs
             .chunks(3)
             .filter(|px| px.iter().any(|&d| d != 0))

@@ -48,6 +48,17 @@ pub fn frame(cam: &CameraSpec) -> (DVec3, DVec3, DVec3) {
     (forward, right, right.cross(forward))
 }
 
+/// The focus distance (along the view direction) that puts in focus the surface seen at
+/// `depth` along the ray through the point (`fx`, `fy`) of the picture, in fractions of its
+/// width and height from the top-left corner, for a picture of aspect `aspect` (width over
+/// height).
+pub fn focus_at(cam: &CameraSpec, fx: f64, fy: f64, aspect: f64, depth: f64) -> f64 {
+    let (forward, right, up) = frame(cam);
+    let h = 2.0 * (0.5 * cam.fov_y_deg.to_radians()).tan();
+    let d = (forward + right * ((fx - 0.5) * aspect * h) + up * ((0.5 - fy) * h)).normalize();
+    depth * d.dot(forward)
+}
+
 /// Distance from the eye to the target.
 pub fn distance(cam: &CameraSpec) -> f64 {
     (v(cam.target) - v(cam.eye)).length()

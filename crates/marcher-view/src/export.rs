@@ -174,7 +174,7 @@ mod tests {
         let film = marcher_render::render(&scene, &RenderOptions::default()).unwrap();
         let toml = marcher_scene::to_toml_string(&scene);
         let expected =
-            marcher_render::png_bytes(&film, scene.output.encoding, 8, Some(&toml)).unwrap();
+            marcher_render::png_bytes(&film, scene.output.transfer(), 8, Some(&toml)).unwrap();
         assert_eq!(bytes, expected, "the export is `marcher render`'s file");
         std::fs::remove_dir_all(d).unwrap();
     }

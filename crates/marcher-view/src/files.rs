@@ -265,7 +265,7 @@ mod tests {
         scene.image.height = 6;
         let film = marcher_render::render(&scene, &Default::default()).unwrap();
         let toml = marcher_scene::to_toml_string(&scene);
-        marcher_render::write_png(&png, &film, scene.output.encoding, 8, Some(&toml)).unwrap();
+        marcher_render::write_png(&png, &film, scene.output.transfer(), 8, Some(&toml)).unwrap();
         let from_png = open(&png).unwrap();
         assert!(!from_png.is_toml);
         assert_eq!(from_png.scene, scene);

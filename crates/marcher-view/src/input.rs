@@ -222,5 +222,17 @@ impl ViewerApp {
                 (p.y - rect.top()) / rect.height(),
             )
         });
+        // A double-click focuses the lens on the surface under the mouse.
+        if response.double_clicked()
+            && let (Some(p), Some(depth)) = (response.hover_pos(), self.preview.hover_depth)
+        {
+            let (fx, fy) = (
+                ((p.x - rect.left()) / rect.width()) as f64,
+                ((p.y - rect.top()) / rect.height()) as f64,
+            );
+            let aspect = (rect.width() / rect.height().max(1.0)) as f64;
+            let cam = &mut self.doc.scene.camera;
+            cam.focus_distance = camera::focus_at(cam, fx, fy, aspect, depth as f64);
+        }
     }
 }

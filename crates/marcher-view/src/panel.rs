@@ -249,6 +249,7 @@ const GROUPS: &[(&str, &[&str])] = &[
     ("Image", &["image"]),
     ("Material", &["material"]),
     ("Lights", &["lighting", "light"]),
+    ("Occlusion, fog and glow", &["ao", "fog", "glow"]),
     ("Colouring", &["orbit_trap", "background", "clip"]),
     ("March", &["march"]),
 ];

@@ -141,13 +141,13 @@ impl Frame {
 
 /// Turns a film into the frame's bytes, as the scene's 8-bit PNG would hold them.
 fn frame_bytes(film: &marcher_render::Film, scene: &Scene) -> Vec<u8> {
-    let enc = scene.output.encoding;
+    let transfer = scene.output.transfer();
     let mut rgba = Vec::with_capacity(film.color.len() * 4);
     for c in &film.color {
         rgba.extend_from_slice(&[
-            marcher_render::encode_u8(c[0], enc),
-            marcher_render::encode_u8(c[1], enc),
-            marcher_render::encode_u8(c[2], enc),
+            marcher_render::display_u8(c[0], transfer),
+            marcher_render::display_u8(c[1], transfer),
+            marcher_render::display_u8(c[2], transfer),
             255,
         ]);
     }

@@ -1,5 +1,8 @@
 //! Shading techniques, one small pure function per file.
 
+pub mod ao;
+pub mod fog;
+pub mod glow;
 pub mod phong;
 pub mod shadow;
 pub mod trap;

@@ -28,7 +28,7 @@ pub fn render(scene: &Scene, threads: Option<usize>, aovs: bool) -> Film {
 
 /// The film as it would be written to an 8-bit PNG, decoded back.
 pub fn to_rgb8(scene: &Scene, film: &Film) -> Rgb8 {
-    let bytes = marcher_render::png_bytes(film, scene.output.encoding, 8, None).unwrap();
+    let bytes = marcher_render::png_bytes(film, scene.output.transfer(), 8, None).unwrap();
     let dir = std::env::temp_dir().join(format!("marcher-render-tests-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!(

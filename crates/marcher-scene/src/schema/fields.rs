@@ -7,8 +7,8 @@ use marcher_core::Scene;
 use marcher_core::camera::PixelOrigin;
 use marcher_core::normal::NormalMethod;
 use marcher_core::scene::{
-    Encoding, EpsilonMode, Light, LightKind, MarchMethod, Precision, SCENE_VERSION, SpecularModel,
-    TrapMode,
+    Encoding, EpsilonMode, Light, LightKind, MarchMethod, OcclusionMode, Precision, SCENE_VERSION,
+    SpecularModel, ToneMap, TrapMode,
 };
 
 /// Most samples per side of a pixel (N of N×N).
@@ -165,6 +165,28 @@ static CAMERA: Section<Scene> = Section {
              corner (x, y) (`corner`, Mandelbulber2's convention); with supersampling the whole \
              sample grid shifts by −½ pixel.",
         ),
+        scene(
+            "aperture",
+            Value::Number(lens!(camera.aperture)),
+            "Depth of field: the radius of a thin lens about the eye, in scene units, {range}; \
+             0 is a pinhole, everything sharp. Each of a pixel's N×N samples looks through its \
+             own point of the lens (spread evenly over it), so raise `image.samples` with it.",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .ui_range(0.0, 1.0)
+        .drag(0.001)
+        .decimals(4),
+        scene(
+            "focus_distance",
+            Value::Number(lens!(camera.focus_distance)),
+            "Distance from the eye, along the view direction, of the plane in focus, {range}; \
+             0 focuses on `target`. A point at distance D (along the view) blurs into a disc \
+             of angular diameter 2·aperture·|1/D − 1/focus|. In the viewer, a double-click on \
+             the picture focuses on the surface under the mouse.",
+        )
+        .range(Range::closed(0.0, 1e9))
+        .ui_range(0.0, 100.0)
+        .label("focus distance"),
     ],
 };
 
@@ -318,6 +340,17 @@ static MATERIAL: Section<Scene> = Section {
              R = 2(N·L)N − L.",
         )
         .label("highlight"),
+        scene(
+            "occlusion",
+            Value::Number(lens!(material.occlusion)),
+            "How strongly ambient occlusion (`[ao]`) darkens this material's ambient light, \
+             {range}: the ambient light is scaled by 1 − occlusion × the occlusion found (0 \
+             open, 1 closed in), clamped to 0, so occlusion never brightens. 0 turns it off \
+             for the material.",
+        )
+        .range(Range::closed(0.0, 4.0))
+        .drag(0.01)
+        .decimals(2),
     ],
 };
 
@@ -344,6 +377,121 @@ static LIGHTING: Section<Scene> = Section {
         )
         .drag(0.002)
         .decimals(3),
+    ],
+};
+
+static AO: Section<Scene> = Section {
+    name: "ao",
+    header: "[ao]",
+    title: "Ambient occlusion",
+    fields: &[
+        scene(
+            "mode",
+            choice!(ao.mode: OcclusionMode { Off = "off", De = "de", Rays = "rays" }),
+            "`off`; `de`: the fast kind, from the distance estimate at `samples` points along \
+             the normal, `step` apart (each point where the surface is nearer than its height \
+             hides a share of the sky; nearer points weigh more); `rays`: `samples` \
+             cosine-weighted rays over the hemisphere about the normal, each looking `length` \
+             far, the share that meet the surface (converges to the true ambient occlusion; \
+             the directions follow the pixel and sample, so the noise is the same at every \
+             thread count). The result scales the ambient light by the material's \
+             `occlusion` strength, and is the EXR's `ao` layer.",
+        )
+        .label("ambient occlusion"),
+        scene(
+            "samples",
+            Value::Integer(lens!(ao.samples)),
+            "Points along the normal (`de`) or rays per sample (`rays`), {range}.",
+        )
+        .range(Range::closed(1.0, 256.0))
+        .ui_range(1.0, 64.0),
+        scene(
+            "step",
+            Value::Number(lens!(ao.step)),
+            "`de`: spacing of the points along the normal, in scene units, {range}.",
+        )
+        .range(Range::above(0.0, 1e6))
+        .ui_range(1e-4, 1.0)
+        .log(),
+        scene(
+            "length",
+            Value::Number(lens!(ao.length)),
+            "`rays`: how far each ray looks for the surface, in scene units, {range}.",
+        )
+        .range(Range::above(0.0, 1e6))
+        .ui_range(1e-4, 10.0)
+        .log(),
+    ],
+};
+
+static FOG: Section<Scene> = Section {
+    name: "fog",
+    header: "[fog]",
+    title: "Fog",
+    fields: &[
+        scene(
+            "density",
+            Value::Number(lens!(fog.density)),
+            "Extinction per scene unit, {range}; 0 is no fog. What a ray sees at distance t is \
+             mixed towards `color` by 1 − e^(−density·(t − start)) (none before `start`); a \
+             ray that misses sees `color` alone.",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .ui_range(0.0, 10.0)
+        .drag(0.01)
+        .decimals(3),
+        scene(
+            "color",
+            colour(lens!(fog.color)),
+            "The fog's colour (linear light).",
+        )
+        .range(COLOUR)
+        .label("colour"),
+        scene(
+            "start",
+            Value::Number(lens!(fog.start)),
+            "Distance from the eye where the fog begins, {range}.",
+        )
+        .range(Range::closed(0.0, 1e9))
+        .ui_range(0.0, 100.0),
+    ],
+};
+
+static GLOW: Section<Scene> = Section {
+    name: "glow",
+    header: "[glow]",
+    title: "Glow",
+    fields: &[
+        scene(
+            "intensity",
+            Value::Number(lens!(glow.intensity)),
+            "Brightness of a full glow, {range}; 0 is no glow. Each marching step of a ray adds \
+             e^(−d/r) to its glow sum G, d the distance estimate there and r = `radius` pixels \
+             at the step's distance, so a ray gathers glow from the steps it takes near the \
+             surface (many, for a ray that grazes it) and from how near it comes; `color` × \
+             intensity × (1 − e^(−G/10)) is added to what it sees, before the fog. Sphere \
+             tracing only (the methods without a distance estimate gather none).",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .ui_range(0.0, 10.0)
+        .drag(0.01)
+        .decimals(2),
+        scene(
+            "color",
+            colour(lens!(glow.color)),
+            "The glow's colour (linear light).",
+        )
+        .range(COLOUR)
+        .label("colour"),
+        scene(
+            "radius",
+            Value::Number(lens!(glow.radius)),
+            "Width of the glowing shell about the surface, in pixels at each step's distance, \
+             {range}.",
+        )
+        .range(Range::above(0.0, 1e6))
+        .ui_range(0.1, 1000.0)
+        .log(),
     ],
 };
 
@@ -601,6 +749,25 @@ static OUTPUT: Section<Scene> = Section {
             "Bits per channel of the RGB PNG: {range}.",
         )
         .check(Check::OneOf(&[8.0, 16.0])),
+        scene(
+            "exposure",
+            Value::Number(lens!(output.exposure)),
+            "Exposure in stops, {range}: every colour is scaled by 2^exposure (the EXR's \
+             too), before tone mapping.",
+        )
+        .range(Range::closed(-32.0, 32.0))
+        .ui_range(-10.0, 10.0)
+        .drag(0.05)
+        .decimals(2),
+        scene(
+            "tone_map",
+            choice!(output.tone_map: ToneMap { None = "none", Reinhard = "reinhard", Aces = "aces" }),
+            "How the PNG brings light above 1 into range before encoding: `none` clips at 1; \
+             `reinhard` maps x to x/(1 + x); `aces`, the ACES filmic curve (Narkowicz's fit \
+             x(2.51x + 0.03)/(x(2.43x + 0.59) + 0.14)). Per channel. The EXR keeps linear \
+             light.",
+        )
+        .label("tone mapping"),
     ],
 };
 
@@ -613,6 +780,9 @@ pub static TABLES: &[Table] = &[
     Table::Scene(&MARCH),
     Table::Scene(&MATERIAL),
     Table::Scene(&LIGHTING),
+    Table::Scene(&AO),
+    Table::Scene(&FOG),
+    Table::Scene(&GLOW),
     Table::Light(&LIGHT),
     Table::Scene(&CLIP),
     Table::Scene(&ORBIT_TRAP),

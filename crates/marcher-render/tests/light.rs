@@ -1,0 +1,328 @@
+//! The effects of light and medium — ambient occlusion, fog, glow, exposure — against what
+//! geometry says they must give.
+
+mod common;
+
+use marcher_core::Scene;
+use marcher_core::scene::{EpsilonMode, OcclusionMode};
+use marcher_render::Film;
+
+/// A unit sphere resting on the floor y = −1 (a sphere of radius 1000 below it), seen from
+/// low in front, lit by its ambient light alone (white, 1), so a pixel's colour is what
+/// occlusion left of it.
+fn sphere_on_floor() -> Scene {
+    let toml = r#"
+        version = 1
+        [image]
+        width = 96
+        height = 64
+        [camera]
+        eye = [0.0, -0.3, 4.5]
+        target = [0.0, -0.9, 0.0]
+        up = [0.0, 1.0, 0.0]
+        fov_y_deg = 50.0
+        [march]
+        epsilon_mode = "absolute"
+        epsilon = 1e-3
+        max_steps = 2000
+        max_distance = 100.0
+        [fractal]
+        type = "union"
+        [[fractal.member]]
+        type = "sphere"
+        radius = 1.0
+        [[fractal.member]]
+        type = "sphere"
+        radius = 1000.0
+        placement = { offset = [0.0, -1001.0, 0.0] }
+        [material]
+        ambient = [1.0, 1.0, 1.0]
+        diffuse = [0.0, 0.0, 0.0]
+        specular = [0.0, 0.0, 0.0]
+        [background]
+        color = [0.0, 0.0, 0.0]
+        "#;
+    let mut s: Scene =
+        marcher_scene::from_toml_str(toml, "sphere_on_floor").unwrap_or_else(|e| panic!("{e}"));
+    s.lights.clear();
+    s
+}
+
+/// The floor's hit pixels: (horizontal distance from the sphere's contact point, pixel).
+fn floor_pixels(scene: &Scene, film: &Film) -> Vec<(f32, usize)> {
+    let kernel = marcher_core::Kernel::new(scene);
+    let eye = glam::Vec3::from_array(scene.camera.eye.map(|v| v as f32));
+    let a = film.aovs.as_ref().unwrap();
+    let mut out = Vec::new();
+    for y in 0..film.height {
+        for x in 0..film.width {
+            let i = (y * film.width + x) as usize;
+            if !a.depth[i].is_finite() {
+                continue;
+            }
+            let p = eye + kernel.direction(x as f32 + 0.5, y as f32 + 0.5) * a.depth[i];
+            if p.y < -0.999 {
+                out.push((p.x.hypot(p.z), i));
+            }
+        }
+    }
+    out
+}
+
+/// Mean of `f(pixel)` over the floor pixels whose distance from the contact lies in `r`.
+fn mean_over(
+    pixels: &[(f32, usize)],
+    r: std::ops::Range<f32>,
+    f: impl Fn(usize) -> f32,
+) -> (f32, usize) {
+    let chosen: Vec<usize> = pixels
+        .iter()
+        .filter(|(d, _)| r.contains(d))
+        .map(|&(_, i)| i)
+        .collect();
+    assert!(chosen.len() >= 8, "only {} pixels in {r:?}", chosen.len());
+    let sum: f32 = chosen.iter().map(|&i| f(i)).sum();
+    (sum / chosen.len() as f32, chosen.len())
+}
+
+#[test]
+fn rays_ambient_occlusion_of_a_sphere_on_a_floor_is_its_view_factor() {
+    let mut s = sphere_on_floor();
+    s.ao.mode = OcclusionMode::Rays;
+    s.ao.samples = 64;
+    s.ao.length = 50.0;
+    let film = common::render(&s, None, true);
+    let floor = floor_pixels(&s, &film);
+    let a = film.aovs.as_ref().unwrap();
+    // A sphere of radius R wholly above a point's horizon, its centre at distance d and at
+    // height R, covers the share (R/d)²·cos θ = (R/d)³ of the cosine-weighted hemisphere.
+    for r in [0.4f32, 0.8, 1.5, 3.0] {
+        let band = r - 0.05..r + 0.05;
+        let (ao, count) = mean_over(&floor, band.clone(), |i| a.ao[i]);
+        let want = 1.0 - (1.0 / (r * r + 1.0).sqrt()).powi(3);
+        assert!(
+            (ao - want).abs() < 0.03,
+            "at {r} from the contact ({count} pixels): ao {ao}, view factor gives {want}"
+        );
+        // The colour is the ambient light times what occlusion left.
+        let (red, _) = mean_over(&floor, band, |i| film.color[i][0]);
+        assert!((red - ao).abs() < 1e-5, "colour {red} against ao {ao}");
+    }
+}
+
+#[test]
+fn de_ambient_occlusion_darkens_the_crease_and_never_brightens() {
+    let plain = sphere_on_floor();
+    let lit = common::render(&plain, None, true);
+    for mode in [OcclusionMode::De, OcclusionMode::Rays] {
+        let mut s = sphere_on_floor();
+        s.ao.mode = mode;
+        s.ao.step = 0.1;
+        s.ao.length = 1.0;
+        s.ao.samples = if mode == OcclusionMode::De { 5 } else { 32 };
+        let film = common::render(&s, None, true);
+        let floor = floor_pixels(&s, &film);
+        let a = film.aovs.as_ref().unwrap();
+        let (near, _) = mean_over(&floor, 0.3..0.5, |i| a.ao[i]);
+        let (far, _) = mean_over(&floor, 2.5..3.5, |i| a.ao[i]);
+        assert!(
+            far > 0.97,
+            "{mode:?}: far from the sphere the floor is open: {far}"
+        );
+        assert!(
+            near < far - 0.2,
+            "{mode:?}: the crease {near} against the open floor {far}"
+        );
+        for (i, (c, l)) in film.color.iter().zip(&lit.color).enumerate() {
+            assert!(
+                (0.0..=1.0).contains(&a.ao[i]),
+                "{mode:?}: ao {} at {i}",
+                a.ao[i]
+            );
+            assert!(
+                c[0] <= l[0] && c[1] <= l[1] && c[2] <= l[2],
+                "{mode:?}: brighter at {i}"
+            );
+        }
+        // Strength 0 in the material turns it off; strength 2 darkens twice as much.
+        let mut off = s.clone();
+        off.material.occlusion = 0.0;
+        assert_eq!(common::render(&off, None, false).color, lit.color);
+        let mut twice = s.clone();
+        twice.material.occlusion = 2.0;
+        let strong = common::render(&twice, None, true);
+        let (near2, _) = mean_over(&floor, 0.3..0.5, |i| strong.aovs.as_ref().unwrap().ao[i]);
+        let want = (1.0 - 2.0 * (1.0 - near)).max(0.0);
+        assert!(
+            (near2 - want).abs() < 0.05,
+            "{mode:?}: strength 2 gives {near2}, want {want}"
+        );
+    }
+}
+
+#[test]
+fn fog_mixes_towards_its_colour_by_beer_lambert_and_fills_the_misses() {
+    let mut s = sphere_on_floor();
+    s.material.ambient = [0.2, 0.4, 0.6];
+    s.fog.density = 0.3;
+    s.fog.start = 1.0;
+    s.fog.color = [1.0, 0.5, 0.0];
+    let film = common::render(&s, None, true);
+    let clear = {
+        let mut c = s.clone();
+        c.fog.density = 0.0;
+        common::render(&c, None, false)
+    };
+    let a = film.aovs.as_ref().unwrap();
+    let mut misses = 0;
+    for (i, (c, b)) in film.color.iter().zip(&clear.color).enumerate() {
+        let t = a.depth[i];
+        let share = if t.is_finite() {
+            1.0 - (-0.3 * (t - 1.0).max(0.0)).exp()
+        } else {
+            misses += 1;
+            1.0
+        };
+        for k in 0..3 {
+            let want = b[k] + share * (s.fog.color[k] as f32 - b[k]);
+            assert!(
+                (c[k] - want).abs() < 1e-5,
+                "pixel {i} channel {k}: {} vs {want}",
+                c[k]
+            );
+        }
+    }
+    assert!(misses > 0, "the view shows some sky");
+}
+
+#[test]
+fn glow_is_brightest_beside_the_silhouette_and_only_adds_light() {
+    let mut s = common::load("scenes/sphere.toml");
+    s.image.width = 80;
+    s.image.height = 60;
+    s.lights.clear();
+    s.material.ambient = [0.0; 3];
+    s.background.color = [0.0; 3];
+    s.background.top = None;
+    s.glow.intensity = 1.0;
+    s.glow.color = [1.0, 1.0, 1.0];
+    s.glow.radius = 4.0;
+    let film = common::render(&s, None, true);
+    let dark = {
+        let mut d = s.clone();
+        d.glow.intensity = 0.0;
+        common::render(&d, None, false)
+    };
+    for (c, d) in film.color.iter().zip(&dark.color) {
+        assert!(c[0] >= d[0] && c[0] <= d[0] + 1.0, "{c:?} over {d:?}");
+    }
+    // Along the middle row: the glow of the misses grows towards the sphere's edge.
+    let a = film.aovs.as_ref().unwrap();
+    let row = 30 * 80;
+    let edge = (0..80)
+        .find(|&x| a.depth[row + x].is_finite())
+        .expect("the middle row meets the sphere");
+    assert!(edge > 4, "the sphere is framed with room beside it");
+    let glow = |x: usize| film.color[row + x][0];
+    assert!(
+        glow(edge - 1) > glow(edge - 3) && glow(edge - 3) > glow(0),
+        "{:?}",
+        (0..edge).map(glow).collect::<Vec<_>>()
+    );
+    assert!(glow(edge - 1) > 0.3 && glow(0) < 0.05);
+}
+
+#[test]
+fn exposure_scales_the_light_by_its_power_of_two() {
+    let mut s = sphere_on_floor();
+    s.march.epsilon_mode = EpsilonMode::Pixel;
+    s.march.epsilon = 1.0;
+    let base = common::render(&s, None, false);
+    s.output.exposure = 1.5;
+    let bright = common::render(&s, None, false);
+    let k = 1.5f32.exp2();
+    for (b, c) in base.color.iter().zip(&bright.color) {
+        for i in 0..3 {
+            assert_eq!(c[i], b[i] * k);
+        }
+    }
+}
+
+/// A white sphere of radius ½ four units before the eye, on black, lit by its ambient light
+/// alone, so a pixel's colour is the share of its rays that meet it; 16×16 samples, so 256
+/// points of the lens.
+fn lens_scene(aperture: f64, focus: f64) -> Scene {
+    let mut s = sphere_on_floor();
+    s.fractal = marcher_core::Fractal::from_tag("sphere").unwrap();
+    s.fractal
+        .set("radius", &marcher_core::params::ParamValue::Float(0.5))
+        .unwrap();
+    s.camera.eye = [0.0, 0.0, 4.0];
+    s.camera.target = [0.0, 0.0, 0.0];
+    s.camera.fov_y_deg = 30.0;
+    s.camera.aperture = aperture;
+    s.camera.focus_distance = focus;
+    s.image.width = 120;
+    s.image.height = 90;
+    s.image.samples = 16;
+    s
+}
+
+/// Along the middle row, right of the centre: the pixels partly covered (between 2 % and
+/// 98 %), and where the coverage crosses ½ (interpolated), in pixels from the left.
+fn edge(film: &Film) -> (usize, f32) {
+    let row = &film.color[45 * 120..46 * 120];
+    let cover: Vec<f32> = row.iter().map(|c| c[0]).collect();
+    let partial = cover[60..]
+        .iter()
+        .filter(|&&c| c > 0.02 && c < 0.98)
+        .count();
+    let k = (60..119)
+        .find(|&x| cover[x] >= 0.5 && cover[x + 1] < 0.5)
+        .unwrap();
+    let half = k as f32 + (cover[k] - 0.5) / (cover[k] - cover[k + 1]) + 0.5;
+    (partial, half)
+}
+
+#[test]
+fn depth_of_field_keeps_the_plane_in_focus_sharp_and_blurs_by_the_thin_lens_circle() {
+    // The silhouette is the circle where the rays graze the sphere, at depth
+    // D = 4 − r²/4 along the view.
+    let silhouette = 4.0 - 0.25 / 4.0;
+    let pinhole = common::render(&lens_scene(0.0, 0.0), None, false);
+    let (sharp_width, sharp_half) = edge(&pinhole);
+    assert!(
+        sharp_width <= 2,
+        "the pinhole's edge spans {sharp_width} pixels"
+    );
+    let focused = common::render(&lens_scene(0.12, silhouette), None, false);
+    let (width, half) = edge(&focused);
+    assert!(width <= 2, "in focus, the edge spans {width} pixels");
+    assert!(
+        (half - sharp_half).abs() < 0.3,
+        "in focus at {half}, pinhole {sharp_half}"
+    );
+    // Focused at 2: the edge blurs into the circle of confusion, of angular diameter
+    // 2·A·|1/D − 1/F|, over which a straight edge's coverage falls from 1 to 0.
+    let (aperture, focus) = (0.12f64, 2.0f64);
+    let blurred = common::render(&lens_scene(aperture, focus), None, false);
+    let pixel = 2.0 * (15f64.to_radians()).tan() / 90.0;
+    let circle = 2.0 * aperture * (1.0 / silhouette - 1.0 / focus).abs() / pixel;
+    let (width, half) = edge(&blurred);
+    assert!(
+        (width as f64 - circle).abs() <= 1.5,
+        "the blurred edge spans {width} pixels, the circle of confusion {circle:.2}"
+    );
+    assert!(
+        (half - sharp_half).abs() < 0.6,
+        "blurred about {half}, sharp at {sharp_half}"
+    );
+    // Focused on the target (0): the plane through the sphere's centre.
+    let target = common::render(&lens_scene(aperture, 0.0), None, false);
+    let want = 2.0 * aperture * (1.0 / silhouette - 1.0 / 4.0).abs() / pixel;
+    let (width, _) = edge(&target);
+    assert!(
+        (width as f64 - want).abs() <= 1.5,
+        "{width} against {want:.2}"
+    );
+}
