@@ -128,9 +128,20 @@ pub fn sphere_trace<T: Real>(
         t = T::select(stepping, next, t);
         active = active & t.lt(t_far);
     }
-    if hit.any() {
-        // The level ε lies between the last point outside (t_prev) and the hit (t).
-        let (mut a, mut b) = (t_prev, t);
+    if hit.any() && limits.refine_steps > 0 {
+        // The level ε lies between the last point outside (t_prev) and the hit (t). After a
+        // long last step (an exact estimate reaches a surface it faces in one), bisection
+        // could not bring that bracket down to ε's scale, and the hit would stay below the
+        // level — where shadow rays, which start ε off, meet the surface at once. So the
+        // bracket starts 2ε before the hit instead wherever that point is outside.
+        let near = t - T::splat(2.0) * eps.at(t);
+        let tighter = hit & near.gt(t_prev);
+        let tighter = if tighter.any() {
+            tighter & !de.de(parked(tighter, ro.along(rd, near))).lt(eps.at(near))
+        } else {
+            tighter
+        };
+        let (mut a, mut b) = (T::select(tighter, near, t_prev), t);
         let half = T::splat(0.5);
         for _ in 0..limits.refine_steps {
             let m = (a + b) * half;
@@ -246,6 +257,29 @@ mod tests {
         relaxation: 1.0,
         glow_per_t: 0.0,
     };
+
+    /// A ray that meets an exact sphere head-on reaches it in one step, from far away; the
+    /// refined hit still lies at the ε level (where a shadow ray that starts ε off, at a
+    /// slant, is clear of the surface), not below it.
+    #[test]
+    fn a_hit_reached_in_one_long_step_is_refined_to_the_epsilon_level() {
+        let eps = Epsilon {
+            base: 1e-3,
+            per_t: 0.0,
+        };
+        let limits = MarchLimits {
+            refine_steps: 10,
+            ..LIMITS
+        };
+        for (z, dir) in [(4.5f32, Vec3::NEG_Z), (4.5, Vec3::new(0.01, 0.0, -1.0))] {
+            let ro = V3::<f32>::splat(Vec3::new(0.0, 0.0, z));
+            let rd = V3::splat(dir.normalize());
+            let m = sphere_trace(&unit_sphere, ro, rd, 0.0, 10.0, eps, &limits);
+            let d = unit_sphere(ro.along(rd, m.t));
+            assert!(m.hit && m.steps <= 2.0, "{} steps", m.steps);
+            assert!(d < 1e-3 && d > 0.9e-3, "the hit's estimate {d}, ε 1e-3");
+        }
+    }
 
     #[test]
     fn a_relaxed_step_never_jumps_out_of_the_interval_past_a_surface() {

@@ -100,12 +100,35 @@ impl Tile {
 
 /// The hit points of a packet: where, the normal there, the hit threshold and the rays'
 /// directions, with the normals' lanes unpacked for the per-lane work.
+#[derive(Clone, Copy)]
 struct Hit<T: Real> {
     p: V3<T>,
     n: V3<T>,
     eps: T,
     /// The rays' directions.
     rd: V3<T>,
+}
+
+/// The hit lanes of a march, shaded: their colour before the medium, and what the AOVs and
+/// the reflections need.
+struct Shaded<T: Real> {
+    color: V3<T>,
+    n: V3<T>,
+    albedo: V3<T>,
+    /// What ambient occlusion left; `None` when it is off.
+    open: Option<T>,
+    at: Hit<T>,
+}
+
+/// Schlick's Fresnel factor F₀ + (1 − F₀)(1 − cos θ)⁵ for rays `d` meeting the surface of
+/// normal `n`, per lane.
+#[inline(always)]
+fn schlick<T: Real>(n: V3<T>, d: V3<T>, f0: f32) -> T {
+    let one = T::splat(1.0);
+    let c = (-n.dot(d)).clamp(T::splat(0.0), one);
+    let m = one - c;
+    let m5 = m * m * m * m * m;
+    m5.mul_add(T::splat(1.0 - f0), T::splat(f0))
 }
 
 /// One sample of every lane of a packet: its colour and AOVs, still in lanes.
@@ -175,6 +198,8 @@ pub struct Kernel {
     exposure: f32,
     /// The thin lens: (radius, distance of the plane in focus); `None` for a pinhole.
     lens: Option<(f32, f32)>,
+    /// Mirror reflections: (the material's reflectance F₀, the bounce limit); `None` off.
+    reflection: Option<(f32, u32)>,
     samples: u32,
     trap: Option<TrapColoring>,
     /// The view of a formula of the complex plane, drawn instead of marching.
@@ -316,6 +341,8 @@ impl Kernel {
                 }),
             },
             exposure: (scene.output.exposure as f32).exp2(),
+            reflection: (mat.reflectance > 0.0 && scene.lighting.reflection_bounces > 0)
+                .then_some((mat.reflectance as f32, scene.lighting.reflection_bounces)),
             lens: (cam.aperture > 0.0).then(|| {
                 let to_target =
                     (DVec3::from_array(cam.target) - DVec3::from_array(cam.eye)).length();
@@ -617,7 +644,6 @@ impl Kernel {
         lens: impl Fn(usize) -> (f32, f32),
         seed: impl Fn(usize) -> u32,
     ) -> Traced<T> {
-        let lanes = T::LANES;
         // Every lane's ray at once, to the bit of the scalar camera and interval; in double
         // precision the eye and the directions too (at a deep zoom neighbouring pixels' f32
         // directions coincide).
@@ -648,13 +674,7 @@ impl Kernel {
         let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
         let m = self.find_surface(ro, rd, near, far, &seed);
         let zero = V3::splat(Vec3::ZERO);
-        let background = match self.background_top {
-            None => V3::splat(self.background),
-            Some(_) => {
-                let d = Lanes3::of(rd);
-                Lanes3::from_fn(lanes, |k| self.background(d.at(k))).packed()
-            }
-        };
+        let background = self.background_lanes(rd);
         let missed = Traced {
             color: background,
             depth: T::splat(f32::INFINITY),
@@ -669,6 +689,41 @@ impl Kernel {
                 ..missed
             };
         }
+        let Shaded {
+            color,
+            n,
+            albedo,
+            open,
+            at,
+        } = self.shade(&m, ro, rd, &xy, &seed);
+        let color = match self.reflection {
+            Some(r) if self.method == MarchMethod::Sphere => {
+                self.reflected(color, &m, &at, r, &xy, &seed)
+            }
+            _ => color,
+        };
+        Traced {
+            color: self.through_medium(V3::select(m.hit, color, background), &m),
+            depth: T::select(m.hit, m.t, missed.depth),
+            normal: V3::select(m.hit, n, zero),
+            steps: m.steps,
+            ao: open.map_or(missed.ao, |open| T::select(m.hit, open, missed.ao)),
+            albedo: V3::select(m.hit, albedo, background),
+        }
+    }
+
+    /// The hit lanes of `m` on the rays `ro + t·rd` shaded: the normal, the albedo, ambient
+    /// occlusion and the lights (with their shadow rays), and attenuation over the distance.
+    #[inline(always)]
+    fn shade<T: Lanes>(
+        &self,
+        m: &March<T>,
+        ro: V3<T>,
+        rd: V3<T>,
+        xy: &impl Fn(usize) -> (f32, f32),
+        seed: &impl Fn(usize) -> u32,
+    ) -> Shaded<T> {
+        let lanes = T::LANES;
         let p = ro.along(rd, m.t);
         let eps = self.eps.at(m.t);
         let n = match self.method {
@@ -709,26 +764,76 @@ impl Kernel {
             }
         };
         let at = Hit { p, n, eps, rd };
-        let open = self.open_sky(&m, &at, &seed);
+        let open = self.open_sky(m, &at, seed);
         let mut color = match open {
             None => V3::splat(self.ambient),
             Some(open) => V3::splat(self.ambient) * open,
         };
         for light in &self.lights {
-            self.add_light(light, &m, &at, albedo, &mut color);
+            self.add_light(light, m, &at, albedo, &mut color);
         }
         if let Some(ln_a) = self.ln_attenuation {
             let (c, ts) = (Lanes3::of(color), unpack(m.t));
             color = Lanes3::from_fn(lanes, |k| c.at(k) * (ln_a * ts[k]).exp()).packed();
         }
-        Traced {
-            color: self.through_medium(V3::select(m.hit, color, background), &m),
-            depth: T::select(m.hit, m.t, missed.depth),
-            normal: V3::select(m.hit, n, zero),
-            steps: m.steps,
-            ao: open.map_or(missed.ao, |open| T::select(m.hit, open, missed.ao)),
-            albedo: V3::select(m.hit, albedo, background),
+        Shaded {
+            color,
+            n,
+            albedo,
+            open,
+            at,
         }
+    }
+
+    /// The colour of the hit lanes of `m` with their reflections: (1 − F)·`local` + F·(what
+    /// the mirrored ray sees, through the medium), F Schlick's Fresnel factor for the
+    /// material's reflectance, followed up to the bounce limit (the last hit keeps its whole
+    /// local colour). Reflected rays march from 2ε off the surface along the normal, with
+    /// the scene's ε law counted from there.
+    #[inline(always)]
+    fn reflected<T: Lanes>(
+        &self,
+        local: V3<T>,
+        m: &March<T>,
+        at: &Hit<T>,
+        (reflectance, bounces): (f32, u32),
+        xy: &impl Fn(usize) -> (f32, f32),
+        seed: &impl Fn(usize) -> u32,
+    ) -> V3<T> {
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
+        let f = schlick(at.n, at.rd, reflectance);
+        let mut acc = local * (one - f);
+        let mut through = f;
+        let mut active = m.hit;
+        let mut here = *at;
+        for bounce in 1..=bounces {
+            let d = here.rd - here.n * (T::splat(2.0) * here.rd.dot(here.n));
+            let ro = here.p.along(here.n, T::splat(2.0) * here.eps);
+            let (near, far) = sphere_intervals(ro, d, self.bound, self.max_distance);
+            let far = T::select(active, far, near);
+            let m2 = sphere_trace(self, ro, d, near, far, self.eps, &self.limits);
+            let (keep, add) = self.medium_affine(&m2);
+            let background = self.background_lanes(d);
+            let missed = active & !m2.hit;
+            let seen = background * keep + add;
+            acc = V3::select(missed, acc + seen * through, acc);
+            let hits = active & m2.hit;
+            if !hits.any() {
+                break;
+            }
+            let s2 = self.shade(&m2, ro, d, xy, seed);
+            let f2 = if bounce == bounces {
+                zero
+            } else {
+                schlick(s2.n, d, reflectance)
+            };
+            let seen = s2.color * ((one - f2) * keep) + add;
+            acc = V3::select(hits, acc + seen * through, acc);
+            through = T::select(hits, through * keep * f2, through);
+            active = hits;
+            here = s2.at;
+        }
+        acc
     }
 
     /// What ambient occlusion leaves of the ambient light at the hit lanes of `m`: 1 −
@@ -766,6 +871,37 @@ impl Kernel {
                 .clamp(zero, one),
             one,
         ))
+    }
+
+    /// What rays of direction `rd` that miss see, per lane.
+    #[inline(always)]
+    fn background_lanes<T: Lanes>(&self, rd: V3<T>) -> V3<T> {
+        match self.background_top {
+            None => V3::splat(self.background),
+            Some(_) => {
+                let d = Lanes3::of(rd);
+                Lanes3::from_fn(T::LANES, |k| self.background(d.at(k))).packed()
+            }
+        }
+    }
+
+    /// The medium along the rays of `m` as an affine map c ↦ keep·c + add per lane: the
+    /// glow gathered, then the fog up to the hit (all fog where they missed).
+    #[inline(always)]
+    fn medium_affine<T: Lanes>(&self, m: &March<T>) -> (T, V3<T>) {
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
+        let glow = match self.medium.glow {
+            Some((intensity, glow)) => add_glow(V3::splat(Vec3::ZERO), m.glow, glow, intensity),
+            None => V3::new(zero, zero, zero),
+        };
+        match self.medium.fog {
+            None => (one, glow),
+            Some((density, fog, start)) => {
+                let t = T::select(m.hit, m.t, T::splat(f32::INFINITY));
+                let share = fog_share(t, density, start);
+                (one - share, through_fog(glow, fog, share))
+            }
+        }
     }
 
     /// `color` as the eye sees it through the medium along the rays of `m`: with the glow

@@ -253,6 +253,8 @@ pub struct Material {
     /// How strongly ambient occlusion darkens this material's ambient light: the
     /// occlusion found (0 open, 1 closed in) times this, taken from 1 and clamped to 0.
     pub occlusion: f64,
+    /// Mirror reflectance at normal incidence (Schlick's F₀), 0 to 1; 0 reflects nothing.
+    pub reflectance: f64,
 }
 
 impl Default for Material {
@@ -264,6 +266,7 @@ impl Default for Material {
             exponent: 40.0,
             specular_model: SpecularModel::Blinn,
             occlusion: 1.0,
+            reflectance: 0.0,
         }
     }
 }
@@ -278,6 +281,8 @@ pub struct Lighting {
     /// Per-channel transmittance per unit distance (the seed's ATTENUATION): light is
     /// scaled by attenuationᵈ over a distance d. `[1, 1, 1]` attenuates nothing.
     pub attenuation: [f64; 3],
+    /// Most mirror reflections followed from a camera ray.
+    pub reflection_bounces: u32,
 }
 
 impl Default for Lighting {
@@ -285,6 +290,7 @@ impl Default for Lighting {
         Lighting {
             shadows: true,
             attenuation: [1.0, 1.0, 1.0],
+            reflection_bounces: 3,
         }
     }
 }

@@ -326,3 +326,136 @@ fn depth_of_field_keeps_the_plane_in_focus_sharp_and_blurs_by_the_thin_lens_circ
         "{width} against {want:.2}"
     );
 }
+
+/// A lone sphere, lit by its ambient light alone, before a gradient sky (so every reflected
+/// direction sees its own colour).
+fn mirror_scene(reflectance: f64) -> Scene {
+    let mut s = common::load("scenes/sphere.toml");
+    s.image.width = 64;
+    s.image.height = 48;
+    s.image.samples = 1;
+    s.lights.clear();
+    s.material.ambient = [0.2, 0.1, 0.05];
+    s.material.reflectance = reflectance;
+    s.background.color = [0.0, 0.0, 0.3];
+    s.background.top = Some([1.0, 0.6, 0.0]);
+    s
+}
+
+#[test]
+fn a_mirror_shows_the_sky_in_the_mirrored_direction_weighted_by_schlicks_fresnel() {
+    let plain = mirror_scene(0.0);
+    let base = common::render(&plain, None, true);
+    let kernel = marcher_core::Kernel::new(&plain);
+    // The gradient runs along the camera's up: the scene's, made orthogonal to the view.
+    let v = |a: [f64; 3]| glam::Vec3::from_array(a.map(|v| v as f32));
+    let forward = (v(plain.camera.target) - v(plain.camera.eye)).normalize();
+    let right = forward.cross(v(plain.camera.up)).normalize();
+    let up = right.cross(forward);
+    let sky = |d: glam::Vec3| {
+        let (bottom, top) = (
+            glam::Vec3::new(0.0, 0.0, 0.3),
+            glam::Vec3::new(1.0, 0.6, 0.0),
+        );
+        bottom.lerp(top, 0.5 * (1.0 + d.dot(up)))
+    };
+    for f0 in [1.0f64, 0.5, 0.04] {
+        let film = common::render(&mirror_scene(f0), None, true);
+        let a = film.aovs.as_ref().unwrap();
+        let mut hits = 0;
+        for y in 0..48u32 {
+            for x in 0..64u32 {
+                let i = (y * 64 + x) as usize;
+                if !a.depth[i].is_finite() {
+                    assert_eq!(film.color[i], base.color[i], "a miss is the sky");
+                    continue;
+                }
+                let d = kernel.direction(x as f32 + 0.5, y as f32 + 0.5);
+                let n = glam::Vec3::from_array(a.normal[i]);
+                let cos = (-n.dot(d)).clamp(0.0, 1.0);
+                let f = f0 as f32 + (1.0 - f0 as f32) * (1.0 - cos).powi(5);
+                let mirrored = d - n * (2.0 * d.dot(n));
+                let local = glam::Vec3::from_array(base.color[i]);
+                let want = local * (1.0 - f) + sky(mirrored) * f;
+                let got = glam::Vec3::from_array(film.color[i]);
+                assert!(
+                    (got - want).abs().max_element() < 2e-3,
+                    "F₀ {f0} at ({x}, {y}): {got} vs {want}"
+                );
+                hits += 1;
+            }
+        }
+        assert!(hits > 300, "{hits} pixels on the sphere");
+    }
+    // No bounces: the plain image.
+    let mut none = mirror_scene(1.0);
+    none.lighting.reflection_bounces = 0;
+    assert_eq!(common::render(&none, None, false).color, base.color);
+}
+
+/// Two mirrors face to face, 4 apart, the eye between them 2 from each, in fog: every
+/// reflection followed adds its stretch of fog, so the bounce limit shows in the colour.
+#[test]
+fn the_bounce_limit_caps_the_reflections_between_two_mirrors() {
+    let toml = r#"
+        version = 1
+        [image]
+        width = 9
+        height = 9
+        [camera]
+        eye = [0.0, 0.0, 0.0]
+        target = [0.0, 0.0, -1.0]
+        fov_y_deg = 1.0
+        [march]
+        epsilon_mode = "absolute"
+        epsilon = 1e-4
+        max_distance = 100.0
+        [fractal]
+        type = "union"
+        [[fractal.member]]
+        type = "sphere"
+        radius = 1000.0
+        placement = { offset = [0.0, 0.0, -1002.0] }
+        [[fractal.member]]
+        type = "sphere"
+        radius = 1000.0
+        placement = { offset = [0.0, 0.0, 1002.0] }
+        [material]
+        ambient = [0.0, 0.0, 0.0]
+        diffuse = [0.0, 0.0, 0.0]
+        specular = [0.0, 0.0, 0.0]
+        reflectance = 0.5
+        [fog]
+        density = 0.1
+        color = [1.0, 1.0, 1.0]
+        "#;
+    let mut s: Scene =
+        marcher_scene::from_toml_str(toml, "mirrors").unwrap_or_else(|e| panic!("{e}"));
+    s.lights.clear();
+    let share = |length: f32| 1.0 - (-0.1 * length).exp();
+    let mut last = -1.0;
+    for bounces in 0..5u32 {
+        s.lighting.reflection_bounces = bounces;
+        let centre = common::render(&s, None, false).color[4 * 9 + 4][0];
+        // Head-on F = ½ and black surfaces: after the last surface reached only fog is
+        // seen; each reflection before it sees ½ of what lies beyond, through more fog.
+        let mut want = share(4.0 - 2e-4);
+        for _ in 1..bounces {
+            want = share(4.0 - 2e-4) + (1.0 - share(4.0 - 2e-4)) * 0.5 * want;
+        }
+        if bounces > 0 {
+            want = share(2.0) + (1.0 - share(2.0)) * 0.5 * want;
+        } else {
+            want = share(2.0);
+        }
+        assert!(
+            (centre - want).abs() < 1e-3,
+            "{bounces} bounces: {centre}, want {want}"
+        );
+        assert!(
+            centre > last,
+            "{bounces} bounces add fog seen in the mirrors"
+        );
+        last = centre;
+    }
+}

@@ -351,6 +351,18 @@ static MATERIAL: Section<Scene> = Section {
         .range(Range::closed(0.0, 4.0))
         .drag(0.01)
         .decimals(2),
+        scene(
+            "reflectance",
+            Value::Number(lens!(material.reflectance)),
+            "Mirror reflectance at normal incidence (Schlick's F₀), {range}; 0 reflects \
+             nothing. A surface point shows (1 − F)·its own colour + F·what the mirrored ray \
+             sees, F = F₀ + (1 − F₀)(1 − cos θ)⁵ with θ between the ray and the normal, so \
+             every surface grows mirror-like at grazing angles. Up to \
+             `lighting.reflection_bounces` reflections are followed (sphere tracing only).",
+        )
+        .range(Range::closed(0.0, 1.0))
+        .drag(0.01)
+        .decimals(2),
     ],
 };
 
@@ -377,6 +389,14 @@ static LIGHTING: Section<Scene> = Section {
         )
         .drag(0.002)
         .decimals(3),
+        scene(
+            "reflection_bounces",
+            Value::Integer(lens!(lighting.reflection_bounces)),
+            "Most mirror reflections followed from a camera ray, {range}; the last surface \
+             reached keeps its own colour whole.",
+        )
+        .range(Range::closed(0.0, 16.0))
+        .label("reflection bounces"),
     ],
 };
 
