@@ -51,6 +51,14 @@ pub(crate) fn parked<T: Real>(going: T::Mask, p: V3<T>) -> V3<T> {
     V3::select(going, p, V3::new(far, far, far))
 }
 
+/// What one marching step at distance `t`, with distance estimate `d`, adds to the glow
+/// sum (`shade::glow`), for a glowing shell `per_t`·t wide.
+#[inline(always)]
+pub fn glow_step<T: Real>(d: T, t: T, per_t: f32) -> T {
+    let width = (t * T::splat(per_t)).max(T::splat(1e-30));
+    (-(d.max(T::splat(0.0)) / width)).exp()
+}
+
 /// The outcome of a march, per lane.
 #[derive(Clone, Copy, Debug)]
 pub struct March<T: Real> {
@@ -99,7 +107,7 @@ pub fn sphere_trace<T: Real>(
         let d = de.de(parked(active, ro.along(rd, t)));
         steps = T::select(active, steps + one, steps);
         if glowing {
-            let add = crate::shade::glow::glow_step(d, t, limits.glow_per_t);
+            let add = glow_step(d, t, limits.glow_per_t);
             glow = T::select(active, glow + add, glow);
         }
         let mut ok = active;

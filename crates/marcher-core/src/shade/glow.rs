@@ -1,21 +1,13 @@
 //! Volumetric glow: light gathered by a ray while it passes near the surface. Each
-//! marching step adds e^(−d/r), d the distance estimate there and r the glowing shell's
-//! width at the step's distance, so steps far from the surface add nothing and every step
-//! taken close to it (a grazing ray takes many) adds up to 1. The sum G becomes the share
-//! 1 − e^(−G/10) of a full glow.
+//! marching step adds e^(−d/r) ([`crate::march::glow_step`], summed by the march), d the
+//! distance estimate there and r the glowing shell's width at the step's distance, so steps
+//! far from the surface add nothing and every step taken close to it (a grazing ray takes
+//! many) adds up to 1. The sum G becomes the share 1 − e^(−G/10) of a full glow.
 
 use crate::lane::{Real, V3};
 
 /// How many steps taken at the surface make 1 − 1/e of a full glow.
 pub const GLOW_STEPS: f32 = 10.0;
-
-/// What one step at distance `t` with distance estimate `d` adds to the glow sum, for a
-/// shell `per_t`·t wide.
-#[inline(always)]
-pub fn glow_step<T: Real>(d: T, t: T, per_t: f32) -> T {
-    let width = (t * T::splat(per_t)).max(T::splat(1e-30));
-    (-(d.max(T::splat(0.0)) / width)).exp()
-}
 
 /// `color` with the glow of sum `sum` added: `intensity`·`glow`·(1 − e^(−sum/10)).
 #[inline(always)]
@@ -32,6 +24,7 @@ pub fn add_glow<T: Real>(color: V3<T>, sum: T, glow: glam::Vec3, intensity: f32)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::march::glow_step;
 
     #[test]
     fn steps_at_the_surface_add_one_and_far_ones_nothing() {
