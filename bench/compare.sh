@@ -14,6 +14,9 @@
 # REPS renders of the first scene with precision = "f64".
 # Plus REPS rounds of each scene at 1280x960 on every core and on one thread (thread
 # scaling where the process's fixed costs weigh less).
+# Plus REPS rounds of each light-effect scene (scenes/mandelbox_ao, kifs_menger_ao_rays,
+# mandelbox_fog_glow) with and without its ambient occlusion, fog and glow: their cost as
+# a multiple of the plain frame (the render's own time).
 # Prints medians (sort/awk) as a plain-text table, then the 1 -> N thread scaling of each
 # scene: of the whole process, and of the render alone (its time from --timings), and of
 # the whole process at 1280x960.
@@ -303,6 +306,37 @@ if [ "$status" = 0 ]; then
   done
 fi
 
+# The cost of the light's effects: each effect scene as shipped against the same scene with
+# its ambient occlusion, fog and glow turned off, interleaved rounds at 640x480 on every
+# core, REPS+1 rounds, the first a warm-up.
+effect_scenes=(mandelbox_ao kifs_menger_ao_rays mandelbox_fog_glow)
+effects=()
+if [ "$status" = 0 ]; then
+  : >"$out/effects.marcher.log"
+  for s in "${effect_scenes[@]}"; do
+    [ -r "scenes/$s.toml" ] || { note "no scenes/$s.toml: skipping it"; continue; }
+    awk '/^\[/ { table = $1 }
+         table == "[ao]" && /^mode *=/ { print "mode = \"off\""; next }
+         table == "[fog]" && /^density *=/ { print "density = 0.0"; next }
+         table == "[glow]" && /^intensity *=/ { print "intensity = 0.0"; next }
+         { print }' "scenes/$s.toml" >"$out/$s.plain.toml"
+    note "$s: $((reps + 1)) rounds of marcher with and without its effects"
+    e_on=() e_off=()
+    for ((round = 0; round <= reps; round++)); do
+      if ! a="$(marcher_run "$out/effects.marcher.log" "$out/$s.marcher.png" "scenes/$s.toml" --width 640 --height 480)" ||
+         ! o="$(marcher_run "$out/effects.marcher.log" "$out/$s.plain.marcher.png" "$out/$s.plain.toml" --width 640 --height 480)"; then
+        status=1
+        break 2
+      fi
+      [ "$round" -gt 0 ] && e_on+=("${a#* }") && e_off+=("${o#* }")
+    done
+    m_on="$(median "${e_on[@]}")"
+    m_off="$(median "${e_off[@]}")"
+    samples+=("$s render ms:${e_on[*]}" "$s plain render ms:${e_off[*]}")
+    effects+=("$s $(ratio "$m_on" "$m_off" 2) $m_on $m_off")
+  done
+fi
+
 # ---------------------------------------------------------------- report
 ncpu="$(nproc 2>/dev/null || echo '?')"
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)"
@@ -344,6 +378,11 @@ fi
 if [ "$f64_time" != "-" ]; then
   printf 'marcher %s with precision = "f64" (%s threads): %s s median\n' "$tiny_scene" "$ncpu" "$f64_time"
 fi
+for r in "${effects[@]}"; do
+  read -r -a f <<<"$r"
+  printf 'effects %s at 640x480: the render takes %s the time without ambient occlusion, fog and glow (%s ms / %s ms)\n' \
+    "${f[0]}" "${f[1]}" "${f[2]}" "${f[3]}"
+done
 echo
 echo "ratio = peer median / marcher ${ncpu}-thread median (the peers use every core too)."
 echo "agree = per-pixel hit/miss agreement, grey = mean grey difference (0-255) where both"

@@ -35,6 +35,7 @@ fn the_effects_give_identical_films_on_any_thread_count_and_region() {
         "scenes/mandelbox_fog_glow.toml",
         "scenes/julia_glow.toml",
         "scenes/julia_dof.toml",
+        "scenes/spheres_mirror.toml",
     ] {
         let mut s = common::load(rel);
         s.image.width = 48;
@@ -261,6 +262,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/kifs_menger_ao_rays.toml",
         "scenes/julia_glow.toml",
         "scenes/julia_dof.toml",
+        "scenes/spheres_mirror.toml",
     ];
     // The same in double precision (f64 packets), the deep zoom and the clipped, trapped and
     // combined scenes among them.
@@ -275,6 +277,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/kifs_menger_ao_rays.toml",
         "scenes/mandelbox_fog_glow.toml",
         "scenes/julia_dof.toml",
+        "scenes/spheres_mirror.toml",
     ];
     let all = scenes.iter().map(|&r| (r, Precision::F32));
     for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {
