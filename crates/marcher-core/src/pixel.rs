@@ -192,6 +192,8 @@ pub struct Kernel {
     ln_attenuation: Option<Vec3>,
     background: Vec3,
     background_top: Option<Vec3>,
+    /// How strongly the background lights the surfaces; 0 when it does not.
+    sky_light: f32,
     occlusion: Occlusion,
     medium: Medium,
     /// 2^exposure.
@@ -318,6 +320,7 @@ impl Kernel {
                 .then(|| att.max(Vec3::splat(1e-6)).min(Vec3::ONE).ln()),
             background: v3(scene.background.color),
             background_top: scene.background.top.map(v3),
+            sky_light: scene.background.light as f32,
             occlusion: Occlusion {
                 mode: if mat.occlusion > 0.0 {
                     scene.ao.mode
@@ -741,7 +744,7 @@ impl Kernel {
                 .packed()
             }
         };
-        let albedo = match &self.trap {
+        let albedo: V3<T> = match &self.trap {
             None => V3::splat(self.diffuse),
             Some(coloring) => {
                 let p_lanes = Lanes3::of(p);
@@ -769,6 +772,20 @@ impl Kernel {
             None => V3::splat(self.ambient),
             Some(open) => V3::splat(self.ambient) * open,
         };
+        if self.sky_light > 0.0 {
+            // The sky's light: the background's irradiance at the normal, scaled by what
+            // occlusion left.
+            let sky = self.sky_irradiance(n) * T::splat(self.sky_light);
+            let sky = match open {
+                None => sky,
+                Some(open) => sky * open,
+            };
+            color = V3::new(
+                albedo.x.mul_add(sky.x, color.x),
+                albedo.y.mul_add(sky.y, color.y),
+                albedo.z.mul_add(sky.z, color.z),
+            );
+        }
         for light in &self.lights {
             self.add_light(light, m, &at, albedo, &mut color);
         }
@@ -871,6 +888,27 @@ impl Kernel {
                 .clamp(zero, one),
             one,
         ))
+    }
+
+    /// The background's light arriving at surfaces of unit normal `n` from the hemisphere
+    /// above them, cosine-weighted (the Lambertian mean, so a white surface under a white
+    /// sky of 1 gets 1): the colour itself, or for the gradient, which is linear in r·u,
+    /// its value at the mean r·u = ⅔·n·u — exact, without sampling.
+    #[inline(always)]
+    fn sky_irradiance<T: Lanes>(&self, n: V3<T>) -> V3<T> {
+        match self.background_top {
+            None => V3::splat(self.background),
+            Some(top) => {
+                let u = V3::splat(self.camera.up());
+                let w = n.dot(u).mul_add(T::splat(1.0 / 3.0), T::splat(0.5));
+                let (b, d) = (self.background, top - self.background);
+                V3::new(
+                    w.mul_add(T::splat(d.x), T::splat(b.x)),
+                    w.mul_add(T::splat(d.y), T::splat(b.y)),
+                    w.mul_add(T::splat(d.z), T::splat(b.z)),
+                )
+            }
+        }
     }
 
     /// What rays of direction `rd` that miss see, per lane.

@@ -574,6 +574,9 @@ pub struct Background {
     pub color: [f64; 3],
     /// If set, the colour looking straight up; blended by the ray's elevation.
     pub top: Option<[f64; 3]>,
+    /// How strongly the background lights the surfaces, as a sky all round them; 0 lights
+    /// nothing.
+    pub light: f64,
 }
 
 impl Default for Background {
@@ -581,6 +584,7 @@ impl Default for Background {
         Background {
             color: [0.02, 0.02, 0.03],
             top: None,
+            light: 0.0,
         }
     }
 }

@@ -459,3 +459,51 @@ fn the_bounce_limit_caps_the_reflections_between_two_mirrors() {
         last = centre;
     }
 }
+
+/// The sky's light: a white sphere under a uniform white sky of 1 is 1 everywhere (every
+/// direction above every point is sky), and under a gradient each point gets the gradient's
+/// cosine-weighted mean about its normal.
+#[test]
+fn a_white_sphere_under_a_white_sky_is_white_and_a_gradient_sky_lights_by_its_mean() {
+    let mut s = mirror_scene(0.0);
+    s.material.ambient = [0.0; 3];
+    s.material.diffuse = [1.0, 1.0, 1.0];
+    s.material.specular = [0.0; 3];
+    s.background.top = None;
+    s.background.color = [1.0, 1.0, 1.0];
+    s.background.light = 1.0;
+    let film = common::render(&s, None, true);
+    let a = film.aovs.as_ref().unwrap();
+    for (i, c) in film.color.iter().enumerate() {
+        assert!(
+            c.iter().all(|&v| (v - 1.0).abs() < 1e-5),
+            "pixel {i} (depth {}): {c:?}",
+            a.depth[i]
+        );
+    }
+    s.material.diffuse = [0.5, 0.8, 1.0];
+    s.background.color = [0.0, 0.0, 0.3];
+    s.background.top = Some([1.0, 0.6, 0.0]);
+    s.background.light = 2.0;
+    let film = common::render(&s, None, true);
+    let a = film.aovs.as_ref().unwrap();
+    let v = |a: [f64; 3]| glam::Vec3::from_array(a.map(|v| v as f32));
+    let forward = (v(s.camera.target) - v(s.camera.eye)).normalize();
+    let up = forward.cross(v(s.camera.up)).normalize().cross(forward);
+    let mut hits = 0;
+    for (i, c) in film.color.iter().enumerate() {
+        if !a.depth[i].is_finite() {
+            continue;
+        }
+        let n = glam::Vec3::from_array(a.normal[i]);
+        let sky = glam::Vec3::new(0.0, 0.0, 0.3)
+            .lerp(glam::Vec3::new(1.0, 0.6, 0.0), 0.5 + n.dot(up) / 3.0);
+        let want = glam::Vec3::new(0.5, 0.8, 1.0) * sky * 2.0;
+        assert!(
+            (glam::Vec3::from_array(*c) - want).abs().max_element() < 1e-4,
+            "{c:?} vs {want}"
+        );
+        hits += 1;
+    }
+    assert!(hits > 300);
+}

@@ -748,6 +748,20 @@ static BACKGROUND: Section<Scene> = Section {
         )
         .range(COLOUR)
         .label("top (sky gradient)"),
+        scene(
+            "light",
+            Value::Number(lens!(background.light)),
+            "How strongly the background lights the surfaces as a sky all round them, {range}; \
+             0 lights nothing. A surface point of normal N and albedo `diffuse` gains \
+             light × diffuse × the sky's cosine-weighted mean over the hemisphere about N (the \
+             colour itself, or for the gradient its value at r·u = ⅔·N·u, exact), scaled by \
+             what ambient occlusion (`[ao]`) left.",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .ui_range(0.0, 10.0)
+        .drag(0.01)
+        .decimals(2)
+        .label("sky light"),
     ],
 };
 
