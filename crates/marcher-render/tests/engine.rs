@@ -263,6 +263,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/julia_glow.toml",
         "scenes/julia_dof.toml",
         "scenes/spheres_mirror.toml",
+        "scenes/mandelbox_ao.toml",
     ];
     // The same in double precision (f64 packets), the deep zoom and the clipped, trapped and
     // combined scenes among them.
@@ -278,6 +279,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/mandelbox_fog_glow.toml",
         "scenes/julia_dof.toml",
         "scenes/spheres_mirror.toml",
+        "scenes/mandelbox_ao.toml",
     ];
     let all = scenes.iter().map(|&r| (r, Precision::F32));
     for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {
