@@ -189,6 +189,34 @@ mod tests {
         }
     }
 
+    /// The focus distance picked under the mouse is the depth of the surface point seen
+    /// there, measured along the view direction: the renderer's ray through that point of
+    /// the picture, taken `depth` far, lies on the plane in focus.
+    #[test]
+    fn focusing_under_the_mouse_puts_the_surface_point_on_the_plane_in_focus() {
+        let c = cam();
+        assert!(close(focus_at(&c, 0.5, 0.5, 4.0 / 3.0, 2.5), 2.5, 1e-12));
+        let (width, height) = (400u32, 300u32);
+        let renderer = marcher_core::camera::CameraF64::new(
+            v(c.eye),
+            v(c.target),
+            v(c.up),
+            c.fov_y_deg,
+            width,
+            height,
+            c.pixel_origin,
+        );
+        let (forward, _, _) = frame(&c);
+        for (fx, fy) in [(0.1, 0.2), (0.9, 0.75), (0.5, 0.05)] {
+            let depth = 3.0;
+            let focus = focus_at(&c, fx, fy, width as f64 / height as f64, depth);
+            let d = renderer.direction(fx * width as f64, fy * height as f64);
+            let point = d * depth;
+            assert!(close(point.dot(forward), focus, 1e-9), "{fx} {fy}: {focus}");
+            assert!(focus < depth);
+        }
+    }
+
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
     }
