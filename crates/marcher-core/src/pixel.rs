@@ -946,15 +946,11 @@ impl Kernel {
     /// they gathered added, then through the fog up to the hit (all fog where they missed).
     #[inline(always)]
     fn through_medium<T: Lanes>(&self, color: V3<T>, m: &March<T>) -> V3<T> {
-        let mut color = color;
-        if let Some((intensity, glow)) = self.medium.glow {
-            color = add_glow(color, m.glow, glow, intensity);
+        if self.medium.glow.is_none() && self.medium.fog.is_none() {
+            return color;
         }
-        if let Some((density, fog, start)) = self.medium.fog {
-            let t = T::select(m.hit, m.t, T::splat(f32::INFINITY));
-            color = through_fog(color, fog, fog_share(t, density, start));
-        }
-        color
+        let (keep, add) = self.medium_affine(m);
+        color * keep + add
     }
 
     /// Adds one light's reflection to the hit lanes of `color`: a shadow ray per lane
