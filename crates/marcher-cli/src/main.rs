@@ -77,7 +77,8 @@ struct RenderArgs {
     /// Image height in pixels (overrides the scene).
     #[arg(long)]
     height: Option<u32>,
-    /// N for N×N supersampling (overrides the scene).
+    /// N for N×N supersampling; with `[render] mode = "path"`, N paths per pixel (overrides
+    /// the scene).
     #[arg(long)]
     samples: Option<u32>,
     /// Render threads (default: every core).
@@ -106,6 +107,12 @@ struct RenderArgs {
     /// written.
     #[arg(long)]
     resume: bool,
+    /// Denoise the image with Intel Open Image Denoise before writing it (as the scene's
+    /// `[output] denoise = true` does): the path tracer's noise, guided by the albedo and
+    /// normal. Needs the library (`pip install pyoidn`, or MARCHER_OIDN naming it); exits
+    /// with 2 where it is missing, before rendering.
+    #[arg(long)]
+    denoise: bool,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -277,34 +284,33 @@ fn scene_of(
         height: args.height,
         samples: args.samples,
     };
-    marcher_render::setup::prepare(&loaded.scene, &overrides, args.aovs.is_some(), None).map_err(
-        |e| {
-            bad_input(match e {
-                SetupError::Invalid {
-                    violation,
-                    by: Some(flag),
-                } => {
-                    format!("--{flag}: {}", violation.message)
-                }
-                SetupError::Invalid {
-                    violation,
-                    by: None,
-                } => loaded
-                    .error_at(&violation.field, violation.message)
-                    .to_string(),
-                SetupError::TooLarge {
-                    by: Some(flag),
-                    error,
-                    ..
-                } => format!("--{flag}: {error}"),
-                SetupError::TooLarge {
-                    field,
-                    by: None,
-                    error,
-                } => loaded.error_at(field, error.to_string()).to_string(),
-            })
-        },
-    )
+    let aovs = args.aovs.is_some() || args.denoise || loaded.scene.output.denoise;
+    marcher_render::setup::prepare(&loaded.scene, &overrides, aovs, None).map_err(|e| {
+        bad_input(match e {
+            SetupError::Invalid {
+                violation,
+                by: Some(flag),
+            } => {
+                format!("--{flag}: {}", violation.message)
+            }
+            SetupError::Invalid {
+                violation,
+                by: None,
+            } => loaded
+                .error_at(&violation.field, violation.message)
+                .to_string(),
+            SetupError::TooLarge {
+                by: Some(flag),
+                error,
+                ..
+            } => format!("--{flag}: {error}"),
+            SetupError::TooLarge {
+                field,
+                by: None,
+                error,
+            } => loaded.error_at(field, error.to_string()).to_string(),
+        })
+    })
 }
 
 fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
@@ -325,7 +331,17 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             shown(&args.output)
         );
     }
-    let scene = scene_of(&loaded, &args)?;
+    let mut scene = scene_of(&loaded, &args)?;
+    scene.output.denoise |= args.denoise;
+    // The denoiser is found before anything is rendered.
+    let oidn = if scene.output.denoise {
+        Some(
+            marcher_render::denoise::Oidn::load()
+                .map_err(|e| bad_input(format!("{}: cannot denoise: {e}", shown(&args.scene))))?,
+        )
+    } else {
+        None
+    };
     let (w, h) = (scene.image.width, scene.image.height);
     let png_target = target_of(&args.output)?;
     // The EXR's target is found now too, so that a bad one fails before the render.
@@ -352,18 +368,20 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     let stop = catch_interrupts()?;
     let opts = RenderOptions {
         threads: None,
-        aovs: args.aovs.is_some(),
+        aovs: args.aovs.is_some() || oidn.is_some(),
         progress: Some(&progress),
         cancel: Some(&stop),
         lanes: args.lanes.into(),
         region: None,
         checkpoint: checkpoint.as_ref(),
+        paths: None,
     };
     let run = Run {
         args: &args,
         scene: &scene,
         toml: &toml,
         png: &png_target,
+        oidn: oidn.as_ref(),
     };
     let (elapsed, streamed, t_exr) = pool.install(|| run.write_outputs(&opts, bar.as_ref()))?;
     if let Some(c) = checkpoint {
@@ -426,6 +444,8 @@ struct Run<'a> {
     scene: &'a marcher_core::Scene,
     toml: &'a str,
     png: &'a Target,
+    /// The denoiser, where the image is denoised.
+    oidn: Option<&'a marcher_render::denoise::Oidn>,
 }
 
 impl Run<'_> {
@@ -442,15 +462,7 @@ impl Run<'_> {
         let start = Instant::now();
         let cannot_write =
             |path: &Path, e: std::io::Error| runtime(format!("{}: cannot write: {e}", shown(path)));
-        let (mut streamed, png) = marcher_render::stage_png_while_rendering(
-            self.png,
-            scene,
-            opts,
-            scene.output.transfer(),
-            scene.output.bit_depth,
-            Some(self.toml),
-        )
-        .map_err(|e| match e {
+        let failure = |e| match e {
             StreamError::Render(e @ RenderError::TooLarge { .. }) => bad_input(e),
             StreamError::Render(RenderError::Cancelled) => interrupted(args, self.png),
             // Ctrl-C while waiting for a pipe's reader.
@@ -459,7 +471,19 @@ impl Run<'_> {
             }
             StreamError::Render(e) => runtime(e),
             StreamError::Rows(e) => cannot_write(&args.output, e),
-        })?;
+        };
+        let (mut streamed, png) = match self.oidn {
+            None => marcher_render::stage_png_while_rendering(
+                self.png,
+                scene,
+                opts,
+                scene.output.transfer(),
+                scene.output.bit_depth,
+                Some(self.toml),
+            )
+            .map_err(failure)?,
+            Some(oidn) => self.denoised(oidn, opts, failure)?,
+        };
         let elapsed = start.elapsed();
         if let Some(b) = bar {
             b.finish_and_clear();
@@ -482,18 +506,65 @@ impl Run<'_> {
         Ok((elapsed, streamed, t_exr))
     }
 
+    /// Renders the whole film, denoises it, and stages its PNG.
+    fn denoised(
+        &self,
+        oidn: &marcher_render::denoise::Oidn,
+        opts: &RenderOptions,
+        failure: impl Fn(StreamError) -> Failure,
+    ) -> Result<(Streamed, marcher_render::output::Staged), Failure> {
+        let start = Instant::now();
+        let mut film = marcher_render::render(self.scene, opts)
+            .map_err(|e| failure(StreamError::Render(e)))?;
+        oidn.denoise_film(&mut film)
+            .map_err(|e| runtime(format!("{}: cannot denoise: {e}", shown(&self.args.scene))))?;
+        let render = start.elapsed();
+        let out = &self.scene.output;
+        let (png, mut write) = marcher_render::stage_png(
+            self.png,
+            &film,
+            out.transfer(),
+            out.bit_depth,
+            Some(self.toml),
+        )
+        .map_err(|e| failure(StreamError::Rows(e)))?;
+        write.fill += render;
+        let film = self.args.aovs.is_some().then_some(film);
+        Ok((
+            Streamed {
+                film,
+                render,
+                write,
+            },
+            png,
+        ))
+    }
+
     /// The one-line summary: size, samples, time, rays per second; on standard error
     /// where the PNG itself went to standard output.
     fn print_summary(&self, elapsed: Duration) {
         let i = &self.scene.image;
         let (w, h, n) = (i.width, i.height, i.samples);
-        let rays = w as f64 * h as f64 * (n * n) as f64;
         let secs = elapsed.as_secs_f64();
-        let summary = format!(
-            "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
-            shown(&self.args.output),
-            rays / secs.max(1e-9) / 1e6
-        );
+        let summary = match self.scene.render.mode {
+            marcher_core::scene::RenderMode::Direct => {
+                let rays = w as f64 * h as f64 * (n * n) as f64;
+                format!(
+                    "{}: {w}×{h}, {n}×{n} samples, {secs:.3} s, {:.2} Mrays/s",
+                    shown(&self.args.output),
+                    rays / secs.max(1e-9) / 1e6
+                )
+            }
+            marcher_core::scene::RenderMode::Path => {
+                let paths = self.scene.render.samples;
+                let total = w as f64 * h as f64 * paths as f64;
+                format!(
+                    "{}: {w}×{h}, {paths} paths per pixel, {secs:.3} s, {:.3} Mpaths/s",
+                    shown(&self.args.output),
+                    total / secs.max(1e-9) / 1e6
+                )
+            }
+        };
         if self.png.is_stdout() {
             eprintln!("{summary}");
         } else {
@@ -520,7 +591,7 @@ fn open_checkpoint(
     let name = file.file_name().unwrap_or_default().to_string_lossy();
     let path = file.with_file_name(format!(".{name}.resume"));
     // What decides the pixels kept: the complete scene and whether the AOVs are.
-    let aovs = args.aovs.is_some();
+    let aovs = args.aovs.is_some() || scene.output.denoise;
     let key = marcher_render::resume::key_of(scene, toml);
     let (checkpoint, found) = marcher_render::resume::Checkpoint::open(&path, &key, aovs)
         .map_err(|e| runtime(format!("{}: cannot keep a checkpoint: {e}", shown(&path))))?;

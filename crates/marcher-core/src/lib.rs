@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 pub mod camera;
+pub mod environment;
 pub mod fractal;
 pub mod lane;
 pub mod march;

@@ -10,6 +10,7 @@
 //! reference; with the `simd` packets the SIMD engine; all give the same bits (tested).
 
 use crate::camera::{Camera, CameraF64};
+use crate::environment::Environment;
 use crate::fractal::{Fractal, PlaneView};
 use crate::lane::{Field, Mask, Real, Solid, V3};
 use crate::march::{
@@ -20,7 +21,7 @@ use crate::normal::{NormalMethod, estimate_normal};
 use crate::packet::{Lanes, MAX_LANES};
 use crate::sample::{disc_point, grid_offset};
 use crate::scene::{
-    EpsilonMode, LightKind, MarchMethod, OcclusionMode, Precision, Scene, SpecularModel,
+    EpsilonMode, LightKind, MarchMethod, OcclusionMode, Precision, RenderMode, Scene, SpecularModel,
 };
 use crate::shade::ao::{hemisphere_direction, occlusion_de, occlusion_rays};
 use crate::shade::fog::{fog_share, through_fog};
@@ -28,6 +29,9 @@ use crate::shade::glow::add_glow;
 use crate::shade::{TrapColoring, hard_shadow, phong, phong_lanes, soft_shadow};
 use core::sync::atomic::AtomicBool;
 use glam::{DVec3, Vec3};
+
+mod path;
+use path::PathSettings;
 
 /// Whether `stop` is set.
 #[inline(always)]
@@ -192,6 +196,8 @@ pub struct Kernel {
     ln_attenuation: Option<Vec3>,
     background: Vec3,
     background_top: Option<Vec3>,
+    /// The environment map, which replaces the colour and the gradient.
+    environment: Option<Environment>,
     /// How strongly the background lights the surfaces; 0 when it does not.
     sky_light: f32,
     occlusion: Occlusion,
@@ -202,6 +208,8 @@ pub struct Kernel {
     lens: Option<(f32, f32)>,
     /// Mirror reflections: (the material's reflectance F₀, the bounce limit); `None` off.
     reflection: Option<(f32, u32)>,
+    /// The path tracer's settings; `None` for direct lighting.
+    path: Option<PathSettings>,
     samples: u32,
     trap: Option<TrapColoring>,
     /// The view of a formula of the complex plane, drawn instead of marching.
@@ -320,6 +328,14 @@ impl Kernel {
                 .then(|| att.max(Vec3::splat(1e-6)).min(Vec3::ONE).ln()),
             background: v3(scene.background.color),
             background_top: scene.background.top.map(v3),
+            environment: scene.background.environment_image.clone().map(|map| {
+                let b = &scene.background;
+                Environment::new(
+                    map,
+                    b.environment_intensity as f32,
+                    b.environment_rotation as f32,
+                )
+            }),
             sky_light: scene.background.light as f32,
             occlusion: Occlusion {
                 mode: if mat.occlusion > 0.0 {
@@ -346,6 +362,13 @@ impl Kernel {
             exposure: (scene.output.exposure as f32).exp2(),
             reflection: (mat.reflectance > 0.0 && scene.lighting.reflection_bounces > 0)
                 .then_some((mat.reflectance as f32, scene.lighting.reflection_bounces)),
+            path: (scene.render.mode == RenderMode::Path).then(|| PathSettings {
+                first: 0,
+                count: scene.render.samples.max(1),
+                bounces: scene.render.bounces,
+                reflectance: mat.reflectance as f32,
+                exponent: PathSettings::exponent_of(mat.roughness as f32),
+            }),
             lens: (cam.aperture > 0.0).then(|| {
                 let to_target =
                     (DVec3::from_array(cam.target) - DVec3::from_array(cam.eye)).length();
@@ -371,6 +394,21 @@ impl Kernel {
             width: img.width,
             height: img.height,
         }
+    }
+
+    /// With the path tracer, the kernel that traces the paths `first..first + count` of each
+    /// pixel and gives their mean (the scene's own are `0..render.samples`): a progressive
+    /// render adds such batches. Without it, `self` unchanged.
+    pub fn with_path_samples(mut self, first: u32, count: u32) -> Self {
+        if let Some(path) = &mut self.path {
+            (path.first, path.count) = (first, count.max(1));
+        }
+        self
+    }
+
+    /// Paths per pixel this kernel traces; `None` for direct lighting.
+    pub fn path_samples(&self) -> Option<u32> {
+        self.path.map(|p| p.count)
     }
 
     /// The number type the scene's rays are traced in: the engine traces `f64` scenes with
@@ -428,8 +466,37 @@ impl Kernel {
     /// from the sample nearest its centre. `out` holds the tile's `w`×`h` pixels row by
     /// row. Once `stop` is set the tile ends at its next sample, its pixels incomplete (a
     /// cancelled render's tiles are thrown away).
-    #[inline(always)]
+    ///
+    /// This is the out-of-line entry for the scalar callers; the band layer's entry points
+    /// inline [`direct_tile`](Self::direct_tile) or [`path_tile`](Self::path_tile), each into
+    /// a function of its own (one function holding both took the compiler over twenty
+    /// minutes to optimise).
+    #[inline(never)]
     pub fn pixels<T: Lanes>(&self, tile: Tile, out: &mut [PixelValue], stop: Option<&AtomicBool>) {
+        if self.path.is_some() {
+            self.path_tile::<T>(tile, out, stop)
+        } else {
+            self.direct_tile::<T>(tile, out, stop)
+        }
+    }
+
+    /// Whether the kernel path traces (`render.mode = "path"`).
+    pub fn is_path(&self) -> bool {
+        self.path.is_some()
+    }
+
+    /// The pixel of each lane of `tile` (lane k at column k mod `tile.cols`, row k div
+    /// `tile.cols`; lanes past the tile's edge repeat its last column or row) and the slot
+    /// of `out` it fills (`None` past the edge).
+    #[inline(always)]
+    fn lane_pixels<T: Lanes>(
+        tile: Tile,
+        out: &[PixelValue],
+    ) -> (
+        [u32; MAX_LANES],
+        [u32; MAX_LANES],
+        [Option<usize>; MAX_LANES],
+    ) {
         let Tile { x0, y0, cols, w, h } = tile;
         let count = w as u64 * h as u64;
         assert!(
@@ -453,6 +520,19 @@ impl Kernel {
                 slots[k] = (c < w && r < h).then_some((r * w + c) as usize);
             }
         }
+        (px, py, slots)
+    }
+
+    /// [`pixels`](Self::pixels) by direct lighting: each pixel the mean of its N×N
+    /// samples, its AOVs from the sample nearest its centre.
+    #[inline(always)]
+    pub fn direct_tile<T: Lanes>(
+        &self,
+        tile: Tile,
+        out: &mut [PixelValue],
+        stop: Option<&AtomicBool>,
+    ) {
+        let (px, py, slots) = Self::lane_pixels::<T>(tile, out);
         let at = |k: usize| (px[k], py[k]);
         let slot = |k: usize| slots[k];
         if let Some(view) = self.plane {
@@ -516,6 +596,30 @@ impl Kernel {
                 };
             }
         }
+    }
+
+    /// [`pixels`](Self::pixels) by the path tracer (the kernel must have its settings: see
+    /// [`is_path`](Self::is_path)).
+    #[inline(always)]
+    pub fn path_tile<T: Lanes>(
+        &self,
+        tile: Tile,
+        out: &mut [PixelValue],
+        stop: Option<&AtomicBool>,
+    ) {
+        let (px, py, slots) = Self::lane_pixels::<T>(tile, out);
+        let Some(path) = self.path else {
+            return self.pixels::<T>(tile, out, stop);
+        };
+        if let Some(view) = self.plane {
+            for k in 0..T::LANES {
+                if let Some(j) = slots[k] {
+                    out[j] = self.plane_pixel(view, px[k], py[k], stop);
+                }
+            }
+            return;
+        }
+        self.path_pixels::<T>(path, |k| (px[k], py[k]), |k| slots[k], out, stop)
     }
 
     /// Pixel (`px`, `py`) of a formula of the complex plane: the mean colour of its N×N
@@ -639,14 +743,14 @@ impl Kernel {
         self.camera.direction(x, y)
     }
 
-    /// Traces the `T::LANES` camera rays through image points `xy(k)`.
+    /// The `T::LANES` camera rays through image points `xy(k)` from lens points `lens(k)` of
+    /// the unit disc (where the camera has a lens): origins and unit directions.
     #[inline(always)]
-    fn trace_lanes<T: Lanes>(
+    fn camera_rays<T: Lanes>(
         &self,
         xy: impl Fn(usize) -> (f32, f32),
         lens: impl Fn(usize) -> (f32, f32),
-        seed: impl Fn(usize) -> u32,
-    ) -> Traced<T> {
+    ) -> (V3<T>, V3<T>) {
         // Every lane's ray at once, to the bit of the scalar camera and interval; in double
         // precision the eye and the directions too (at a deep zoom neighbouring pixels' f32
         // directions coincide).
@@ -674,6 +778,18 @@ impl Kernel {
                 }
             }
         };
+        (ro, rd)
+    }
+
+    /// Traces the `T::LANES` camera rays through image points `xy(k)`.
+    #[inline(always)]
+    fn trace_lanes<T: Lanes>(
+        &self,
+        xy: impl Fn(usize) -> (f32, f32),
+        lens: impl Fn(usize) -> (f32, f32),
+        seed: impl Fn(usize) -> u32,
+    ) -> Traced<T> {
+        let (ro, rd) = self.camera_rays::<T>(&xy, lens);
         let (near, far) = sphere_intervals(ro, rd, self.bound, self.max_distance);
         let m = self.find_surface(ro, rd, near, far, &seed);
         let zero = V3::splat(Vec3::ZERO);
@@ -744,28 +860,7 @@ impl Kernel {
                 .packed()
             }
         };
-        let albedo: V3<T> = match &self.trap {
-            None => V3::splat(self.diffuse),
-            Some(coloring) => {
-                let p_lanes = Lanes3::of(p);
-                Lanes3::from_fn(lanes, |k| {
-                    if !m.hit.lane(k) {
-                        self.diffuse
-                    } else if T::F64 {
-                        // The orbit of the f64 hit point itself.
-                        let mut trap = coloring.recorder::<f64>();
-                        let q = V3::new(p.x.lane_f64(k), p.y.lane_f64(k), p.z.lane_f64(k));
-                        self.fractal.de(q, &mut trap);
-                        coloring.diffuse(&trap, self.diffuse)
-                    } else {
-                        let mut trap = coloring.recorder::<f32>();
-                        self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
-                        coloring.diffuse(&trap, self.diffuse)
-                    }
-                })
-                .packed()
-            }
-        };
+        let albedo = self.albedo_at(m, p);
         let at = Hit { p, n, eps, rd };
         let open = self.open_sky(m, &at, seed);
         let mut color = match open {
@@ -799,6 +894,35 @@ impl Kernel {
             albedo,
             open,
             at,
+        }
+    }
+
+    /// The diffuse colour at the hit points `p` of `m`: the material's, or the orbit trap's
+    /// (lane by lane, at the f64 point itself in double precision).
+    #[inline(always)]
+    fn albedo_at<T: Lanes>(&self, m: &March<T>, p: V3<T>) -> V3<T> {
+        let lanes = T::LANES;
+        match &self.trap {
+            None => V3::splat(self.diffuse),
+            Some(coloring) => {
+                let p_lanes = Lanes3::of(p);
+                Lanes3::from_fn(lanes, |k| {
+                    if !m.hit.lane(k) {
+                        self.diffuse
+                    } else if T::F64 {
+                        // The orbit of the f64 hit point itself.
+                        let mut trap = coloring.recorder::<f64>();
+                        let q = V3::new(p.x.lane_f64(k), p.y.lane_f64(k), p.z.lane_f64(k));
+                        self.fractal.de(q, &mut trap);
+                        coloring.diffuse(&trap, self.diffuse)
+                    } else {
+                        let mut trap = coloring.recorder::<f32>();
+                        self.fractal.de(V3::<f32>::splat(p_lanes.at(k)), &mut trap);
+                        coloring.diffuse(&trap, self.diffuse)
+                    }
+                })
+                .packed()
+            }
         }
     }
 
@@ -893,9 +1017,14 @@ impl Kernel {
     /// The background's light arriving at surfaces of unit normal `n` from the hemisphere
     /// above them, cosine-weighted (the Lambertian mean, so a white surface under a white
     /// sky of 1 gets 1): the colour itself, or for the gradient, which is linear in r·u,
-    /// its value at the mean r·u = ⅔·n·u — exact, without sampling.
+    /// its value at the mean r·u = ⅔·n·u — exact, without sampling; for an environment map,
+    /// its spherical harmonics' irradiance.
     #[inline(always)]
     fn sky_irradiance<T: Lanes>(&self, n: V3<T>) -> V3<T> {
+        if let Some(env) = &self.environment {
+            let n = Lanes3::of(n);
+            return Lanes3::from_fn(T::LANES, |k| env.irradiance(n.at(k))).packed();
+        }
         match self.background_top {
             None => V3::splat(self.background),
             Some(top) => {
@@ -914,13 +1043,11 @@ impl Kernel {
     /// What rays of direction `rd` that miss see, per lane.
     #[inline(always)]
     fn background_lanes<T: Lanes>(&self, rd: V3<T>) -> V3<T> {
-        match self.background_top {
-            None => V3::splat(self.background),
-            Some(_) => {
-                let d = Lanes3::of(rd);
-                Lanes3::from_fn(T::LANES, |k| self.background(d.at(k))).packed()
-            }
+        if self.background_top.is_none() && self.environment.is_none() {
+            return V3::splat(self.background);
         }
+        let d = Lanes3::of(rd);
+        Lanes3::from_fn(T::LANES, |k| self.background(d.at(k))).packed()
     }
 
     /// The medium along the rays of `m` as an affine map c ↦ keep·c + add per lane: the
@@ -1048,6 +1175,9 @@ impl Kernel {
     }
 
     fn background(&self, rd: Vec3) -> Vec3 {
+        if let Some(env) = &self.environment {
+            return env.radiance(rd);
+        }
         match self.background_top {
             None => self.background,
             Some(top) => self

@@ -22,6 +22,8 @@ pub struct Scene {
     pub version: u32,
     /// Image size and supersampling.
     pub image: Image,
+    /// Direct lighting or path tracing.
+    pub render: RenderSpec,
     /// The viewpoint.
     pub camera: CameraSpec,
     /// Sphere-tracing settings.
@@ -56,6 +58,7 @@ impl Default for Scene {
         Scene {
             version: SCENE_VERSION,
             image: Image::default(),
+            render: RenderSpec::default(),
             camera: CameraSpec::default(),
             march: MarchSpec::default(),
             fractal: Fractal::default(),
@@ -69,6 +72,43 @@ impl Default for Scene {
             orbit_trap: OrbitTrap::default(),
             background: Background::default(),
             output: Output::default(),
+        }
+    }
+}
+
+/// How the picture is lit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum RenderMode {
+    /// Phong with shadows, ambient occlusion, the sky light and mirror reflections: one
+    /// deterministic estimate per sample, no noise.
+    #[default]
+    Direct,
+    /// Global illumination by path tracing: diffuse and glossy bounces, light sampled at
+    /// every bounce, Monte Carlo noise that falls as more paths are traced.
+    Path,
+}
+
+/// Direct lighting or path tracing, and the path tracer's settings.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct RenderSpec {
+    /// The method.
+    pub mode: RenderMode,
+    /// Paths per pixel (`path` mode).
+    pub samples: u32,
+    /// Most surface interactions of a path (`path` mode): 1 is direct light only.
+    pub bounces: u32,
+}
+
+impl Default for RenderSpec {
+    fn default() -> Self {
+        RenderSpec {
+            mode: RenderMode::Direct,
+            samples: 64,
+            bounces: 5,
         }
     }
 }
@@ -255,6 +295,9 @@ pub struct Material {
     pub occlusion: f64,
     /// Mirror reflectance at normal incidence (Schlick's F₀), 0 to 1; 0 reflects nothing.
     pub reflectance: f64,
+    /// How far the path tracer's reflections spread about the mirror direction, 0 (a
+    /// mirror) to 1.
+    pub roughness: f64,
 }
 
 impl Default for Material {
@@ -267,6 +310,7 @@ impl Default for Material {
             specular_model: SpecularModel::Blinn,
             occlusion: 1.0,
             reflectance: 0.0,
+            roughness: 0.0,
         }
     }
 }
@@ -577,6 +621,16 @@ pub struct Background {
     /// How strongly the background lights the surfaces, as a sky all round them; 0 lights
     /// nothing.
     pub light: f64,
+    /// An equirectangular environment map (Radiance `.hdr`, OpenEXR, PNG or JPEG), relative
+    /// to the scene file: it replaces `color` and `top`.
+    pub environment: Option<String>,
+    /// Radiance multiplier of the environment map.
+    pub environment_intensity: f64,
+    /// Turn of the environment map about +y, in degrees.
+    pub environment_rotation: f64,
+    /// The decoded map (loaded by `marcher-scene`; not part of the file).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub environment_image: Option<std::sync::Arc<crate::environment::EnvironmentMap>>,
 }
 
 impl Default for Background {
@@ -585,6 +639,10 @@ impl Default for Background {
             color: [0.02, 0.02, 0.03],
             top: None,
             light: 0.0,
+            environment: None,
+            environment_intensity: 1.0,
+            environment_rotation: 0.0,
+            environment_image: None,
         }
     }
 }
@@ -667,6 +725,9 @@ pub struct Output {
     pub exposure: f64,
     /// The tone-mapping curve of the PNG (the EXR keeps linear light).
     pub tone_map: ToneMap,
+    /// Denoise the colour with Open Image Denoise (guided by the albedo and normal) before
+    /// writing it.
+    pub denoise: bool,
 }
 
 impl Output {
@@ -686,6 +747,7 @@ impl Default for Output {
             bit_depth: 8,
             exposure: 0.0,
             tone_map: ToneMap::None,
+            denoise: false,
         }
     }
 }

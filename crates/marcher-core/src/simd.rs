@@ -153,12 +153,26 @@ pub fn render_band(
             };
         }
     }
-    match width {
-        Width::Scalar => render_tiles::<f32>(kernel, band, set),
-        Width::X4 => render_tiles::<Pack<4>>(kernel, band, set),
-        Width::X8 => render_tiles::<Pack<8>>(kernel, band, set),
-        Width::X16 => render_tiles::<Pack<16>>(kernel, band, set),
+    match (width, kernel.is_path()) {
+        (Width::Scalar, false) => render_tiles::<f32, false>(kernel, band, set),
+        (Width::X4, false) => render_tiles::<Pack<4>, false>(kernel, band, set),
+        (Width::X8, false) => render_tiles::<Pack<8>, false>(kernel, band, set),
+        (Width::X16, false) => render_tiles::<Pack<16>, false>(kernel, band, set),
+        (Width::Scalar, true) => render_paths::<f32>(kernel, band, set),
+        (Width::X4, true) => render_paths::<Pack<4>>(kernel, band, set),
+        (Width::X8, true) => render_paths::<Pack<8>>(kernel, band, set),
+        (Width::X16, true) => render_paths::<Pack<16>>(kernel, band, set),
     }
+}
+
+/// The path tracer's tiles, in a function of their own (see `Kernel::pixels`).
+#[inline(never)]
+fn render_paths<T: crate::packet::Lanes>(
+    kernel: &Kernel,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    render_tiles::<T, true>(kernel, band, set)
 }
 
 /// A band in double precision, one ray at a time.

@@ -37,6 +37,25 @@ impl Texture {
         self.texels[(y.rem_euclid(h) * w + x.rem_euclid(w)) as usize]
     }
 
+    /// The bilinear sample at (`u`, `v`), repeating across and clamped at the top and
+    /// bottom rows (an equirectangular map: its columns wrap, its rows end at the poles).
+    pub fn sample_clamped(&self, u: f32, v: f32) -> Vec3 {
+        if !(u.is_finite() && v.is_finite()) {
+            return self.texels[0];
+        }
+        let h = self.height as f32;
+        let y = (v * h - 0.5).clamp(0.0, h - 1.0);
+        // Clamped, the row and its neighbour below stay inside the image.
+        let (y0, fy) = (y.floor(), y - y.floor());
+        let x = u * self.width as f32 - 0.5;
+        let (x0, fx) = (x.floor(), x - x.floor());
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let y1 = (y0 + 1).min(self.height as i64 - 1);
+        let top = self.texel(x0, y0).lerp(self.texel(x0 + 1, y0), fx);
+        let bottom = self.texel(x0, y1).lerp(self.texel(x0 + 1, y1), fx);
+        top.lerp(bottom, fy)
+    }
+
     /// The bilinear sample at (`u`, `v`); the texture repeats, one copy per unit of u and v,
     /// v = 0 at the top row.
     pub fn sample(&self, u: f32, v: f32) -> Vec3 {

@@ -529,12 +529,63 @@ fn py_to_value(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
 }
 
 /// The native module `marcher._marcher`; the `marcher` package re-exports it.
+/// Denoises `color` (H, W, 3) float32 linear HDR with Open Image Denoise, guided by
+/// `albedo` and `normal` of the same shape; `library` is the OIDN library to open (else it
+/// is looked for as `marcher render --denoise` looks). Returns a new array.
+#[pyfunction]
+#[pyo3(signature = (color, albedo, normal, library = None))]
+fn denoise<'py>(
+    py: Python<'py>,
+    color: PyReadonlyArray3<'py, f32>,
+    albedo: PyReadonlyArray3<'py, f32>,
+    normal: PyReadonlyArray3<'py, f32>,
+    library: Option<std::path::PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape = color.shape().to_vec();
+    if shape.len() != 3 || shape[2] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "color: expected shape (height, width, 3), got {shape:?}"
+        )));
+    }
+    for (name, a) in [("albedo", &albedo), ("normal", &normal)] {
+        if a.shape() != shape.as_slice() {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected the colour's shape {shape:?}, got {:?}",
+                a.shape()
+            )));
+        }
+    }
+    let (h, w) = (shape[0], shape[1]);
+    let (Ok(height), Ok(width)) = (u32::try_from(h), u32::try_from(w)) else {
+        return Err(PyValueError::new_err("the image is too large"));
+    };
+    let pixels = |a: &PyReadonlyArray3<'py, f32>| -> PyResult<Vec<[f32; 3]>> {
+        let flat = a
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("arrays must be contiguous"))?;
+        Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    };
+    let (mut out, albedo, normal) = (pixels(&color)?, pixels(&albedo)?, pixels(&normal)?);
+    let done = py.detach(|| {
+        let oidn = match library {
+            Some(path) => marcher_render::denoise::Oidn::open(&path),
+            None => marcher_render::denoise::Oidn::load(),
+        }?;
+        oidn.denoise(width, height, &mut out, &albedo, &normal)
+    });
+    done.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(PyArray1::from_vec(py, out.into_iter().flatten().collect())
+        .reshape([h, w, 3])?
+        .into_any())
+}
+
 #[pymodule]
 fn _marcher(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScene>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     m.add_function(wrap_pyfunction!(fractals, m)?)?;
+    m.add_function(wrap_pyfunction!(denoise, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

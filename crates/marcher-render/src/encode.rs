@@ -346,6 +346,19 @@ pub fn write_exr(path: &Path, film: &Film) -> std::io::Result<()> {
     stage_exr(path, film)?.commit().map(|_| ())
 }
 
+/// The PNG of `film` (see [`write_png`]) at `target` up to the rename, for a film rendered
+/// whole first (to be denoised, say) and committed with the run's other outputs.
+pub fn stage_png(
+    target: &Target,
+    film: &Film,
+    transfer: Transfer,
+    bit_depth: u32,
+    scene_toml: Option<&str>,
+) -> std::io::Result<(Staged, WriteTimes)> {
+    let bytes = png_bytes(film, transfer, bit_depth, scene_toml)?;
+    stage(target, None, |w| w.write_all(&bytes))
+}
+
 /// [`write_exr`] up to the rename (see [`stage_png_while_rendering`]).
 pub fn stage_exr(path: &Path, film: &Film) -> std::io::Result<Staged> {
     use exr::prelude::*;

@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 mod compare;
+pub mod denoise;
 mod encode;
 mod film;
 mod handoff;
@@ -15,7 +16,7 @@ mod simd;
 
 pub use compare::{Comparison, Rgb8, compare};
 pub use encode::{
-    Streamed, display_u8, encode_u8, linear_to_srgb, png_bytes, stage_exr,
+    Streamed, display_u8, encode_u8, linear_to_srgb, png_bytes, stage_exr, stage_png,
     stage_png_while_rendering, write_bytes_atomically, write_exr, write_png,
     write_png_while_rendering,
 };
@@ -116,6 +117,10 @@ pub struct RenderOptions<'a> {
     /// Take the bands this checkpoint holds from it instead of rendering them, and add
     /// every band rendered to it (see [`resume`]): the same pixels either way.
     pub checkpoint: Option<&'a resume::Checkpoint>,
+    /// With the path tracer: trace only the paths `first..first + count` of each pixel (and
+    /// give their mean), a batch of a progressive render; `None` traces the scene's
+    /// `0..render.samples`.
+    pub paths: Option<(u32, u32)>,
 }
 
 /// A rectangle of pixels of the scene's image, from its top-left corner.
@@ -331,7 +336,10 @@ fn render_inner(
 ) -> Result<Option<Film>, StreamError> {
     let region = checked_region(scene, opts)?;
     let pool = thread_pool(opts.threads)?;
-    let kernel = Kernel::new(scene);
+    let kernel = match opts.paths {
+        None => Kernel::new(scene),
+        Some((first, count)) => Kernel::new(scene).with_path_samples(first, count),
+    };
     // Without a film (streaming only) each band gets a buffer of its own (`Band::owned`).
     let mut film = keep_film.then(|| Film::new(region.width, region.height, opts.aovs));
     let xs = (region.x, region.x + region.width);

@@ -20,10 +20,10 @@ const MAGIC: &[u8; 16] = b"marcher resume 3";
 
 /// What decides a render's pixels, as a checkpoint's key: the complete scene (`toml`, as
 /// embedded in its PNG), the version of Marcher (another version may render other bits),
-/// and a CRC-32 of the texture's texels (the scene names its file, whose content may
-/// change under the same name).
+/// and CRC-32s of the texels of the texture and the environment map (the scene names their
+/// files, whose content may change under the same name).
 pub fn key_of(scene: &Scene, toml: &str) -> String {
-    let texture = scene.orbit_trap.texture_image.as_ref().map(|t| {
+    let crc = |t: &marcher_core::texture::Texture| {
         let mut h = crc32fast::Hasher::new();
         for v in t.texels() {
             for c in v.to_array() {
@@ -31,9 +31,11 @@ pub fn key_of(scene: &Scene, toml: &str) -> String {
             }
         }
         h.finalize()
-    });
+    };
+    let texture = scene.orbit_trap.texture_image.as_deref().map(crc);
+    let environment = (scene.background.environment_image.as_deref()).map(|e| crc(e.texture()));
     format!(
-        "marcher {}\ntexture {texture:?}\n{toml}",
+        "marcher {}\ntexture {texture:?}\nenvironment {environment:?}\n{toml}",
         env!("CARGO_PKG_VERSION")
     )
 }

@@ -4,6 +4,7 @@
 
 use crate::{Film, RenderError};
 use marcher_core::Scene;
+use marcher_core::scene::RenderMode;
 use marcher_scene::Violation;
 use std::path::Path;
 
@@ -17,7 +18,7 @@ pub struct Overrides {
     pub width: Option<u32>,
     /// Image height in pixels.
     pub height: Option<u32>,
-    /// N of N×N samples per pixel.
+    /// N of N×N samples per pixel; with the path tracer, paths per pixel.
     pub samples: Option<u32>,
 }
 
@@ -29,6 +30,7 @@ impl Overrides {
             ("image.width", "width", self.width),
             ("image.height", "height", self.height),
             ("image.samples", "samples", self.samples),
+            ("render.samples", "samples", self.samples),
         ]
         .into_iter()
         .find(|(f, _, set)| *f == field && set.is_some())
@@ -72,7 +74,10 @@ pub fn prepare(
     let mut s = scene.clone();
     s.image.width = overrides.width.unwrap_or(s.image.width);
     s.image.height = overrides.height.unwrap_or(s.image.height);
-    s.image.samples = overrides.samples.unwrap_or(s.image.samples);
+    match s.render.mode {
+        RenderMode::Direct => s.image.samples = overrides.samples.unwrap_or(s.image.samples),
+        RenderMode::Path => s.render.samples = overrides.samples.unwrap_or(s.render.samples),
+    }
     marcher_scene::validate(&s).map_err(|violation| SetupError::Invalid {
         by: overrides.name_of(&violation.field),
         violation,
@@ -177,6 +182,27 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.image.samples, 3);
+        // With the path tracer `samples` counts paths, and a bad count names the flag.
+        let mut path = scene.clone();
+        path.render.mode = RenderMode::Path;
+        let o = |n| Overrides {
+            samples: Some(n),
+            ..Default::default()
+        };
+        let s = prepare(&path, &o(256), false, None).unwrap();
+        assert_eq!(
+            (s.render.samples, s.image.samples),
+            (256, scene.image.samples)
+        );
+        match prepare(&path, &o(0), false, None).unwrap_err() {
+            SetupError::Invalid { violation, by } => {
+                assert_eq!(
+                    (violation.field.as_str(), by),
+                    ("render.samples", Some("samples"))
+                )
+            }
+            e => panic!("{e}"),
+        }
         // A tile of an image beyond the budget is within it.
         let big = Overrides {
             width: Some(60_000),

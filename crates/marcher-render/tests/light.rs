@@ -4,7 +4,7 @@
 mod common;
 
 use marcher_core::Scene;
-use marcher_core::scene::{EpsilonMode, OcclusionMode};
+use marcher_core::scene::{EpsilonMode, OcclusionMode, RenderMode};
 use marcher_render::Film;
 
 /// A unit sphere resting on the floor y = −1 (a sphere of radius 1000 below it), seen from
@@ -506,4 +506,149 @@ fn a_white_sphere_under_a_white_sky_is_white_and_a_gradient_sky_lights_by_its_me
         hits += 1;
     }
     assert!(hits > 300);
+}
+
+/// `s` path traced with `samples` paths per pixel and `bounces` bounces.
+fn path_traced(s: &Scene, samples: u32, bounces: u32) -> Film {
+    let mut s = s.clone();
+    s.render.mode = RenderMode::Path;
+    s.render.samples = samples;
+    s.render.bounces = bounces;
+    common::render(&s, None, true)
+}
+
+#[test]
+fn the_path_tracer_keeps_a_white_furnace_white() {
+    // A white diffuse sphere in a uniform white environment: every path leaves the sphere
+    // with its whole weight, so every pixel is 1 whatever the sample.
+    let mut s = mirror_scene(0.0);
+    s.material.diffuse = [1.0, 1.0, 1.0];
+    s.background.top = None;
+    s.background.color = [1.0, 1.0, 1.0];
+    s.lights.clear();
+    let film = path_traced(&s, 4, 8);
+    let a = film.aovs.as_ref().unwrap();
+    assert!(a.depth.iter().filter(|d| d.is_finite()).count() > 300);
+    for (i, c) in film.color.iter().enumerate() {
+        assert!(
+            c.iter().all(|&v| (v - 1.0).abs() < 1e-5),
+            "pixel {i}: {c:?}"
+        );
+    }
+    // The same furnace as an environment map: its light is found both by directions drawn
+    // from the map and by the bounces, each weighted by the power heuristic, and the two
+    // must still add up to 1 (noise aside: the mean over the sphere, then every pixel).
+    let texels = vec![glam::Vec3::ONE; 32 * 16];
+    let map = marcher_core::texture::Texture::new(32, 16, texels).unwrap();
+    s.background.environment_image = Some(std::sync::Arc::new(
+        marcher_core::environment::EnvironmentMap::new(map),
+    ));
+    let film = path_traced(&s, 16, 8);
+    let a = film.aovs.as_ref().unwrap();
+    let hit: Vec<f32> = (film.color.iter().zip(&a.depth))
+        .filter(|(_, d)| d.is_finite())
+        .map(|(c, _)| c[1])
+        .collect();
+    let mean = hit.iter().sum::<f32>() / hit.len() as f32;
+    eprintln!(
+        "furnace, environment map: mean {mean} over {} pixels",
+        hit.len()
+    );
+    assert!(
+        (mean - 1.0).abs() < 0.005,
+        "mean {mean} over {} pixels",
+        hit.len()
+    );
+    assert!(
+        hit.iter().all(|v| (v - 1.0).abs() < 0.25),
+        "a pixel far from 1"
+    );
+    // A Menger sponge traps paths in its tunnels for many bounces; with albedo 1 a path
+    // brings 1 if it leaves within the bounce limit and 0 if not, so no pixel may exceed
+    // 1 (energy made) and nearly all the light must come out (energy lost: only paths
+    // still inside after 48 bounces).
+    let mut s = common::load("scenes/kifs_menger.toml");
+    (s.image.width, s.image.height) = (24, 18);
+    s.material.diffuse = [1.0, 1.0, 1.0];
+    s.material.reflectance = 0.0;
+    s.orbit_trap.enabled = false;
+    s.background.top = None;
+    s.background.color = [1.0, 1.0, 1.0];
+    s.lights.clear();
+    s.fog.density = 0.0;
+    s.glow.intensity = 0.0;
+    s.output.exposure = 0.0;
+    let film = path_traced(&s, 16, 48);
+    let mean = film.color.iter().map(|c| c[0] as f64).sum::<f64>() / film.color.len() as f64;
+    assert!(
+        film.color
+            .iter()
+            .all(|c| c.iter().all(|&v| v <= 1.0 + 1e-5)),
+        "a pixel above 1"
+    );
+    eprintln!("furnace, Menger sponge: mean {mean}");
+    assert!(mean > 0.995, "mean {mean}");
+}
+
+/// A diffuse sphere on a floor lit by one sun, no ambient or specular light.
+fn sunlit(s: &mut Scene, radius_deg: f64) {
+    s.material.ambient = [0.0; 3];
+    s.material.diffuse = [0.8, 0.6, 0.4];
+    s.material.specular = [0.0; 3];
+    s.lights = vec![marcher_core::scene::Light {
+        direction: Some([0.6, 1.0, 0.7]),
+        radius: radius_deg,
+        ..Default::default()
+    }];
+}
+
+#[test]
+fn direct_light_alone_path_traced_has_the_direct_renderers_picture_as_its_mean() {
+    let mut s = sphere_on_floor();
+    (s.image.width, s.image.height) = (48, 32);
+    sunlit(&mut s, 0.0);
+    s.image.samples = 8;
+    let direct = common::render(&s, None, true);
+    // One bounce and a black sky: the sun through its shadow ray at the first surface,
+    // which is what the direct renderer computes; only where the pixel's samples land
+    // differs (the path tracer's are Sobol points, the direct renderer's an 8×8 grid).
+    let path = path_traced(&s, 256, 1);
+    let (mut diff, mut lit) = (0.0f64, 0.0f64);
+    for (a, b) in direct.color.iter().zip(&path.color) {
+        for c in 0..3 {
+            diff += (a[c] - b[c]).abs() as f64;
+            lit += a[c] as f64;
+        }
+    }
+    let n = (direct.color.len() * 3) as f64;
+    assert!(lit / n > 0.1, "the scene is lit: mean {}", lit / n);
+    assert!(
+        diff / n < 2e-3,
+        "mean difference {} (mean {})",
+        diff / n,
+        lit / n
+    );
+}
+
+#[test]
+fn the_path_tracers_error_falls_as_the_samples_grow() {
+    let mut s = sphere_on_floor();
+    (s.image.width, s.image.height) = (24, 16);
+    sunlit(&mut s, 4.0);
+    s.background.color = [0.1, 0.15, 0.3];
+    s.background.top = Some([0.6, 0.8, 1.0]);
+    let reference = path_traced(&s, 4096, 4);
+    let error = |samples| {
+        let film = path_traced(&s, samples, 4);
+        let sum: f64 = film
+            .color
+            .iter()
+            .zip(&reference.color)
+            .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs() as f64).sum::<f64>())
+            .sum();
+        sum / (film.color.len() * 3) as f64
+    };
+    let (e16, e64) = (error(16), error(64));
+    eprintln!("mean error against 4096 paths: {e16} at 16, {e64} at 64");
+    assert!(e16 / e64 >= 1.8, "error {e16} at 16 paths, {e64} at 64");
 }

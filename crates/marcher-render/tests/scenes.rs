@@ -33,6 +33,7 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
         s.image.width = 40;
         s.image.height = 30;
         s.image.samples = 1;
+        s.render.samples = s.render.samples.min(4);
         let film = common::render(&s, None, true);
         assert!(
             film.color.iter().flatten().all(|v| v.is_finite()),

@@ -347,7 +347,7 @@ pub fn parse(src: &str, file: &str, base: Option<&Path>) -> Result<Scene, SceneE
     Ok(scene)
 }
 
-/// Loads the files a scene refers to (the orbit-trap texture) into it, and makes their
+/// Loads the files a scene refers to (the orbit-trap texture, the environment map) into it, and makes their
 /// paths absolute.
 pub fn load_resources(scene: &mut Scene, base: Option<&Path>) -> Result<(), validate::Violation> {
     let trap = &mut scene.orbit_trap;
@@ -367,6 +367,23 @@ pub fn load_resources(scene: &mut Scene, base: Option<&Path>) -> Result<(), vali
         // rendered PNG (or written by `convert`) finds it from wherever it is read.
         if let Ok(absolute) = std::path::absolute(&path) {
             trap.texture = Some(absolute.display().to_string());
+        }
+    }
+    let background = &mut scene.background;
+    background.environment_image = None;
+    if let Some(rel) = &background.environment {
+        let path = base.unwrap_or(Path::new("")).join(rel);
+        let map = texture::load_environment(&path).map_err(|message| validate::Violation {
+            field: "background.environment".into(),
+            message: format!(
+                "cannot read environment map {}: {}",
+                input::shown(&path),
+                input::shorten(&message)
+            ),
+        })?;
+        background.environment_image = Some(std::sync::Arc::new(map));
+        if let Ok(absolute) = std::path::absolute(&path) {
+            background.environment = Some(absolute.display().to_string());
         }
     }
     Ok(())

@@ -4,7 +4,7 @@
 
 use crate::schema::{self, Check, Field, Section, Table, Value};
 use marcher_core::Scene;
-use marcher_core::scene::{MarchMethod, Precision};
+use marcher_core::scene::{MarchMethod, Precision, RenderMode};
 
 /// A field that fails its check.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +36,10 @@ pub fn validate(scene: &Scene) -> Result<(), Violation> {
                 fields(section, scene, section.name)?;
                 match section.name {
                     "camera" => camera(&scene.camera)?,
-                    "march" => march(&scene.march)?,
+                    "march" => {
+                        march(&scene.march)?;
+                        render(scene)?;
+                    }
                     _ => {}
                 }
             }
@@ -163,6 +166,18 @@ fn march(m: &marcher_core::scene::MarchSpec) -> Result<(), Violation> {
             "march.precision",
             "\"f64\" needs method = \"sphere\" (the methods without a distance estimate \
              trace in f32)",
+        );
+    }
+    Ok(())
+}
+
+/// `[render]`: the path tracer marches by the distance estimate.
+fn render(scene: &Scene) -> Result<(), Violation> {
+    if scene.render.mode == RenderMode::Path && scene.march.method != MarchMethod::Sphere {
+        return fail(
+            "render.mode",
+            "\"path\" needs march.method = \"sphere\" (path tracing follows rays by the \
+             distance estimate)",
         );
     }
     Ok(())

@@ -247,6 +247,7 @@ fn combination(ui: &mut Ui, c: &Combination) -> (Option<Combination>, Option<Str
 const GROUPS: &[(&str, &[&str])] = &[
     ("Camera", &["camera"]),
     ("Image", &["image"]),
+    ("Rendering", &["render"]),
     ("Material", &["material"]),
     ("Lights", &["lighting", "light"]),
     ("Occlusion, fog and glow", &["ao", "fog", "glow"]),

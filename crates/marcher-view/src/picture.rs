@@ -110,7 +110,7 @@ impl PreviewState {
                 frame.pass.scale,
                 frame.width,
                 frame.height,
-                frame.pass.samples * frame.pass.samples,
+                frame.pass.per_pixel(),
                 frame.render_time.as_secs_f64() * 1e3,
                 frame.latency.as_secs_f64() * 1e3
             )
@@ -193,7 +193,7 @@ impl PreviewState {
                 "{}×{} · {} samples/px · {:.0} ms",
                 f.width,
                 f.height,
-                f.pass.samples * f.pass.samples,
+                f.pass.per_pixel(),
                 f.render_time.as_secs_f64() * 1e3
             ))
             .on_hover_text("Size, samples per pixel and render time of the picture shown");

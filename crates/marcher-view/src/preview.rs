@@ -6,6 +6,7 @@
 //! does.
 
 use marcher_core::Scene;
+use marcher_core::scene::RenderMode;
 use marcher_render::{RenderError, RenderOptions};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -44,9 +45,20 @@ pub struct Pass {
     pub scale: u32,
     /// N for N×N samples per pixel.
     pub samples: u32,
+    /// With the path tracer, the batch of paths this pass traces, (first, count): its frame
+    /// shows the mean of every path from 0 to first + count, accumulated over the passes.
+    pub paths: Option<(u32, u32)>,
 }
 
 impl Pass {
+    /// Samples per pixel of the frame: N×N, or the paths accumulated.
+    pub fn per_pixel(&self) -> u32 {
+        match self.paths {
+            None => self.samples * self.samples,
+            Some((first, count)) => first + count,
+        }
+    }
+
     /// The film size of this pass for a display of `width`×`height`.
     pub fn size(&self, width: u32, height: u32) -> (u32, u32) {
         (
@@ -64,10 +76,43 @@ pub fn plan(coarse_scale: u32, max_samples: u32) -> Vec<Pass> {
         passes.push(Pass {
             scale: coarse_scale,
             samples: 1,
+            paths: None,
         });
     }
     for samples in 1..=max_samples.max(1) {
-        passes.push(Pass { scale: 1, samples });
+        passes.push(Pass {
+            scale: 1,
+            samples,
+            paths: None,
+        });
+    }
+    passes
+}
+
+/// The passes of a path-traced request: a coarse pass of one path per pixel at
+/// `coarse_scale` (none when that is 1), then batches of paths at full resolution, each as
+/// many as all before it (1, 1, 2, 4, …), until `total` paths per pixel are accumulated, so
+/// the picture keeps sharpening while nothing changes and each batch costs what the picture
+/// already did.
+pub fn plan_paths(coarse_scale: u32, total: u32) -> Vec<Pass> {
+    let mut passes = Vec::new();
+    if coarse_scale > 1 {
+        passes.push(Pass {
+            scale: coarse_scale,
+            samples: 1,
+            paths: Some((0, 1)),
+        });
+    }
+    let total = total.max(1);
+    let mut done = 0;
+    while done < total {
+        let count = done.max(1).min(total - done);
+        passes.push(Pass {
+            scale: 1,
+            samples: 1,
+            paths: Some((done, count)),
+        });
+        done += count;
     }
     passes
 }
@@ -85,6 +130,7 @@ pub fn coarse_scale(seconds_per_ray: Option<f64>, width: u32, height: u32) -> u3
             let (w, h) = Pass {
                 scale: s,
                 samples: 1,
+                paths: None,
             }
             .size(width, height);
             cost * w as f64 * h as f64 <= budget
@@ -152,6 +198,24 @@ fn frame_bytes(film: &marcher_render::Film, scene: &Scene) -> Vec<u8> {
         ]);
     }
     rgba
+}
+
+/// Folds a batch of `count` paths from path `first` (their mean in `film`) into the mean of
+/// the paths before it (`mean`, restarted when `first` is 0), and leaves the mean of them
+/// all in both.
+fn accumulate(mean: &mut Vec<[f32; 3]>, film: &mut marcher_render::Film, first: u32, count: u32) {
+    if first == 0 || mean.len() != film.color.len() {
+        mean.clone_from(&film.color);
+        return;
+    }
+    let (old, new) = (first as f32, count as f32);
+    let total = old + new;
+    for (m, c) in mean.iter_mut().zip(film.color.iter_mut()) {
+        for i in 0..3 {
+            m[i] = (m[i] * old + c[i] * new) / total;
+        }
+        *c = *m;
+    }
 }
 
 struct Running {
@@ -304,8 +368,13 @@ fn work(shared: &Shared) {
         };
         let (w, h) = (request.width.max(1), request.height.max(1));
         let scale = coarse_scale(shared.lock().seconds_per_ray, w, h);
-        let passes = plan(scale, request.max_samples);
         let mut scene = request.scene;
+        let passes = match scene.render.mode {
+            RenderMode::Direct => plan(scale, request.max_samples),
+            RenderMode::Path => plan_paths(scale, scene.render.samples),
+        };
+        // The path tracer's mean so far, at full resolution.
+        let mut accumulated: Vec<[f32; 3]> = Vec::new();
         for (index, &pass) in passes.iter().enumerate() {
             let cancel = Arc::new(AtomicBool::new(false));
             {
@@ -337,6 +406,7 @@ fn work(shared: &Shared) {
                     aovs: true,
                     cancel: Some(&cancel),
                     progress: Some(&progress),
+                    paths: pass.paths,
                     ..RenderOptions::default()
                 },
             );
@@ -344,9 +414,16 @@ fn work(shared: &Shared) {
             let mut st = shared.lock();
             st.running = None;
             match result {
-                Ok(film) => {
-                    let rays = fw as f64 * fh as f64 * (pass.samples * pass.samples) as f64;
+                Ok(mut film) => {
+                    let per_pixel = match pass.paths {
+                        None => pass.samples * pass.samples,
+                        Some((_, count)) => count,
+                    };
+                    let rays = fw as f64 * fh as f64 * per_pixel as f64;
                     st.seconds_per_ray = Some(render_time.as_secs_f64() / rays.max(1.0));
+                    if let Some((first, count)) = pass.paths.filter(|_| pass.scale == 1) {
+                        accumulate(&mut accumulated, &mut film, first, count);
+                    }
                     let rgba = frame_bytes(&film, &scene);
                     let depth = film.aovs.map(|a| a.depth).unwrap_or_default();
                     st.latest = Some(Frame {
@@ -424,19 +501,23 @@ mod tests {
             [
                 Pass {
                     scale: 4,
-                    samples: 1
+                    samples: 1,
+                    paths: None
                 },
                 Pass {
                     scale: 1,
-                    samples: 1
+                    samples: 1,
+                    paths: None
                 },
                 Pass {
                     scale: 1,
-                    samples: 2
+                    samples: 2,
+                    paths: None
                 },
                 Pass {
                     scale: 1,
-                    samples: 3
+                    samples: 3,
+                    paths: None
                 },
             ]
         );
@@ -444,13 +525,15 @@ mod tests {
             plan(1, 1),
             [Pass {
                 scale: 1,
-                samples: 1
+                samples: 1,
+                paths: None
             }]
         );
         assert_eq!(
             Pass {
                 scale: 3,
-                samples: 1
+                samples: 1,
+                paths: None
             }
             .size(640, 480),
             (214, 160)
@@ -458,11 +541,74 @@ mod tests {
         assert_eq!(
             Pass {
                 scale: 32,
-                samples: 1
+                samples: 1,
+                paths: None
             }
             .size(5, 5),
             (1, 1)
         );
+    }
+
+    #[test]
+    fn the_path_plan_doubles_its_batches_up_to_the_scenes_paths_and_accumulates_their_mean() {
+        let batches: Vec<_> = plan_paths(4, 10)
+            .iter()
+            .map(|p| (p.scale, p.paths))
+            .collect();
+        assert_eq!(
+            batches,
+            [
+                (4, Some((0, 1))),
+                (1, Some((0, 1))),
+                (1, Some((1, 1))),
+                (1, Some((2, 2))),
+                (1, Some((4, 4))),
+                (1, Some((8, 2))),
+            ]
+        );
+        assert_eq!(plan_paths(1, 10).last().unwrap().per_pixel(), 10);
+        // The running mean over batches is the mean of the paths: the batch of paths 0..1
+        // was 1, the batch 1..4 averaged 3, so the four average 2.5.
+        let film = |v: f32| marcher_render::Film {
+            width: 1,
+            height: 1,
+            color: vec![[v; 3]],
+            aovs: None,
+        };
+        let mut mean = Vec::new();
+        let mut f = film(1.0);
+        accumulate(&mut mean, &mut f, 0, 1);
+        let mut f = film(3.0);
+        accumulate(&mut mean, &mut f, 1, 3);
+        assert_eq!((mean[0][0], f.color[0][0]), (2.5, 2.5));
+    }
+
+    #[test]
+    fn a_path_traced_request_ends_with_the_engines_image_of_all_its_paths() {
+        let (tx, rx) = mpsc::channel();
+        let p = Previewer::new(move || {
+            let _ = tx.send(());
+        });
+        let mut scene = small_scene();
+        scene.render.mode = RenderMode::Path;
+        scene.render.samples = 4;
+        scene.render.bounces = 2;
+        let id = p.submit(request(scene.clone(), 1));
+        let frames = frames_until_last(&p, &rx, id);
+        let last = frames.last().unwrap();
+        assert_eq!(last.pass.per_pixel(), 4);
+        // The batches 0..1, 1..2 and 2..4 accumulated are the four paths' mean, up to the
+        // rounding of the running mean.
+        (scene.image.width, scene.image.height) = (96, 72);
+        let whole = marcher_render::render(&scene, &RenderOptions::default()).unwrap();
+        let bytes = frame_bytes(&whole, &scene);
+        let off = last
+            .rgba
+            .iter()
+            .zip(&bytes)
+            .filter(|(a, b)| a.abs_diff(**b) > 1)
+            .count();
+        assert_eq!(off, 0, "pixels off by more than one level");
     }
 
     #[test]

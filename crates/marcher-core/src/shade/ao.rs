@@ -81,12 +81,21 @@ pub fn hemisphere_direction(n: Vec3, seed: u32, j: u32, count: u32) -> Vec3 {
     let r = u1.sqrt();
     let (s, c) = (core::f32::consts::TAU * u2).sin_cos();
     let (x, y, z) = (r * c, r * s, (1.0 - u1).max(0.0).sqrt());
+    let (tangent, bitangent) = frame(n);
+    tangent * x + bitangent * y + n * z
+}
+
+/// Two unit vectors that make a right-handed orthonormal frame with the unit vector `n`
+/// (Duff et al. 2017: no branch but the sign, no singularity).
+#[inline]
+pub fn frame(n: Vec3) -> (Vec3, Vec3) {
     let sign = 1f32.copysign(n.z);
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
-    let tangent = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let bitangent = Vec3::new(b, sign + n.y * n.y * a, -n.y);
-    tangent * x + bitangent * y + n * z
+    (
+        Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        Vec3::new(b, sign + n.y * n.y * a, -n.y),
+    )
 }
 
 #[cfg(test)]

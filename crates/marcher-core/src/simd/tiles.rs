@@ -23,7 +23,7 @@ pub(super) struct BandTiles<'a> {
 }
 
 #[inline(always)]
-pub(super) fn render_tiles<T: Lanes>(
+pub(super) fn render_tiles<T: Lanes, const PATHS: bool>(
     kernel: &Kernel,
     band: BandTiles,
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
@@ -47,7 +47,11 @@ pub(super) fn render_tiles<T: Lanes>(
             h: rows,
         };
         let out = &mut values[..(w * rows) as usize];
-        kernel.pixels::<T>(tile, out, stop);
+        if PATHS {
+            kernel.path_tile::<T>(tile, out, stop);
+        } else {
+            kernel.direct_tile::<T>(tile, out, stop);
+        }
         for (r, line) in out.chunks_exact(w as usize).enumerate() {
             set((x - x0) as usize, r, line);
         }

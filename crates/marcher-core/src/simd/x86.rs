@@ -25,10 +25,26 @@ macro_rules! band_entry {
                 band: BandTiles,
                 set: &mut dyn FnMut(usize, usize, &[PixelValue]),
             ) {
-                render_tiles::<$t>(kernel, band, set)
+                render_tiles::<$t, false>(kernel, band, set)
+            }
+            // The path tracer in a function of its own (see `Kernel::pixels`).
+            #[target_feature(enable = $features)]
+            #[inline(never)]
+            fn run_paths(
+                kernel: &Kernel,
+                band: BandTiles,
+                set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+            ) {
+                render_tiles::<$t, true>(kernel, band, set)
             }
             // SAFETY: the token shows that the CPU has the features.
-            unsafe { run(kernel, band, set) }
+            unsafe {
+                if kernel.is_path() {
+                    run_paths(kernel, band, set)
+                } else {
+                    run(kernel, band, set)
+                }
+            }
         }
     };
 }

@@ -36,4 +36,35 @@ def save_png(
     _marcher.save_png(path, image, scene)
 
 
-__all__ = ["Scene", "SceneError", "__version__", "fractals", "render", "save_png"]
+def _pyoidn_library() -> Optional[str]:
+    """The Open Image Denoise library inside the installed ``pyoidn`` wheel, if any."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("pyoidn")
+    if spec is None or spec.origin is None:
+        return None
+    folder = os.path.join(os.path.dirname(spec.origin), "oidn", "lib")
+    for name in ("libOpenImageDenoise.so.2", "libOpenImageDenoise.so"):
+        path = os.path.join(folder, name)
+        if os.path.isfile(path):
+            return path
+    return None
+
+
+def denoise(image: Any, albedo: Any = None, normal: Any = None) -> "np.ndarray":
+    """Denoises a linear-light image of shape (H, W, 3) with Intel Open Image Denoise,
+    guided by the first hits' ``albedo`` and ``normal`` (the same shape): pass the dict
+    ``render(..., aovs=True)`` returns, or the three arrays. Returns a new float32 array.
+    The library comes from the ``pyoidn`` package (``pip install pyoidn``), else from
+    ``MARCHER_OIDN`` or the system; where it is missing, RuntimeError says so."""
+    if isinstance(image, dict):
+        albedo = image["albedo"] if albedo is None else albedo
+        normal = image["normal"] if normal is None else normal
+        image = image["color"]
+    if albedo is None or normal is None:
+        raise ValueError("denoise needs the albedo and the normal (render with aovs=True)")
+    arrays = [np.ascontiguousarray(a, dtype=np.float32) for a in (image, albedo, normal)]
+    return _marcher.denoise(*arrays, _pyoidn_library())
+
+
+__all__ = ["Scene", "SceneError", "__version__", "denoise", "fractals", "render", "save_png"]

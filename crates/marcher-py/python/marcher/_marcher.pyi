@@ -1,7 +1,7 @@
 """Type stubs of the native module (re-exported by ``marcher``)."""
 
 import os
-from typing import Any, Literal, overload
+from typing import Any, Literal, Optional, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -65,3 +65,9 @@ def save_png(
 ) -> None:
     """The native writer; ``marcher.save_png`` also takes any float array or an AOV dict."""
 def fractals() -> list[dict[str, Any]]: ...
+def denoise(
+    color: np.ndarray,
+    albedo: np.ndarray,
+    normal: np.ndarray,
+    library: Optional[str] = ...,
+) -> np.ndarray: ...

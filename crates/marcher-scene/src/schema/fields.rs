@@ -7,8 +7,8 @@ use marcher_core::Scene;
 use marcher_core::camera::PixelOrigin;
 use marcher_core::normal::NormalMethod;
 use marcher_core::scene::{
-    Encoding, EpsilonMode, Light, LightKind, MarchMethod, OcclusionMode, Precision, SCENE_VERSION,
-    SpecularModel, ToneMap, TrapMode,
+    Encoding, EpsilonMode, Light, LightKind, MarchMethod, OcclusionMode, Precision, RenderMode,
+    SCENE_VERSION, SpecularModel, ToneMap, TrapMode,
 };
 
 /// Most samples per side of a pixel (N of N×N).
@@ -117,6 +117,47 @@ static IMAGE: Section<Scene> = Section {
         .range(Range::closed(1.0, MAX_SAMPLES as f64))
         .label("samples (export)")
         .ui_range(1.0, 16.0),
+    ],
+};
+
+static RENDER: Section<Scene> = Section {
+    name: "render",
+    header: "[render]",
+    title: "Rendering",
+    fields: &[
+        scene(
+            "mode",
+            choice!(render.mode: RenderMode { Direct = "direct", Path = "path" }),
+            "`direct`: Phong with shadows, ambient occlusion, the sky light and mirror \
+             reflections, one noiseless estimate per supersample. `path`: global illumination \
+             by path tracing — diffuse and glossy bounces (`material.reflectance`, \
+             `material.roughness`), the lights and the sun sampled at every bounce (a light's \
+             `radius` gives soft shadows), the background or environment lighting everything \
+             it reaches, fog and glow along every segment, Russian roulette after the third \
+             bounce. Each pixel averages `samples` paths from a scrambled Sobol sequence \
+             seeded by the pixel, so the noise is the same at every thread count and tile. \
+             The material's `ambient`, `specular`, `exponent` and `occlusion`, `[ao]` and \
+             `background.light` are direct-lighting settings the path tracer does without. \
+             Sphere tracing only.",
+        )
+        .label("lighting"),
+        scene(
+            "samples",
+            Value::Integer(lens!(render.samples)),
+            "`path`: paths per pixel, {range} (the CLI's `--samples` sets it in this mode); \
+             the noise falls as 1/√samples. `image.samples` does not apply.",
+        )
+        .range(Range::closed(1.0, 65_536.0))
+        .label("paths per pixel")
+        .ui_range(1.0, 4096.0)
+        .log(),
+        scene(
+            "bounces",
+            Value::Integer(lens!(render.bounces)),
+            "`path`: most surface interactions of a path, {range}; 1 is direct light only \
+             (the lights and the environment at the first surface).",
+        )
+        .range(Range::closed(1.0, 64.0)),
     ],
 };
 
@@ -359,6 +400,17 @@ static MATERIAL: Section<Scene> = Section {
              sees, F = F₀ + (1 − F₀)(1 − cos θ)⁵ with θ between the ray and the normal, so \
              every surface grows mirror-like at grazing angles. Up to \
              `lighting.reflection_bounces` reflections are followed (sphere tracing only).",
+        )
+        .range(Range::closed(0.0, 1.0))
+        .drag(0.01)
+        .decimals(2),
+        scene(
+            "roughness",
+            Value::Number(lens!(material.roughness)),
+            "`render.mode = \"path\"`: how far reflections spread about the mirror \
+             direction, {range}; 0 is a mirror. A glossy lobe cosⁿ about the mirror \
+             direction with n = 2/roughness² − 2 (the Blinn–Beckmann correspondence), \
+             energy-normalised. The direct renderer's reflections are mirrors.",
         )
         .range(Range::closed(0.0, 1.0))
         .drag(0.01)
@@ -762,6 +814,37 @@ static BACKGROUND: Section<Scene> = Section {
         .drag(0.01)
         .decimals(2)
         .label("sky light"),
+        scene(
+            "environment",
+            Value::Path(lens!(background.environment)),
+            "An equirectangular environment map, relative to the folder of the scene file: a \
+             Radiance `.hdr` or OpenEXR file (linear light, any brightness), or a PNG or JPEG \
+             (sRGB), at most 16 Mpixels, finite and not negative. It replaces `color` and \
+             `top`: missing rays see it, `light` lights the direct renderer's surfaces by its \
+             cosine-weighted mean (from its spherical harmonics), and the path tracer's paths \
+             gather it wherever they leave the scene. Its top row looks along +y, its middle \
+             column along −z. A map that cannot be read is an error \
+             (`background.environment: cannot read environment map …`).",
+        )
+        .label("environment map"),
+        scene(
+            "environment_intensity",
+            Value::Number(lens!(background.environment_intensity)),
+            "Multiplies the environment map's radiance, {range}.",
+        )
+        .range(Range::closed(0.0, 1e6))
+        .ui_range(0.0, 10.0)
+        .drag(0.01)
+        .decimals(2)
+        .label("environment intensity"),
+        scene(
+            "environment_rotation",
+            Value::Number(lens!(background.environment_rotation)),
+            "Turns the environment map about +y, in degrees, {range}.",
+        )
+        .range(Range::closed(-360.0, 360.0))
+        .drag(1.0)
+        .label("environment turn"),
     ],
 };
 
@@ -802,6 +885,17 @@ static OUTPUT: Section<Scene> = Section {
              light.",
         )
         .label("tone mapping"),
+        scene(
+            "denoise",
+            Value::Switch(lens!(output.denoise)),
+            "Denoise the colour with Intel Open Image Denoise before it is written (the PNG and \
+             the EXR's colour), guided by the first hits' albedo and normal: for the path \
+             tracer's noise. Open Image Denoise is loaded when it is needed, from \
+             `MARCHER_OIDN` (its library or folder), the `pyoidn` package (`pip install \
+             pyoidn`) or the system; where it is missing the render is refused (exit 2) \
+             before it starts. `marcher render --denoise` turns it on too.",
+        )
+        .label("denoise (export)"),
     ],
 };
 
@@ -810,6 +904,7 @@ static OUTPUT: Section<Scene> = Section {
 pub static TABLES: &[Table] = &[
     Table::Scene(&TOP),
     Table::Scene(&IMAGE),
+    Table::Scene(&RENDER),
     Table::Scene(&CAMERA),
     Table::Scene(&MARCH),
     Table::Scene(&MATERIAL),

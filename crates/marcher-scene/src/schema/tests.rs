@@ -52,6 +52,7 @@ fn full_scene() -> Scene {
     };
     scene.background.top = Some([0.5, 0.5, 0.5]);
     scene.orbit_trap.texture = Some("t.png".into());
+    scene.background.environment = Some("sky.hdr".into());
     scene
 }
 
