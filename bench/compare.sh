@@ -17,6 +17,9 @@
 # Plus REPS rounds of each light-effect scene (scenes/mandelbox_ao, kifs_menger_ao_rays,
 # mandelbox_fog_glow) with and without its ambient occlusion, fog and glow: their cost as
 # a multiple of the plain frame (the render's own time).
+# Plus REPS rounds of scenes/peers/julia_quat.toml path traced (render.mode = "path", 16
+# paths per pixel, 4 bounces) beside the same scene lit directly: paths per second against
+# camera rays per second.
 # Prints medians (sort/awk) as a plain-text table, then the 1 -> N thread scaling of each
 # scene: of the whole process, and of the render alone (its time from --timings), and of
 # the whole process at 1280x960.
@@ -337,6 +340,36 @@ if [ "$status" = 0 ]; then
   done
 fi
 
+# The path tracer's speed: the Julia peer scene path traced beside the same scene lit
+# directly, interleaved rounds at 640x480 on every core.
+path_rate="-"
+if [ "$status" = 0 ] && [ -r scenes/peers/julia_quat.toml ]; then
+  : >"$out/path.marcher.log"
+  path_spp=16
+  { cat scenes/peers/julia_quat.toml
+    printf '\n[render]\nmode = "path"\nsamples = %s\nbounces = 4\n' "$path_spp"
+  } >"$out/julia_quat.path.toml"
+  note "julia_quat: $((reps + 1)) rounds of marcher path traced ($path_spp paths per pixel) and lit directly"
+  p_on=() p_off=()
+  for ((round = 0; round <= reps; round++)); do
+    if ! a="$(marcher_run "$out/path.marcher.log" "$out/julia_quat.path.marcher.png" "$out/julia_quat.path.toml" --width 640 --height 480)" ||
+       ! o="$(marcher_run "$out/path.marcher.log" "$out/julia_quat.direct.marcher.png" scenes/peers/julia_quat.toml --width 640 --height 480)"; then
+      status=1
+      break
+    fi
+    [ "$round" -gt 0 ] && p_on+=("${a#* }") && p_off+=("${o#* }")
+  done
+  if [ "$status" = 0 ]; then
+    m_path="$(median "${p_on[@]}")"
+    m_direct="$(median "${p_off[@]}")"
+    samples+=("julia_quat path render ms:${p_on[*]}" "julia_quat direct render ms:${p_off[*]}")
+    # Paths per second and camera rays per second (the peer scene's samples per pixel).
+    n="$(sed -n 's/^samples *= *\([0-9]*\).*/\1/p' scenes/peers/julia_quat.toml | head -n 1)"
+    path_rate="$(awk -v t="$m_path" -v spp="$path_spp" 'BEGIN { printf "%.3f", 640 * 480 * spp / (t / 1000) / 1e6 }')"
+    direct_rate="$(awk -v t="$m_direct" -v n="${n:-1}" 'BEGIN { printf "%.3f", 640 * 480 * n * n / (t / 1000) / 1e6 }')"
+  fi
+fi
+
 # ---------------------------------------------------------------- report
 ncpu="$(nproc 2>/dev/null || echo '?')"
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)"
@@ -383,6 +416,10 @@ for r in "${effects[@]}"; do
   printf 'effects %s at 640x480: the render takes %s the time without ambient occlusion, fog and glow (%s ms / %s ms)\n' \
     "${f[0]}" "${f[1]}" "${f[2]}" "${f[3]}"
 done
+if [ "$path_rate" != "-" ]; then
+  printf 'path tracer julia_quat at 640x480 (%s paths per pixel, 4 bounces, %s threads): %s Mpaths/s (%s ms); lit directly %s Mrays/s (%s ms)\n' \
+    "$path_spp" "$ncpu" "$path_rate" "$m_path" "$direct_rate" "$m_direct"
+fi
 echo
 echo "ratio = peer median / marcher ${ncpu}-thread median (the peers use every core too)."
 echo "agree = per-pixel hit/miss agreement, grey = mean grey difference (0-255) where both"

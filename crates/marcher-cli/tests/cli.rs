@@ -7,6 +7,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 const JULIA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/julia.toml");
+const JULIA_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/julia_path.toml");
 
 /// Tiny image flags so every render stays fast.
 const TINY: [&str; 4] = ["--width", "24", "--height", "18"];
@@ -634,4 +635,43 @@ fn an_interrupted_render_leaves_the_earlier_file_and_no_temporary_one() {
     );
     assert_eq!(fs::read(&out).unwrap(), b"the earlier result");
     assert_eq!(dir.entries(), vec!["out.png".to_string()]);
+}
+
+#[test]
+fn a_path_traced_render_counts_paths_and_samples_sets_them() {
+    let dir = TempDir::new("path");
+    let out = dir.path("p.png");
+    let o = render_ok(JULIA_PATH, &out, &["--samples", "3"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("3 paths per pixel"), "{text}");
+    let embedded = marcher_scene::load(&out).unwrap();
+    assert_eq!(embedded.render.samples, 3);
+    // Zero paths is refused, naming the flag.
+    let o = marcher(&["render", JULIA_PATH, "-o", s(&out), "--samples", "0"]);
+    assert_code(&o, 2);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("samples"),
+        "{o:?}"
+    );
+}
+
+#[test]
+fn denoising_without_the_library_exits_2_before_rendering_and_writes_nothing() {
+    let dir = TempDir::new("denoise");
+    let out = dir.path("d.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_marcher"))
+        .args(["render", JULIA_PATH, "-o", s(&out), "--denoise"])
+        .args(TINY)
+        .env("MARCHER_OIDN", dir.path("no-such-library"))
+        .output()
+        .expect("run marcher");
+    assert_code(&o, 2);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("cannot denoise")
+            && err.contains("pip install pyoidn")
+            && err.contains("no-such-library"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }

@@ -143,8 +143,12 @@ pub fn render_band(
             (Width::X16, _, Some(cpu)) => return x86::band_16(cpu, kernel, band, set),
             _ => {}
         }
-        // The scalar reference and the portable packets, with fused multiply-adds.
+        // The scalar reference and the portable packets, with fused multiply-adds; the path
+        // tracer one pixel at a time there.
         if let Some(cpu) = Fma::detect() {
+            if kernel.is_path() {
+                return x86::paths_by_pixel_fma(cpu, kernel, band, set);
+            }
             return match width {
                 Width::Scalar => x86::band_scalar_fma(cpu, kernel, band, set),
                 Width::X4 => x86::band_4_fma(cpu, kernel, band, set),
@@ -158,10 +162,8 @@ pub fn render_band(
         (Width::X4, false) => render_tiles::<Pack<4>, false>(kernel, band, set),
         (Width::X8, false) => render_tiles::<Pack<8>, false>(kernel, band, set),
         (Width::X16, false) => render_tiles::<Pack<16>, false>(kernel, band, set),
-        (Width::Scalar, true) => render_paths::<f32>(kernel, band, set),
         (Width::X4, true) => render_paths::<Pack<4>>(kernel, band, set),
-        (Width::X8, true) => render_paths::<Pack<8>>(kernel, band, set),
-        (Width::X16, true) => render_paths::<Pack<16>>(kernel, band, set),
+        (_, true) => paths_by_pixel(kernel, band, set),
     }
 }
 
@@ -173,6 +175,45 @@ fn render_paths<T: crate::packet::Lanes>(
     set: &mut dyn FnMut(usize, usize, &[PixelValue]),
 ) {
     render_tiles::<T, true>(kernel, band, set)
+}
+
+/// The path tracer one pixel at a time, for the widths that have no packets of paths of
+/// their own (the portable 8 and 16 lanes, and on x86-64 every width below the register
+/// ones: the path tracer in each of those lane types added minutes to the crate's build,
+/// for the same bits).
+#[inline(never)]
+fn paths_by_pixel(
+    kernel: &Kernel,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    paths_one_by_one(kernel, band, set)
+}
+
+/// [`paths_by_pixel`]'s body, for the entry points with target features to inline.
+#[inline(always)]
+fn paths_one_by_one(
+    kernel: &Kernel,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    let BandTiles {
+        y0,
+        rows,
+        xs: (x0, x1),
+        stop,
+        ..
+    } = band;
+    let mut value = [PixelValue::default()];
+    for r in 0..rows {
+        for x in x0..x1 {
+            if stopped(stop) {
+                return;
+            }
+            kernel.path_tile::<f32>(Tile::single(x, y0 + r), &mut value, stop);
+            set((x - x0) as usize, r as usize, &value);
+        }
+    }
 }
 
 /// A band in double precision, one ray at a time.

@@ -236,3 +236,57 @@ def test_occlusion_fog_and_glow_are_scene_fields_that_change_the_picture(julia_p
     assert not np.array_equal(a["color"], b["color"])
     with pytest.raises(marcher.SceneError, match="ao.mode"):
         marcher.Scene.from_dict({"ao": {"mode": "sometimes"}})
+
+
+def test_the_denoiser_brings_16_paths_closer_to_4096(root):
+    # The shipped path-traced scene, small: 16 paths per pixel denoised with Open Image
+    # Denoise (from the pyoidn wheel) against 4096 paths, by mean absolute error.
+    scene = marcher.Scene.load(root / "scenes" / "julia_path.toml")
+    assert scene.to_dict()["render"]["mode"] == "path"
+    noisy = marcher.render(scene, width=64, height=48, samples=16, aovs=True)
+    reference = marcher.render(scene, width=64, height=48, samples=4096)
+    clean = marcher.denoise(noisy)
+    assert clean.shape == noisy["color"].shape and clean.dtype == np.float32
+    before = np.abs(noisy["color"] - reference).mean()
+    after = np.abs(clean - reference).mean()
+    print(f"mean error against 4096 paths: {before:.5f} at 16 paths, {after:.5f} denoised")
+    assert after < 0.8 * before, (before, after)
+    # Arrays work as well as the dict; a wrong shape or a library that is not there is a
+    # clear error.
+    again = marcher.denoise(noisy["color"], noisy["albedo"], noisy["normal"])
+    assert np.array_equal(again, clean)
+    with pytest.raises(ValueError, match="albedo"):
+        marcher.denoise(noisy["color"], noisy["albedo"][:2], noisy["normal"])
+    with pytest.raises(RuntimeError, match="nowhere.so"):
+        marcher._marcher.denoise(noisy["color"], noisy["albedo"], noisy["normal"], "/nowhere.so")
+
+
+def test_the_command_line_denoises_with_the_wheels_library(tmp_path, root, marcher_bin):
+    import os
+
+    out, plain = tmp_path / "clean.png", tmp_path / "noisy.png"
+    scene = root / "scenes" / "julia_path.toml"
+    args = [marcher_bin, "render", scene, "--width", "48", "--height", "36", "--samples", "4", "--quiet"]
+    env = dict(os.environ, VIRTUAL_ENV=sys.prefix)
+    env.pop("MARCHER_OIDN", None)
+    subprocess.run(args + ["-o", plain], check=True, env=env)
+    subprocess.run(args + ["-o", out, "--denoise"], check=True, env=env)
+    assert out.read_bytes() != plain.read_bytes()
+    assert marcher.Scene.load(out).to_dict()["output"]["denoise"] is True
+    # Named but absent, the library is not looked for elsewhere: exit 2, before rendering.
+    env["MARCHER_OIDN"] = str(tmp_path / "none")
+    bad = subprocess.run(args + ["-o", tmp_path / "x.png", "--denoise"], env=env, capture_output=True, text=True)
+    assert bad.returncode == 2 and "pip install pyoidn" in bad.stderr, bad.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_path_tracing_and_the_environment_are_scene_fields(root):
+    d = marcher.Scene.load(root / "scenes" / "julia_env_path.toml").to_dict()
+    assert d["render"] == {"mode": "path", "samples": 64, "bounces": 5}
+    assert d["background"]["environment"].endswith("studio_sky.hdr")
+    assert d["material"]["roughness"] == 0.15
+    a = marcher.render(marcher.Scene.from_dict(d), width=32, height=24, samples=2)
+    b = marcher.render(marcher.Scene.from_dict(d), width=32, height=24, samples=2, threads=1)
+    assert np.array_equal(a, b) and np.isfinite(a).all()
+    with pytest.raises(marcher.SceneError, match="render.mode"):
+        marcher.Scene.from_dict({"render": {"mode": "path"}, "march": {"method": "brute"}})

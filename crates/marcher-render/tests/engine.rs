@@ -36,10 +36,13 @@ fn the_effects_give_identical_films_on_any_thread_count_and_region() {
         "scenes/julia_glow.toml",
         "scenes/julia_dof.toml",
         "scenes/spheres_mirror.toml",
+        "scenes/julia_path.toml",
+        "scenes/julia_env_path.toml",
     ] {
         let mut s = common::load(rel);
         s.image.width = 48;
         s.image.height = 36;
+        s.render.samples = s.render.samples.min(3);
         let a = common::render(&s, Some(1), true);
         let b = common::render(&s, Some(2), true);
         assert!(a == b, "{rel}: films differ between thread counts");
@@ -264,6 +267,9 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/julia_dof.toml",
         "scenes/spheres_mirror.toml",
         "scenes/mandelbox_ao.toml",
+        // The path tracer: lights, glossy bounces, the environment map's samples.
+        "scenes/julia_path.toml",
+        "scenes/julia_env_path.toml",
     ];
     // The same in double precision (f64 packets), the deep zoom and the clipped, trapped and
     // combined scenes among them.
@@ -280,6 +286,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         "scenes/julia_dof.toml",
         "scenes/spheres_mirror.toml",
         "scenes/mandelbox_ao.toml",
+        "scenes/julia_env_path.toml",
     ];
     let all = scenes.iter().map(|&r| (r, Precision::F32));
     for (rel, precision) in all.chain(f64_scenes.iter().map(|&r| (r, Precision::F64))) {
@@ -287,6 +294,7 @@ fn every_packet_width_renders_the_scalar_image_to_the_bit() {
         s.image.width = 37; // not a multiple of any packet width
         s.image.height = 21;
         s.image.samples = 2;
+        s.render.samples = s.render.samples.min(2);
         s.march.precision = precision;
         let render = |lanes| render_with_aovs(&s, lanes);
         let scalar = render(LaneWidth::Scalar);

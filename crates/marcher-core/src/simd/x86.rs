@@ -9,6 +9,47 @@ use crate::packet::cpu::{Avx2, Avx512, Fma, Registers};
 use crate::pixel::{Kernel, PixelValue};
 use core::arch::x86_64::*;
 
+/// A band's tiles in lane type `$t`, compiled for `$features`, behind token `$token`, by
+/// direct lighting only (the path tracer runs one pixel at a time at these widths).
+macro_rules! direct_band_entry {
+    ($(#[$doc:meta])* $name:ident, $token:ty, $features:literal, $t:ty) => {
+        $(#[$doc])*
+        pub(super) fn $name(
+            _: $token,
+            kernel: &Kernel,
+            band: BandTiles,
+            set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+        ) {
+            #[target_feature(enable = $features)]
+            fn run(
+                kernel: &Kernel,
+                band: BandTiles,
+                set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+            ) {
+                render_tiles::<$t, false>(kernel, band, set)
+            }
+            // SAFETY: the token shows that the CPU has the features.
+            unsafe { run(kernel, band, set) }
+        }
+    };
+}
+
+/// The path tracer one pixel at a time with fused multiply-adds, for the widths below the
+/// register packets.
+pub(super) fn paths_by_pixel_fma(
+    _: Fma,
+    kernel: &Kernel,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    #[target_feature(enable = "fma")]
+    fn run(kernel: &Kernel, band: BandTiles, set: &mut dyn FnMut(usize, usize, &[PixelValue])) {
+        super::paths_one_by_one(kernel, band, set)
+    }
+    // SAFETY: the token shows that the CPU has FMA.
+    unsafe { run(kernel, band, set) }
+}
+
 /// A band's tiles in lane type `$t`, compiled for `$features`, behind token `$token`.
 macro_rules! band_entry {
     ($(#[$doc:meta])* $name:ident, $token:ty, $features:literal, $t:ty) => {
@@ -81,10 +122,10 @@ band_entry!(
     /// A band in double precision in 2×4 tiles, two AVX2 packets of 4 f64 lanes in flight.
     band_f64_8, Avx2, "avx2,fma", <Avx2 as Registers>::F64Pair
 );
-band_entry!(band_scalar_fma, Fma, "fma", f32);
-band_entry!(band_4_fma, Fma, "fma", Pack<4>);
-band_entry!(band_8_fma, Fma, "fma", Pack<8>);
-band_entry!(band_16_fma, Fma, "fma", Pack<16>);
+direct_band_entry!(band_scalar_fma, Fma, "fma", f32);
+direct_band_entry!(band_4_fma, Fma, "fma", Pack<4>);
+direct_band_entry!(band_8_fma, Fma, "fma", Pack<8>);
+direct_band_entry!(band_16_fma, Fma, "fma", Pack<16>);
 
 batch_entry!(
     /// The distance estimates at `src`'s points into `out`, 16 at a time.
