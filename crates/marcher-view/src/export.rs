@@ -45,8 +45,18 @@ impl Export {
         path: PathBuf,
         notify: impl Fn() + Send + Sync + 'static,
     ) -> Result<Export, String> {
-        let scene = marcher_render::setup::prepare(&scene, &Default::default(), false, None)
+        let denoise = scene.output.denoise;
+        let scene = marcher_render::setup::prepare(&scene, &Default::default(), denoise, None)
             .map_err(|e| e.to_string())?;
+        // A scene that asks to be denoised needs the denoiser before anything is rendered.
+        let oidn = if denoise {
+            Some(
+                marcher_render::denoise::Oidn::load()
+                    .map_err(|e| format!("cannot denoise: {e}"))?,
+            )
+        } else {
+            None
+        };
         let (w, h) = (scene.image.width, scene.image.height);
         marcher_render::output::Target::of(&path).map_err(|e| e.to_string())?;
         let cancel = Arc::new(AtomicBool::new(false));
@@ -66,24 +76,30 @@ impl Export {
                         &RenderOptions {
                             cancel: Some(&cancel),
                             progress: Some(&progress),
+                            aovs: oidn.is_some(),
                             ..RenderOptions::default()
                         },
                     );
-                    let outcome = match film {
-                        Err(RenderError::Cancelled) => Outcome::Cancelled,
-                        Err(e) => Outcome::Failed(e.to_string()),
-                        Ok(film) => {
-                            match marcher_render::setup::write_scene_png(&path, &film, &scene) {
-                                Ok(()) => Outcome::Written {
-                                    path,
-                                    time: started.elapsed(),
-                                },
-                                Err(e) => Outcome::Failed(format!(
-                                    "{}: cannot write: {e}",
-                                    path.display()
-                                )),
+                    let write =
+                        |film: &marcher_render::Film| match marcher_render::setup::write_scene_png(
+                            &path, film, &scene,
+                        ) {
+                            Ok(()) => Outcome::Written {
+                                path: path.clone(),
+                                time: started.elapsed(),
+                            },
+                            Err(e) => {
+                                Outcome::Failed(format!("{}: cannot write: {e}", path.display()))
                             }
-                        }
+                        };
+                    let outcome = match (film, &oidn) {
+                        (Err(RenderError::Cancelled), _) => Outcome::Cancelled,
+                        (Err(e), _) => Outcome::Failed(e.to_string()),
+                        (Ok(mut film), Some(oidn)) => match oidn.denoise_film(&mut film) {
+                            Ok(()) => write(&film),
+                            Err(e) => Outcome::Failed(format!("cannot denoise: {e}")),
+                        },
+                        (Ok(film), None) => write(&film),
                     };
                     notify();
                     outcome
