@@ -604,3 +604,59 @@ fn precision_is_read_and_checked() {
     let ok = from_toml_str("[march]\nmethod = \"brute\"\n", "s.toml").unwrap();
     assert_eq!(ok.march.method, MarchMethod::Brute);
 }
+
+#[test]
+fn an_environment_map_is_read_beside_its_scene_and_a_bad_one_is_refused_at_its_line() {
+    let dir = std::env::temp_dir().join(format!("marcher-env-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A 4×2 Radiance HDR, flat RGBE scanlines: the top row bright, the bottom dark.
+    let mut hdr = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 4\n".to_vec();
+    for _ in 0..4 {
+        hdr.extend_from_slice(&[128, 128, 128, 130]); // 2.0
+    }
+    for _ in 0..4 {
+        hdr.extend_from_slice(&[128, 128, 128, 126]); // 0.125
+    }
+    std::fs::write(dir.join("sky.hdr"), &hdr).unwrap();
+    let text = "[fractal]\ntype = \"sphere\"\n[background]\nenvironment = \"sky.hdr\"\n";
+    let scene = parse(text, "scene.toml", Some(&dir)).unwrap_or_else(|e| panic!("{e}"));
+    let map = scene.background.environment_image.as_ref().expect("loaded");
+    let texels = map.texture().texels();
+    assert_eq!(map.texture().size(), (4, 2));
+    assert!(
+        (texels[0].x - 2.0).abs() < 0.01 && (texels[7].x - 0.125).abs() < 0.001,
+        "{texels:?}"
+    );
+    assert!(
+        scene
+            .background
+            .environment
+            .as_deref()
+            .unwrap()
+            .ends_with("sky.hdr")
+    );
+    // Missing, or not an image: the field and the line, with the file.
+    let e = parse(
+        "[background]\nenvironment = \"none.hdr\"\n",
+        "scene.toml",
+        Some(&dir),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(":2:")
+            && e.contains("background.environment: cannot read environment map")
+            && e.contains("none.hdr"),
+        "{e}"
+    );
+    std::fs::write(dir.join("junk.hdr"), b"not an image").unwrap();
+    let e = parse(
+        "[background]\nenvironment = \"junk.hdr\"\n",
+        "scene.toml",
+        Some(&dir),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("background.environment"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
