@@ -622,6 +622,11 @@ fn direct_light_alone_path_traced_has_the_direct_renderers_picture_as_its_mean()
     }
     let n = (direct.color.len() * 3) as f64;
     assert!(lit / n > 0.1, "the scene is lit: mean {}", lit / n);
+    eprintln!(
+        "direct vs path: mean difference {} (mean {})",
+        diff / n,
+        lit / n
+    );
     assert!(
         diff / n < 2e-3,
         "mean difference {} (mean {})",

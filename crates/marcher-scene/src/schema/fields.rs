@@ -145,7 +145,7 @@ static RENDER: Section<Scene> = Section {
             "samples",
             Value::Integer(lens!(render.samples)),
             "`path`: paths per pixel, {range} (the CLI's `--samples` sets it in this mode); \
-             the noise falls as 1/√samples. `image.samples` does not apply.",
+             the noise falls as 1/sqrt(samples). `image.samples` does not apply.",
         )
         .range(Range::closed(1.0, 65_536.0))
         .label("paths per pixel")
@@ -408,7 +408,7 @@ static MATERIAL: Section<Scene> = Section {
             "roughness",
             Value::Number(lens!(material.roughness)),
             "`render.mode = \"path\"`: how far reflections spread about the mirror \
-             direction, {range}; 0 is a mirror. A glossy lobe cosⁿ about the mirror \
+             direction, {range}; 0 is a mirror. A glossy lobe cos^n about the mirror \
              direction with n = 2/roughness² − 2 (the Blinn–Beckmann correspondence), \
              energy-normalised. The direct renderer's reflections are mirrors.",
         )
