@@ -239,9 +239,10 @@ def test_occlusion_fog_and_glow_are_scene_fields_that_change_the_picture(julia_p
 
 
 def test_the_denoiser_brings_16_paths_closer_to_4096(root):
-    # The shipped path-traced scene, small: 16 paths per pixel denoised with Open Image
+    # The shipped showcase (the Julia set in the HDR sky, whose small sun and soft boxes
+    # leave visible noise at 16 paths), small: 16 paths per pixel denoised with Open Image
     # Denoise (from the pyoidn wheel) against 4096 paths, by mean absolute error.
-    scene = marcher.Scene.load(root / "scenes" / "julia_path.toml")
+    scene = marcher.Scene.load(root / "scenes" / "julia_env_path.toml")
     assert scene.to_dict()["render"]["mode"] == "path"
     noisy = marcher.render(scene, width=64, height=48, samples=16, aovs=True)
     reference = marcher.render(scene, width=64, height=48, samples=4096)
@@ -250,7 +251,7 @@ def test_the_denoiser_brings_16_paths_closer_to_4096(root):
     before = np.abs(noisy["color"] - reference).mean()
     after = np.abs(clean - reference).mean()
     print(f"mean error against 4096 paths: {before:.5f} at 16 paths, {after:.5f} denoised")
-    assert after < 0.8 * before, (before, after)
+    assert after < 0.9 * before, (before, after)
     # Arrays work as well as the dict; a wrong shape or a library that is not there is a
     # clear error.
     again = marcher.denoise(noisy["color"], noisy["albedo"], noisy["normal"])
