@@ -406,11 +406,6 @@ impl Kernel {
         self
     }
 
-    /// Paths per pixel this kernel traces; `None` for direct lighting.
-    pub fn path_samples(&self) -> Option<u32> {
-        self.path.map(|p| p.count)
-    }
-
     /// The number type the scene's rays are traced in: the engine traces `f64` scenes with
     /// `f64` lanes (packets of them where the CPU has AVX2 or AVX-512).
     pub fn precision(&self) -> Precision {
