@@ -1,4 +1,6 @@
-//! The `marcher` command: render scenes to images, list the formulas.
+//! The `marcher` command: render scenes to images, animate them, list the formulas.
+
+mod animate;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -26,6 +28,8 @@ struct Cli {
 enum Command {
     /// Render a scene (TOML, or a PNG that Marcher rendered) to a PNG.
     Render(RenderArgs),
+    /// Render an animated scene's frames to numbered PNGs, and to a video or a GIF.
+    Animate(animate::AnimateArgs),
     /// Explore a scene live in a window: orbit, pan, zoom and fly around it, tune its
     /// parameters, save it, export a PNG.
     View(ViewArgs),
@@ -38,6 +42,10 @@ enum Command {
         /// The TOML file to write.
         #[arg(short, long, value_name = "OUT.toml")]
         output: PathBuf,
+        /// Write the scene of this frame of the scene's animation (a still scene) instead
+        /// of the animated scene.
+        #[arg(long, value_name = "N")]
+        frame: Option<u32>,
     },
     /// Compare two renders: hit/miss agreement and grey difference where both hit.
     Compare {
@@ -64,13 +72,17 @@ struct ViewArgs {
     bench: bool,
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 struct RenderArgs {
     /// The scene file: TOML, or a PNG with an embedded scene.
     scene: PathBuf,
     /// The PNG to write.
     #[arg(short, long, value_name = "OUT.png")]
     output: PathBuf,
+    /// The frame of the scene's animation to render (frames count from 0; an animated
+    /// scene renders frame 0 without it).
+    #[arg(long, value_name = "N")]
+    frame: Option<u32>,
     /// Image width in pixels (overrides the scene).
     #[arg(long)]
     width: Option<u32>,
@@ -179,13 +191,18 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render(args, started),
+        Command::Animate(args) => animate::animate(args),
         Command::View(args) => view(args),
         Command::List => {
             list();
             Ok(())
         }
         Command::Compare { a, b } => compare(&a, &b),
-        Command::Convert { input, output } => convert(&input, &output),
+        Command::Convert {
+            input,
+            output,
+            frame,
+        } => convert(&input, &output, frame),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -253,11 +270,26 @@ fn check_distinct(
     marcher_render::output::check_distinct(&loaded.inputs, outputs).map_err(bad_input)
 }
 
-fn convert(input: &Path, output: &Path) -> Result<(), Failure> {
+fn convert(input: &Path, output: &Path, frame: Option<u32>) -> Result<(), Failure> {
     let loaded = load(input, false)?;
     let target = target_of(output)?;
     check_distinct(&loaded, &[(output, &target)])?;
-    let text = marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input));
+    let text = match (frame, &loaded.timeline) {
+        (Some(n), _) => {
+            let n = chosen_frame(&loaded, Some(n), input)?.expect("a frame was asked for");
+            let scene = loaded.frame(n as f64).map_err(bad_input)?;
+            marcher_scene::legacy::to_commented_toml(
+                &scene,
+                &format!("frame {n} of {}", shown(input)),
+            )
+        }
+        (None, Some(timeline)) => format!(
+            "{}\n{}",
+            marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input)),
+            marcher_scene::animation::to_toml(timeline.animation())
+        ),
+        (None, None) => marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input)),
+    };
     let written = marcher_render::output::stage(&target, None, |w| {
         std::io::Write::write_all(w, text.as_bytes())
     })
@@ -276,6 +308,7 @@ fn shown(path: &Path) -> String {
 /// line that set the field.
 fn scene_of(
     loaded: &marcher_scene::Loaded,
+    base: &marcher_core::Scene,
     args: &RenderArgs,
 ) -> Result<marcher_core::Scene, Failure> {
     use marcher_render::setup::{Overrides, SetupError};
@@ -284,8 +317,8 @@ fn scene_of(
         height: args.height,
         samples: args.samples,
     };
-    let aovs = args.aovs.is_some() || args.denoise || loaded.scene.output.denoise;
-    marcher_render::setup::prepare(&loaded.scene, &overrides, aovs, None).map_err(|e| {
+    let aovs = args.aovs.is_some() || args.denoise || base.output.denoise;
+    marcher_render::setup::prepare(base, &overrides, aovs, None).map_err(|e| {
         bad_input(match e {
             SetupError::Invalid {
                 violation,
@@ -313,6 +346,84 @@ fn scene_of(
     })
 }
 
+/// The frame of `loaded`'s animation that `frame` (a `--frame` flag) asks for: frame 0 of
+/// an animated scene without the flag, none for a still scene; refused (exit 2) beyond the
+/// animation's frames or for a still scene.
+fn chosen_frame(
+    loaded: &marcher_scene::Loaded,
+    frame: Option<u32>,
+    scene: &Path,
+) -> Result<Option<u32>, Failure> {
+    match (&loaded.timeline, frame) {
+        (None, None) => Ok(None),
+        (None, Some(_)) => Err(bad_input(format!(
+            "--frame: {} has no `[animation]`, so it has no frames",
+            shown(scene)
+        ))),
+        (Some(t), n) => {
+            let n = n.unwrap_or(0);
+            if n >= t.frames() {
+                return Err(bad_input(format!(
+                    "--frame: {} has {} frames (0 to {}), so it has no frame {n}",
+                    shown(scene),
+                    t.frames(),
+                    t.frames() - 1
+                )));
+            }
+            Ok(Some(n))
+        }
+    }
+}
+
+/// What one render draws: the scene (the frame's, with the flags' overrides), the instants
+/// of the frame's motion blur (none without blur), and the TOML its PNG carries.
+struct Frame {
+    scene: marcher_core::Scene,
+    instants: Vec<marcher_core::Scene>,
+    toml: String,
+}
+
+/// The scene of `frame` of `loaded` (the scene itself for none), validated with `args`'s
+/// overrides, with the instants of its motion blur.
+fn frame_of(
+    loaded: &marcher_scene::Loaded,
+    args: &RenderArgs,
+    frame: Option<u32>,
+) -> Result<Frame, Failure> {
+    let (Some(n), Some(timeline)) = (frame, &loaded.timeline) else {
+        let scene = scene_of(loaded, &loaded.scene, args)?;
+        let toml = marcher_scene::to_toml_string(&scene);
+        return Ok(Frame {
+            scene,
+            instants: Vec::new(),
+            toml,
+        });
+    };
+    let at = |f: f64| {
+        let scene = loaded.frame(f).map_err(bad_input)?;
+        scene_of(loaded, &scene, args)
+    };
+    let scene = at(n as f64)?;
+    let times = timeline.instants(n);
+    let (shutter, count) = timeline.shutter();
+    let (instants, header) = if times.len() > 1 {
+        (
+            times.into_iter().map(at).collect::<Result<Vec<_>, _>>()?,
+            format!(
+                "# frame {n} of an animation, with motion blur: the shutter open {shutter} of a frame, {count} instants averaged\n"
+            ),
+        )
+    } else {
+        (Vec::new(), format!("# frame {n} of an animation\n"))
+    };
+    let toml = header + &marcher_scene::to_toml_string(&scene);
+    Ok(Frame {
+        scene,
+        instants,
+        toml,
+    })
+}
+
 fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     marcher_render::setup::check_threads(args.threads)
         .map_err(|e| bad_input(format!("--threads: {e}")))?;
@@ -331,7 +442,12 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             shown(&args.output)
         );
     }
-    let mut scene = scene_of(&loaded, &args)?;
+    let frame = chosen_frame(&loaded, args.frame, &args.scene)?;
+    let Frame {
+        mut scene,
+        instants,
+        toml,
+    } = frame_of(&loaded, &args, frame)?;
     scene.output.denoise |= args.denoise;
     // The denoiser is found before anything is rendered.
     let oidn = if scene.output.denoise {
@@ -358,7 +474,6 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
             b.set_position(done as u64);
         }
     };
-    let toml = marcher_scene::to_toml_string(&scene);
     let checkpoint = if args.resume {
         Some(open_checkpoint(&png_target, &scene, &toml, h, &args)?)
     } else {
@@ -379,6 +494,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     let run = Run {
         args: &args,
         scene: &scene,
+        instants: &instants,
         toml: &toml,
         png: &png_target,
         oidn: oidn.as_ref(),
@@ -442,6 +558,8 @@ fn progress_bar(args: &RenderArgs, w: u32, h: u32) -> Option<ProgressBar> {
 struct Run<'a> {
     args: &'a RenderArgs,
     scene: &'a marcher_core::Scene,
+    /// The instants of a frame's motion blur, averaged (none without blur).
+    instants: &'a [marcher_core::Scene],
     toml: &'a str,
     png: &'a Target,
     /// The denoiser, where the image is denoised.
@@ -472,8 +590,9 @@ impl Run<'_> {
             StreamError::Render(e) => runtime(e),
             StreamError::Rows(e) => cannot_write(&args.output, e),
         };
-        let (mut streamed, png) = match self.oidn {
-            None => marcher_render::stage_png_while_rendering(
+        let whole_film = self.oidn.is_some() || !self.instants.is_empty();
+        let (mut streamed, png) = match whole_film {
+            false => marcher_render::stage_png_while_rendering(
                 self.png,
                 scene,
                 opts,
@@ -482,7 +601,7 @@ impl Run<'_> {
                 Some(self.toml),
             )
             .map_err(failure)?,
-            Some(oidn) => self.denoised(oidn, opts, failure)?,
+            true => self.through_film(opts, failure)?,
         };
         let elapsed = start.elapsed();
         if let Some(b) = bar {
@@ -506,18 +625,24 @@ impl Run<'_> {
         Ok((elapsed, streamed, t_exr))
     }
 
-    /// Renders the whole film, denoises it, and stages its PNG.
-    fn denoised(
+    /// Renders the whole film (the average of the motion blur's instants, where there are
+    /// any), denoises it where asked, and stages its PNG.
+    fn through_film(
         &self,
-        oidn: &marcher_render::denoise::Oidn,
         opts: &RenderOptions,
         failure: impl Fn(StreamError) -> Failure,
     ) -> Result<(Streamed, marcher_render::output::Staged), Failure> {
         let start = Instant::now();
-        let mut film = marcher_render::render(self.scene, opts)
-            .map_err(|e| failure(StreamError::Render(e)))?;
-        oidn.denoise_film(&mut film)
-            .map_err(|e| runtime(format!("{}: cannot denoise: {e}", shown(&self.args.scene))))?;
+        let mut film = match self.instants {
+            [] => marcher_render::render(self.scene, opts),
+            instants => marcher_render::render_blurred(instants, opts),
+        }
+        .map_err(|e| failure(StreamError::Render(e)))?;
+        if let Some(oidn) = self.oidn {
+            oidn.denoise_film(&mut film).map_err(|e| {
+                runtime(format!("{}: cannot denoise: {e}", shown(&self.args.scene)))
+            })?;
+        }
         let render = start.elapsed();
         let out = &self.scene.output;
         let (png, mut write) = marcher_render::stage_png(

@@ -99,7 +99,7 @@ pub fn human_bytes(b: u64) -> String {
 }
 
 /// How to run a render.
-#[derive(Default)]
+#[derive(Default, Clone, Copy)]
 pub struct RenderOptions<'a> {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
@@ -159,6 +159,47 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<Film, RenderError> 
             StreamError::Render(e) => e,
             StreamError::Rows(e) => unreachable!("no row sink to fail: {e}"),
         })
+}
+
+/// Renders the instants of one frame's motion blur (`scenes`, in order) and averages
+/// their films in linear light, summed in that order, so the film is the same on any
+/// thread count. The AOVs, where asked for, are the middle instant's. One scene is
+/// [`render`]'s film itself.
+pub fn render_blurred(scenes: &[Scene], opts: &RenderOptions) -> Result<Film, RenderError> {
+    let middle = scenes.len() / 2;
+    let mut sum: Option<Film> = None;
+    let mut aovs = None;
+    for (i, scene) in scenes.iter().enumerate() {
+        let one = RenderOptions {
+            aovs: opts.aovs && i == middle,
+            ..*opts
+        };
+        let mut film = render(scene, &one)?;
+        if i == middle {
+            aovs = film.aovs.take();
+        }
+        match &mut sum {
+            None => sum = Some(film),
+            Some(total) => {
+                for (t, c) in total.color.iter_mut().zip(&film.color) {
+                    for k in 0..3 {
+                        t[k] += c[k];
+                    }
+                }
+            }
+        }
+    }
+    let mut film = sum.expect("a frame has at least one instant");
+    if scenes.len() > 1 {
+        let n = scenes.len() as f32;
+        for c in &mut film.color {
+            for k in c.iter_mut() {
+                *k /= n;
+            }
+        }
+    }
+    film.aovs = aovs;
+    Ok(film)
 }
 
 /// What receives a streaming render's rows: each row's linear colour, top to bottom.

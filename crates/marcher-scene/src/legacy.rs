@@ -452,6 +452,7 @@ impl Reading {
             warnings: self.warnings,
             window: self.cfg.window,
             inputs,
+            timeline: None,
             source: crate::Source::Seed {
                 file: self.name,
                 origins: self.origins,

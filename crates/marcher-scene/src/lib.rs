@@ -5,6 +5,7 @@
 //! names the file, the line and column, and the field.
 #![warn(missing_docs)]
 
+pub mod animation;
 pub mod input;
 pub mod legacy;
 mod locate;
@@ -92,6 +93,8 @@ pub struct Loaded {
     pub window: bool,
     /// Every file read: the scene, the seed's scene file it names, the texture.
     pub inputs: Vec<PathBuf>,
+    /// The scene's `[animation]`, made ready; `scene` is the scene as written.
+    pub timeline: Option<animation::Timeline>,
     /// Where each field was set, for messages about the scene found after it was read.
     source: Source,
 }
@@ -109,6 +112,17 @@ enum Source {
 }
 
 impl Loaded {
+    /// The scene of `frame` of the animation (the scene as written where there is none),
+    /// or the error placed at the line of the field refused.
+    pub fn frame(&self, frame: f64) -> Result<Scene, SceneError> {
+        match &self.timeline {
+            None => Ok(self.scene.clone()),
+            Some(t) => t
+                .scene_at(frame)
+                .map_err(|v| self.error_at(&v.field, v.message)),
+        }
+    }
+
     /// An error about `field` of the scene (a dotted path: `image.width`), placed at the
     /// line of the file that set it, or at the start of the file where no line did.
     pub fn error_at(&self, field: &str, message: String) -> SceneError {
@@ -132,12 +146,13 @@ pub fn load_with_notes(path: &Path) -> Result<Loaded, SceneError> {
     let mut loaded = if head[..n] == *b"\x89PNG\r\n\x1a\n" {
         let text = png_scene(file, path)?;
         let file = format!("{name} (embedded scene)");
-        let scene = parse(&text, &file, path.parent())?;
+        let (scene, timeline) = parse_animated(&text, &file, path.parent())?;
         Loaded {
             scene,
             format: Format::Png,
             warnings: Vec::new(),
             window: false,
+            timeline,
             inputs: vec![path.to_path_buf()],
             source: Source::Toml { file, text },
         }
@@ -157,11 +172,13 @@ pub fn load_with_notes(path: &Path) -> Result<Loaded, SceneError> {
         if legacy::is_legacy(&text) {
             legacy::read(path, &text)?
         } else {
+            let (scene, timeline) = parse_animated(&text, &name, path.parent())?;
             Loaded {
-                scene: parse(&text, &name, path.parent())?,
+                scene,
                 format: Format::Toml,
                 warnings: Vec::new(),
                 window: false,
+                timeline,
                 inputs: vec![path.to_path_buf()],
                 source: Source::Toml { file: name, text },
             }
@@ -171,6 +188,17 @@ pub fn load_with_notes(path: &Path) -> Result<Loaded, SceneError> {
         loaded.inputs.push(PathBuf::from(texture));
     }
     Ok(loaded)
+}
+
+/// The scene TOML embedded in the PNG at `path`, read from its chunks before the image
+/// data (the image is not decoded); `Ok(None)` for a PNG that carries none.
+pub fn embedded_scene_in(path: &Path) -> Result<Option<String>, SceneError> {
+    let file = input::open_regular(path)?;
+    match png_scene(file, path) {
+        Ok(text) => Ok(Some(text)),
+        Err(SceneError::NoEmbeddedScene { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
 }
 
 /// Reads up to `head.len()` bytes from the start of `file`, then seeks back to the start.
@@ -340,11 +368,33 @@ pub fn from_toml_str(src: &str, file: &str) -> Result<Scene, SceneError> {
 /// Parses, validates and loads the resources of a TOML scene whose relative paths start in
 /// `base` (the scene file's folder).
 pub fn parse(src: &str, file: &str, base: Option<&Path>) -> Result<Scene, SceneError> {
-    let mut scene: Scene = toml::from_str(src).map_err(|e| locate::toml_error(src, file, &e))?;
-    validate(&scene).map_err(|v| locate::invalid(src, file, &v.field, v.message))?;
-    load_resources(&mut scene, base)
-        .map_err(|v| locate::invalid(src, file, &v.field, v.message))?;
-    Ok(scene)
+    parse_animated(src, file, base).map(|(scene, _)| scene)
+}
+
+/// Like [`parse`], also reading the scene's `[animation]`, made ready as a timeline.
+pub fn parse_animated(
+    src: &str,
+    file: &str,
+    base: Option<&Path>,
+) -> Result<(Scene, Option<animation::Timeline>), SceneError> {
+    use serde::Deserialize;
+    let located = |e: toml::de::Error| locate::toml_error(src, file, &e);
+    let mut document = toml::de::DeTable::parse(src).map_err(located)?;
+    // The animation is read apart from the scene; the spans of both stay the file's.
+    let animation = document.get_mut().remove("animation");
+    let mut scene = Scene::deserialize(toml::de::Deserializer::from(document)).map_err(located)?;
+    let animation = animation
+        .map(|value| animation::Animation::deserialize(toml::de::ValueDeserializer::from(value)))
+        .transpose()
+        .map_err(located)?;
+    let invalid = |v: Violation| locate::invalid(src, file, &v.field, v.message);
+    validate(&scene).map_err(invalid)?;
+    load_resources(&mut scene, base).map_err(invalid)?;
+    let timeline = animation
+        .map(|a| animation::Timeline::new(&a, &scene))
+        .transpose()
+        .map_err(invalid)?;
+    Ok((scene, timeline))
 }
 
 /// Loads the files a scene refers to (the orbit-trap texture, the environment map) into it, and makes their
