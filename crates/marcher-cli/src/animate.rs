@@ -223,11 +223,10 @@ pub fn animate(args: AnimateArgs) -> Result<(), Failure> {
         let path = frame_path(&args.output, n, width);
         let frame_args = render_args(n, path.clone());
         let Frame {
-            mut scene,
+            scene,
             instants,
             toml,
         } = frame_of(&loaded, &frame_args, Some(n))?;
-        scene.output.denoise |= args.denoise;
         if already_rendered(&path, &toml) {
             kept += 1;
         } else {

@@ -303,7 +303,7 @@ fn shown(path: &Path) -> String {
     marcher_scene::input::shown(path)
 }
 
-/// The scene to render: the file's, with the flags' overrides, validated and within the
+/// The scene to render: `base`, with the flags' overrides, validated and within the
 /// pixel budget; a refusal is named by the flag that caused it, or placed in the file at the
 /// line that set the field.
 fn scene_of(
@@ -318,32 +318,38 @@ fn scene_of(
         samples: args.samples,
     };
     let aovs = args.aovs.is_some() || args.denoise || base.output.denoise;
-    marcher_render::setup::prepare(base, &overrides, aovs, None).map_err(|e| {
-        bad_input(match e {
-            SetupError::Invalid {
-                violation,
-                by: Some(flag),
-            } => {
-                format!("--{flag}: {}", violation.message)
-            }
-            SetupError::Invalid {
-                violation,
-                by: None,
-            } => loaded
-                .error_at(&violation.field, violation.message)
-                .to_string(),
-            SetupError::TooLarge {
-                by: Some(flag),
-                error,
-                ..
-            } => format!("--{flag}: {error}"),
-            SetupError::TooLarge {
-                field,
-                by: None,
-                error,
-            } => loaded.error_at(field, error.to_string()).to_string(),
+    marcher_render::setup::prepare(base, &overrides, aovs, None)
+        .map_err(|e| {
+            bad_input(match e {
+                SetupError::Invalid {
+                    violation,
+                    by: Some(flag),
+                } => {
+                    format!("--{flag}: {}", violation.message)
+                }
+                SetupError::Invalid {
+                    violation,
+                    by: None,
+                } => loaded
+                    .error_at(&violation.field, violation.message)
+                    .to_string(),
+                SetupError::TooLarge {
+                    by: Some(flag),
+                    error,
+                    ..
+                } => format!("--{flag}: {error}"),
+                SetupError::TooLarge {
+                    field,
+                    by: None,
+                    error,
+                } => loaded.error_at(field, error.to_string()).to_string(),
+            })
         })
-    })
+        .map(|mut scene| {
+            // `--denoise` is the scene's `output.denoise`, so the PNG's scene says so too.
+            scene.output.denoise |= args.denoise;
+            scene
+        })
 }
 
 /// The frame of `loaded`'s animation that `frame` (a `--frame` flag) asks for: frame 0 of
@@ -444,11 +450,10 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     }
     let frame = chosen_frame(&loaded, args.frame, &args.scene)?;
     let Frame {
-        mut scene,
+        scene,
         instants,
         toml,
     } = frame_of(&loaded, &args, frame)?;
-    scene.output.denoise |= args.denoise;
     // The denoiser is found before anything is rendered.
     let oidn = if scene.output.denoise {
         Some(
