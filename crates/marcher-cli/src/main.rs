@@ -411,17 +411,12 @@ fn frame_of(
     };
     let scene = at(n as f64)?;
     let times = timeline.instants(n);
-    let (shutter, count) = timeline.shutter();
-    let (instants, header) = if times.len() > 1 {
-        (
-            times.into_iter().map(at).collect::<Result<Vec<_>, _>>()?,
-            format!(
-                "# frame {n} of an animation, with motion blur: the shutter open {shutter} of a frame, {count} instants averaged\n"
-            ),
-        )
+    let instants = if times.len() > 1 {
+        times.into_iter().map(at).collect::<Result<Vec<_>, _>>()?
     } else {
-        (Vec::new(), format!("# frame {n} of an animation\n"))
+        Vec::new()
     };
+    let header = timeline.header(n);
     let toml = header + &marcher_scene::to_toml_string(&scene);
     Ok(Frame {
         scene,

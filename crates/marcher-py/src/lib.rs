@@ -9,11 +9,13 @@ use marcher_core::fractal::hybrid::steps::{STEPS, Step};
 use marcher_core::params::{ParamKind, ParamValue};
 use marcher_core::{FORMULAS, Fractal};
 use marcher_render::{Film, Region, RenderError, RenderOptions};
+use marcher_scene::animation::Timeline;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
@@ -35,11 +37,67 @@ fn scene_error(e: marcher_scene::SceneError) -> PyErr {
     SceneError::new_err(e.to_string())
 }
 
-/// A Marcher scene: the fractal, camera, lights, colouring and image settings.
+/// A Marcher scene: the fractal, camera, lights, colouring and image settings, and its
+/// animation where it has one.
 #[pyclass(name = "Scene", module = "marcher", frozen, eq)]
-#[derive(Clone, PartialEq)]
+#[derive(Clone)]
 struct PyScene {
+    /// The scene as written.
     inner: CoreScene,
+    /// Its `[animation]`, made ready.
+    timeline: Option<Arc<Timeline>>,
+}
+
+impl PartialEq for PyScene {
+    fn eq(&self, other: &Self) -> bool {
+        self.inner == other.inner
+            && self.timeline.as_ref().map(|t| t.animation())
+                == other.timeline.as_ref().map(|t| t.animation())
+    }
+}
+
+impl PyScene {
+    fn still(inner: CoreScene) -> Self {
+        PyScene {
+            inner,
+            timeline: None,
+        }
+    }
+
+    /// The scene to render where no frame is named: frame 0 of an animation (as `marcher
+    /// render` renders it), else the scene itself.
+    fn drawn(&self) -> PyResult<CoreScene> {
+        match &self.timeline {
+            None => Ok(self.inner.clone()),
+            Some(t) => t.scene_at(0.0).map_err(violation),
+        }
+    }
+
+    /// The timeline, or an error naming `what` needs one.
+    fn timeline(&self, what: &str) -> PyResult<&Timeline> {
+        self.timeline.as_deref().ok_or_else(|| {
+            SceneError::new_err(format!(
+                "{what}: the scene has no [animation], so it has no frames"
+            ))
+        })
+    }
+
+    /// Frame `n`, checked against the animation's length.
+    fn frame_number(&self, n: i64, what: &str) -> PyResult<u32> {
+        let t = self.timeline(what)?;
+        match u32::try_from(n) {
+            Ok(n) if n < t.frames() => Ok(n),
+            _ => Err(PyValueError::new_err(format!(
+                "{what}: the animation has {} frames (0 to {}), so it has no frame {n}",
+                t.frames(),
+                t.frames() - 1
+            ))),
+        }
+    }
+}
+
+fn violation(v: marcher_scene::Violation) -> PyErr {
+    SceneError::new_err(format!("{}: {}", v.field, v.message))
 }
 
 #[pymethods]
@@ -58,6 +116,7 @@ impl PyScene {
         }
         Ok(PyScene {
             inner: loaded.scene,
+            timeline: loaded.timeline.map(Arc::new),
         })
     }
 
@@ -66,8 +125,11 @@ impl PyScene {
     #[staticmethod]
     #[pyo3(signature = (text, name = "<string>"))]
     fn from_toml(text: &str, name: &str) -> PyResult<Self> {
-        marcher_scene::from_toml_str(text, name)
-            .map(|inner| PyScene { inner })
+        marcher_scene::parse_animated(text, name, None)
+            .map(|(inner, timeline)| PyScene {
+                inner,
+                timeline: timeline.map(Arc::new),
+            })
             .map_err(scene_error)
     }
 
@@ -78,8 +140,11 @@ impl PyScene {
         let table = dict_to_table(d, "")?;
         let text = toml::to_string(&table)
             .map_err(|e| SceneError::new_err(format!("{DICT_NAME}: {e}")))?;
-        marcher_scene::from_toml_str(&text, DICT_NAME)
-            .map(|inner| PyScene { inner })
+        marcher_scene::parse_animated(&text, DICT_NAME, None)
+            .map(|(inner, timeline)| PyScene {
+                inner,
+                timeline: timeline.map(Arc::new),
+            })
             .map_err(|e| match e {
                 // Line and column of generated text mean nothing to the dict's author.
                 marcher_scene::SceneError::Invalid { field, message, .. } => {
@@ -95,13 +160,20 @@ impl PyScene {
     /// The complete scene as TOML (every field written); `from_toml` reads it back to an
     /// equal scene.
     fn to_toml(&self) -> String {
-        marcher_scene::to_toml_string(&self.inner)
+        let scene = marcher_scene::to_toml_string(&self.inner);
+        match &self.timeline {
+            None => scene,
+            Some(t) => format!(
+                "{scene}\n{}",
+                marcher_scene::animation::to_toml(t.animation())
+            ),
+        }
     }
 
     /// The complete scene as a dict of the TOML schema; `from_dict` reads it back to an
     /// equal scene.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let text = marcher_scene::to_toml_string(&self.inner);
+        let text = self.to_toml();
         let table: toml::Table = text
             .parse()
             .map_err(|e| PyRuntimeError::new_err(format!("scene TOML did not parse: {e}")))?;
@@ -149,10 +221,48 @@ impl PyScene {
         self.inner.fractal.tag()
     }
 
+    /// Whether the scene has an `[animation]`.
+    #[getter]
+    fn animated(&self) -> bool {
+        self.timeline.is_some()
+    }
+
+    /// The animation's number of frames (1 for a still scene).
+    #[getter]
+    fn frames(&self) -> u32 {
+        self.timeline.as_ref().map_or(1, |t| t.frames())
+    }
+
+    /// The animation's frames per second (None for a still scene).
+    #[getter]
+    fn fps(&self) -> Option<f64> {
+        self.timeline.as_ref().map(|t| t.fps())
+    }
+
+    /// The still scene of frame `n` of the animation, as `marcher convert --frame n`
+    /// writes it.
+    fn frame(&self, n: i64) -> PyResult<PyScene> {
+        let n = self.frame_number(n, "frame")?;
+        let t = self.timeline("frame")?;
+        t.scene_at(n as f64).map(PyScene::still).map_err(violation)
+    }
+
+    /// The TOML that frame `n`'s PNG carries (what `marcher animate` compares to resume).
+    fn _frame_toml(&self, n: i64) -> PyResult<String> {
+        let n = self.frame_number(n, "frame")?;
+        let t = self.timeline("frame")?;
+        let still = t.scene_at(n as f64).map_err(violation)?;
+        Ok(t.header(n) + &marcher_scene::to_toml_string(&still))
+    }
+
     fn __repr__(&self) -> String {
         let i = &self.inner.image;
+        let frames = match &self.timeline {
+            Some(t) => format!(", {} frames at {} fps", t.frames(), t.fps()),
+            None => String::new(),
+        };
         format!(
-            "<marcher.Scene {} {}×{}, {}×{} samples>",
+            "<marcher.Scene {} {}×{}, {}×{} samples{frames}>",
             self.inner.fractal.tag(),
             i.width,
             i.height,
@@ -171,14 +281,14 @@ impl PyScene {
 
     /// The scene rendered as PNG (at most 640 pixels wide), for Jupyter.
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let mut scene = self.inner.clone();
+        let mut scene = self.drawn()?;
         if scene.image.width > PREVIEW_WIDTH {
             let h = (scene.image.height as u64 * PREVIEW_WIDTH as u64 / scene.image.width as u64)
                 .max(1);
             scene.image.width = PREVIEW_WIDTH;
             scene.image.height = h as u32;
         }
-        let film = render_cancellable(py, &scene, None, false, None)?;
+        let film = render_cancellable(py, std::slice::from_ref(&scene), None, false, None)?;
         let toml = marcher_scene::to_toml_string(&scene);
         // Shown on a display: sRGB, with the scene's tone mapping.
         let transfer = marcher_core::scene::Transfer {
@@ -192,10 +302,11 @@ impl PyScene {
 }
 
 /// Renders on a worker thread without the GIL, checking for Ctrl-C (and any other signal
-/// handler's exception) every 20 ms; a raised exception cancels the render.
+/// handler's exception) every 20 ms; a raised exception cancels the render. Several
+/// scenes are the instants of a frame's motion blur, averaged.
 fn render_cancellable(
     py: Python<'_>,
-    scene: &CoreScene,
+    scenes: &[CoreScene],
     threads: Option<usize>,
     aovs: bool,
     region: Option<Region>,
@@ -212,7 +323,7 @@ fn render_cancellable(
                 region,
                 ..Default::default()
             };
-            let _ = tx.send(marcher_render::render(scene, &opts));
+            let _ = tx.send(marcher_render::render_blurred(scenes, &opts));
         });
         let mut rx = rx;
         loop {
@@ -287,7 +398,7 @@ fn render<'py>(
         height,
         samples,
     };
-    let s = marcher_render::setup::prepare(&scene.inner, &overrides, aovs, region.as_ref())
+    let s = marcher_render::setup::prepare(&scene.drawn()?, &overrides, aovs, region.as_ref())
         .map_err(|e| match e {
             marcher_render::setup::SetupError::Invalid { .. } => SceneError::new_err(e.to_string()),
             marcher_render::setup::SetupError::TooLarge { .. } => {
@@ -305,8 +416,67 @@ fn render<'py>(
     };
     marcher_render::setup::check_threads(threads)
         .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
-    let film = render_cancellable(py, &s, threads, aovs, region)?;
+    let film = render_cancellable(py, std::slice::from_ref(&s), threads, aovs, region)?;
     film_to_numpy(py, film)
+}
+
+/// Renders frame `frame` of an animated scene to the PNG `path` (atomically), exactly as
+/// `marcher animate` and `marcher render --frame` write it: the frame's scene embedded, its
+/// motion blur averaged, denoised where the scene asks (with the OIDN `library`, else found
+/// as `marcher render --denoise` finds it).
+#[pyfunction]
+#[pyo3(signature = (scene, frame, path, threads = None, library = None))]
+fn render_frame(
+    py: Python<'_>,
+    scene: &PyScene,
+    frame: i64,
+    path: PathBuf,
+    threads: Option<usize>,
+    library: Option<PathBuf>,
+) -> PyResult<()> {
+    let n = scene.frame_number(frame, "frame")?;
+    let timeline = scene.timeline("frame")?;
+    marcher_render::setup::check_threads(threads)
+        .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
+    let at = |f: f64| -> PyResult<CoreScene> {
+        let s = timeline.scene_at(f).map_err(violation)?;
+        let aovs = s.output.denoise;
+        marcher_render::setup::prepare(&s, &Default::default(), aovs, None)
+            .map_err(|e| SceneError::new_err(e.to_string()))
+    };
+    let still = at(n as f64)?;
+    let times = timeline.instants(n);
+    let scenes = if times.len() > 1 {
+        times.into_iter().map(at).collect::<PyResult<Vec<_>>>()?
+    } else {
+        vec![still.clone()]
+    };
+    let denoise = still.output.denoise;
+    let mut film = render_cancellable(py, &scenes, threads, denoise, None)?;
+    let toml = timeline.header(n) + &marcher_scene::to_toml_string(&still);
+    let out = &still.output;
+    py.detach(|| -> Result<(), String> {
+        if denoise {
+            let oidn = match &library {
+                Some(p) => marcher_render::denoise::Oidn::open(p),
+                None => marcher_render::denoise::Oidn::load(),
+            }
+            .map_err(|e| format!("cannot denoise: {e}"))?;
+            oidn.denoise_film(&mut film)
+                .map_err(|e| format!("cannot denoise: {e}"))?;
+        }
+        marcher_render::write_png(&path, &film, out.transfer(), out.bit_depth, Some(&toml))
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    })
+    .map_err(pyo3::exceptions::PyOSError::new_err)
+}
+
+/// The scene TOML embedded in a PNG Marcher wrote (None for a PNG without one), read
+/// from its chunks before the image.
+#[pyfunction]
+fn embedded_scene(py: Python<'_>, path: PathBuf) -> PyResult<Option<String>> {
+    py.detach(|| marcher_scene::embedded_scene_in(&path))
+        .map_err(scene_error)
 }
 
 /// `v` as a pixel count or coordinate, or an error naming the argument.
@@ -583,6 +753,8 @@ fn denoise<'py>(
 fn _marcher(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScene>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(render_frame, m)?)?;
+    m.add_function(wrap_pyfunction!(embedded_scene, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     m.add_function(wrap_pyfunction!(fractals, m)?)?;
     m.add_function(wrap_pyfunction!(denoise, m)?)?;

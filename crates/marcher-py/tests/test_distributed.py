@@ -4,6 +4,7 @@ worker, resuming an interrupted animation, and the shell commands."""
 import math
 import os
 import signal
+import shutil
 import subprocess
 import sys
 
@@ -207,3 +208,78 @@ def test_a_real_scheduler_and_worker_started_from_the_shell(tmp_path, julia_path
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 p.kill()
+
+
+ANIMATED = """version = 1
+[image]
+width = 40
+height = 30
+[camera]
+eye = [0.0, 0.6, 2.6]
+[fractal]
+type = "quat_julia"
+c = [-0.2, 0.6, 0.2, 0.0]
+iterations = 8
+[[light]]
+direction = [1.0, 1.0, 1.0]
+[animation]
+fps = 10
+frames = 5
+shutter = 0.5
+shutter_samples = 2
+[[animation.track]]
+field = "fractal.c"
+keys = [{ frame = 0, value = [-0.2, 0.6, 0.2, 0.0] }, { frame = 4, value = [-0.3, 0.4, 0.3, 0.2] }]
+[animation.orbit]
+degrees = 60
+"""
+
+
+def test_the_animation_on_dask_has_the_bytes_of_marcher_animate(client, tmp_path, marcher_bin):
+    path = tmp_path / "anim.toml"
+    path.write_text(ANIMATED)
+    scene = marcher.Scene.load(path)
+    assert scene.animated and scene.frames == 5 and scene.fps == 10
+    # The Scene round-trips its animation through TOML, dicts and pickling.
+    assert marcher.Scene.from_toml(scene.to_toml()) == scene
+    assert marcher.Scene.from_dict(scene.to_dict()) == scene
+    assert scene.to_dict()["animation"]["shutter_samples"] == 2
+    subprocess.run([marcher_bin, "animate", path, "-o", tmp_path / "cli", "--quiet"], check=True)
+    r = md.render_animation(scene, tmp_path / "dask", client, progress=False)
+    assert r.rendered == [0, 1, 2, 3, 4] and r.skipped == []
+    for n, p in enumerate(r.paths):
+        assert p.read_bytes() == (tmp_path / "cli" / p.name).read_bytes(), f"frame {n}"
+    assert len({p.read_bytes() for p in r.paths}) == 5, "the frames move"
+    # A frame's still scene is an ordinary scene; one removed frame is all a rerun renders.
+    assert not scene.frame(2).animated
+    before = r.paths[0].stat().st_mtime_ns
+    r.paths[3].unlink()
+    again = md.render_animation(scene, tmp_path / "dask", client, progress=False, frames=(0, 4))
+    assert again.rendered == [3] and again.skipped == [0, 1, 2, 4]
+    assert r.paths[0].stat().st_mtime_ns == before
+    assert r.paths[3].read_bytes() == (tmp_path / "cli" / r.paths[3].name).read_bytes()
+    with pytest.raises(ValueError, match="no frame 5"):
+        scene.frame(5)
+    with pytest.raises(marcher.SceneError, match="no \\[animation\\]"):
+        md.render_animation(marcher.Scene.from_toml("version = 1\n"), tmp_path / "x", client)
+
+
+def test_the_animate_command_on_a_local_cluster_encodes_the_video(tmp_path, marcher_bin):
+    if shutil.which("ffprobe") is None:
+        pytest.skip("ffmpeg is not installed here (scripts/test installs it as root)")
+    path = tmp_path / "anim.toml"
+    path.write_text(ANIMATED.replace("frames = 5", "frames = 3"))
+    r = run_module("animate", path, "-o", tmp_path / "frames", "--video", tmp_path / "a.mp4", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "3 rendered, 0 already there" in r.stderr
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries",
+         "stream=nb_read_frames,width,height,r_frame_rate", "-of", "csv=p=0", tmp_path / "a.mp4"],
+        capture_output=True, text=True, check=True,
+    )
+    assert probe.stdout.strip() == "40,30,10/1,3"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(ANIMATED.replace('field = "fractal.c"', 'field = "fractal.cc"'))
+    r = run_module("animate", bad, "-o", tmp_path / "bad", cwd=tmp_path)
+    assert r.returncode == 2 and "bad.toml:" in r.stderr and "animation.track[0].field" in r.stderr
+    assert not (tmp_path / "bad").exists()

@@ -886,6 +886,19 @@ impl Timeline {
             .collect()
     }
 
+    /// The comment that opens the TOML a frame's PNG carries: which frame it is, and its
+    /// motion blur (so a frame rendered with other blur is not taken for this one).
+    pub fn header(&self, frame: u32) -> String {
+        if self.instants(frame).len() > 1 {
+            format!(
+                "# frame {frame} of an animation, with motion blur: the shutter open {} of a frame, {} instants averaged\n",
+                self.shutter, self.shutter_samples
+            )
+        } else {
+            format!("# frame {frame} of an animation\n")
+        }
+    }
+
     /// The scene at `frame` (any real number: fractions are the instants of motion blur):
     /// the scene as written with every track's value there, validated. An error names the
     /// track that set the refused field where one did.

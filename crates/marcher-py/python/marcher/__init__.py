@@ -7,7 +7,10 @@ The package drives the same engine as the ``marcher`` command::
     image = marcher.render(scene, width=320, height=240)   # float32 (H, W, 3), linear
     marcher.save_png("julia.png", image, scene)           # sRGB, scene embedded
 
-``marcher.distributed`` spreads tiles and animation frames over a Dask cluster.
+An animated scene (with an ``[animation]`` table) has ``scene.frames`` frames;
+``scene.frame(n)`` is frame n's still scene and ``marcher.render_frame(scene, n, path)``
+writes it as ``marcher animate`` does. ``marcher.distributed`` spreads tiles and animation
+frames over a Dask cluster.
 """
 
 import os
@@ -51,6 +54,19 @@ def _pyoidn_library() -> Optional[str]:
     return None
 
 
+def render_frame(
+    scene: Scene,
+    frame: int,
+    path: Union[str, "os.PathLike[str]"],
+    threads: Optional[int] = None,
+) -> None:
+    """Renders frame ``frame`` of an animated scene (one with an ``[animation]``) to the
+    PNG ``path``, atomically, with the same bytes as ``marcher render --frame`` and
+    ``marcher animate``: the frame's scene embedded, its motion blur averaged, denoised
+    where the scene asks (with the ``pyoidn`` wheel's library)."""
+    _marcher.render_frame(scene, frame, path, threads, _pyoidn_library())
+
+
 def denoise(image: Any, albedo: Any = None, normal: Any = None) -> "np.ndarray":
     """Denoises a linear-light image of shape (H, W, 3) with Intel Open Image Denoise,
     guided by the first hits' ``albedo`` and ``normal`` (the same shape): pass the dict
@@ -67,4 +83,4 @@ def denoise(image: Any, albedo: Any = None, normal: Any = None) -> "np.ndarray":
     return _marcher.denoise(*arrays, _pyoidn_library())
 
 
-__all__ = ["Scene", "SceneError", "__version__", "denoise", "fractals", "render", "save_png"]
+__all__ = ["Scene", "SceneError", "__version__", "denoise", "fractals", "render", "render_frame", "save_png"]

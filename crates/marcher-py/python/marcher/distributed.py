@@ -1,5 +1,9 @@
 """Rendering on a Dask cluster: large images as tiles, animations as one task per frame.
 
+``render_animation`` renders an animated scene's frames (its ``[animation]`` keyframes)
+exactly as ``marcher animate`` does, byte for byte, then encodes the video with ffmpeg as
+``marcher animate --video`` does; ``render_frames`` sweeps fields of a still scene.
+
 Both functions take ``client=None`` to start a ``LocalCluster`` on this machine (one
 single-threaded worker process per core) and close it afterwards; pass a
 ``distributed.Client``, or a scheduler address such as ``"tcp://host:8786"``, to run on a
@@ -10,6 +14,7 @@ From the shell::
 
     python -m marcher.distributed tiles SCENE -o poster.png --scheduler tcp://HOST:8786
     python -m marcher.distributed frames SCENE --sweep fractal.c[0]=-0.3:0.1 --frames 120 -o frames/
+    python -m marcher.distributed animate SCENE -o frames/ --video flight.mp4
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ import contextlib
 import math
 import os
 import re
+import shutil
+import subprocess
 import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -28,9 +35,9 @@ from typing import Any, Union
 
 import numpy as np
 
-from . import Scene, SceneError, render, save_png
+from . import Scene, SceneError, _marcher, render, render_frame, save_png
 
-__all__ = ["FramesResult", "render_frames", "render_tiles", "sweep_scene", "tiles"]
+__all__ = ["FramesResult", "render_animation", "render_frames", "render_tiles", "sweep_scene", "tiles"]
 
 #: A progress report: ``True`` prints a line on stderr, ``False`` stays quiet, a callable
 #: is called as ``progress(done, total)`` each time a task finishes.
@@ -171,6 +178,101 @@ def render_frames(
                 report(done)
     result.rendered.sort()
     return result
+
+
+def _render_animation_frame(scene: Scene, frame: int, path: str, threads: int | None) -> str:
+    render_frame(scene, frame, path, threads)
+    return path
+
+
+def _frame_digits(frames: int) -> int:
+    """Digits of the frame numbers in file names, as ``marcher animate`` writes them."""
+    return max(5, len(str(frames - 1)))
+
+
+def render_animation(
+    scene: Union[Scene, str, "os.PathLike[str]"],
+    out_dir: str | os.PathLike[str],
+    client: Any = None,
+    *,
+    frames: tuple[int, int] | None = None,
+    threads: int | None = 1,
+    progress: Progress = True,
+    video: str | os.PathLike[str] | None = None,
+) -> FramesResult:
+    """Renders the frames of an animated scene (a ``Scene`` or its file), one Dask task
+    per frame, into ``out_dir`` (created if missing) as ``frame_NNNNN.png``: each frame
+    has the bytes ``marcher animate`` gives it, written atomically with its scene
+    embedded. ``frames = (first, last)`` renders that range (both included). Every
+    frame's scene is checked before anything is sent out. A frame already on disk with
+    this very frame's scene embedded is kept, so a stopped run resumes; tasks lost with a
+    worker are rerun by Dask. ``video`` then encodes the frames with ffmpeg (H.264), as
+    ``marcher animate --video`` does."""
+    if not isinstance(scene, Scene):
+        scene = Scene.load(scene)
+    if not scene.animated:
+        raise SceneError("the scene has no [animation], so it has no frames; render_frames sweeps a still scene")
+    count = scene.frames
+    first, last = frames if frames is not None else (0, count - 1)
+    if not 0 <= first <= last < count:
+        raise ValueError(f"frames: {first}:{last} is not a range of the animation's {count} frames (0 to {count - 1})")
+    ffmpeg = shutil.which("ffmpeg") if video is not None else None
+    if video is not None and ffmpeg is None:
+        raise SceneError("video: the `ffmpeg` program is not on PATH; install it (Debian: apt-get install ffmpeg)")
+    out = Path(out_dir).resolve()
+    digits = _frame_digits(count)
+    numbers = list(range(first, last + 1))
+    paths = [out / f"frame_{n:0{digits}d}.png" for n in numbers]
+    # Every frame's scene, and the text its PNG carries, before anything is written.
+    texts = {n: scene._frame_toml(n) for n in numbers}
+    out.mkdir(parents=True, exist_ok=True)
+    # (A temporary file a killed worker left is removed when its frame is written again.)
+    result = FramesResult(paths=paths)
+    todo = []
+    for n, p in zip(numbers, paths):
+        try:
+            kept = p.is_file() and _marcher.embedded_scene(p) == texts[n]
+        except SceneError:
+            kept = False
+        (result.skipped if kept else todo).append(n)
+    if todo:
+        with _client(client) as c:
+            from distributed import as_completed
+
+            futures = {
+                c.submit(
+                    _render_animation_frame, scene, n, str(paths[n - first]), threads,
+                    pure=False, retries=TASK_RETRIES,
+                ): n
+                for n in todo
+            }
+            report = _reporter(progress, "frames", len(todo))
+            for done, fut in enumerate(as_completed(futures), 1):
+                fut.result()
+                result.rendered.append(futures[fut])
+                report(done)
+    result.rendered.sort()
+    if video is not None:
+        assert ffmpeg is not None
+        _encode_video(ffmpeg, out, first, len(numbers), scene.fps or 30.0, digits, Path(video))
+    return result
+
+
+def _encode_video(ffmpeg: str, folder: Path, first: int, count: int, fps: float, digits: int, video: Path) -> None:
+    """The frames as H.264 video through ffmpeg, into a temporary sibling renamed into
+    place: the arguments ``marcher animate --video`` passes."""
+    temp = video.with_name(f".{video.name}.{os.getpid()}.tmp{video.suffix}")
+    command = [
+        ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", f"{fps:g}",
+        "-start_number", str(first), "-i", str(folder / f"frame_%0{digits}d.png"),
+        "-frames:v", str(count), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+        "-c:v", "libx264", "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(temp),
+    ]
+    done = subprocess.run(command, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+    if done.returncode != 0:
+        temp.unlink(missing_ok=True)
+        raise OSError(f"{video}: ffmpeg failed ({done.returncode}): {done.stderr.strip()}")
+    os.replace(temp, video)
 
 
 def _t(i: int, frames: int) -> float:
@@ -337,7 +439,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="a field moving from START to END, e.g. fractal.c[0]=-0.3:0.1 (repeatable)",
     )
     f.add_argument("--orbit", type=float, help="turn the camera this many degrees about the target")
+    a = sub.add_parser("animate", help="an animated scene's frames, one task per frame")
+    a.add_argument("scene", help="the animated scene: TOML with an [animation] table")
+    a.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
+    a.add_argument("-o", "--output", required=True, help="folder for frame_NNNNN.png")
+    a.add_argument("--frames", help="A:B renders frames A to B (both included)")
+    a.add_argument("--video", help="then encode the frames as H.264 video with ffmpeg")
+    a.add_argument("--quiet", action="store_true", help="no progress")
     args = ap.parse_args(argv)
+    if args.command == "animate":
+        return _animate(args)
     try:
         scene = _with_image(Scene.load(args.scene), args.width, args.height, args.samples)
         progress = not args.quiet
@@ -362,6 +473,30 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"{args.output}: {len(r.rendered)} frames rendered, {len(r.skipped)} already there",
                     file=sys.stderr,
                 )
+    except (SceneError, ValueError) as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _animate(args: argparse.Namespace) -> int:
+    """``python -m marcher.distributed animate``."""
+    try:
+        scene = Scene.load(args.scene)
+        frames = None
+        if args.frames:
+            a, colon, b = args.frames.partition(":")
+            try:
+                frames = (int(a) if a else 0, int(b) if colon and b else (scene.frames - 1 if colon else int(a)))
+            except ValueError:
+                raise SceneError(f"--frames {args.frames}: expected A:B, A:, :B or N") from None
+        r = render_animation(scene, args.output, args.scheduler, frames=frames,
+                             progress=not args.quiet, video=args.video)
+        if not args.quiet:
+            print(f"{args.output}: {len(r.rendered)} rendered, {len(r.skipped)} already there", file=sys.stderr)
     except (SceneError, ValueError) as e:
         print(f"marcher: {e}", file=sys.stderr)
         return 2
