@@ -28,8 +28,17 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
     let mut files = Vec::new();
     scene_files(&common::repo().join("scenes"), &mut files);
     assert!(files.len() >= 2, "scenes found: {files:?}");
+    // An animated preset also shows its last frame.
+    let mut scenes = Vec::new();
     for f in files {
-        let mut s = marcher_scene::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        let loaded = marcher_scene::load_with_notes(&f).unwrap_or_else(|e| panic!("{e}"));
+        if let Some(t) = &loaded.timeline {
+            let last = t.scene_at((t.frames() - 1) as f64).unwrap();
+            scenes.push((f.with_extension("toml (last frame)"), last));
+        }
+        scenes.push((f, loaded.scene));
+    }
+    for (f, mut s) in scenes {
         s.image.width = 40;
         s.image.height = 30;
         s.image.samples = 1;
