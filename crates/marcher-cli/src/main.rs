@@ -754,12 +754,12 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         Some(p) => Some(p),
         None => marcher_view::files::scenes_dir().map(|d| d.join("julia.toml")),
     };
-    let (scene, path_is_toml, warnings) = match &path {
+    let (scene, animation, path_is_toml, warnings) = match &path {
         Some(p) => {
             let o = marcher_view::files::open(p).map_err(bad_input)?;
-            (o.scene, o.is_toml, o.warnings)
+            (o.scene, o.animation, o.is_toml, o.warnings)
         }
-        None => (marcher_core::Scene::default(), false, Vec::new()),
+        None => (marcher_core::Scene::default(), None, false, Vec::new()),
     };
     let mut scene = scene;
     scene.image.width = args.width.unwrap_or(scene.image.width);
@@ -780,6 +780,7 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
     }
     marcher_view::run(marcher_view::ViewOptions {
         scene,
+        animation,
         path,
         path_is_toml,
         warnings,

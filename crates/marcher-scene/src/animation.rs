@@ -449,6 +449,16 @@ fn set(table: &mut toml::Table, path: &[Step], value: toml::Value) {
     }
 }
 
+/// The value of `field` (a track's path) in `scene` as its file would write it; `None`
+/// where the field is left out (an unset optional field). An error says why the path
+/// names no field.
+pub fn field_value(scene: &Scene, field: &str) -> Result<Option<toml::Value>, String> {
+    let table = toml::Table::try_from(scene).map_err(|e| e.to_string())?;
+    let path =
+        parse_path(field.trim()).ok_or_else(|| format!("`{field}` is not a field's path"))?;
+    Ok(lookup(&table, &path, field)?.cloned())
+}
+
 /// Fields no track may set, and why.
 fn fixed(field: &str) -> Option<&'static str> {
     match field {

@@ -7,6 +7,7 @@
 use crate::dialogs::{Dialog, Dialogs, ExportState, Pending};
 use crate::document::Document;
 use crate::picture::PreviewState;
+use crate::timeline::{self, TimelineState};
 use crate::{ViewOptions, bench, files, panel};
 use eframe::egui::{self, Color32, Vec2};
 use std::path::{Path, PathBuf};
@@ -52,6 +53,8 @@ pub(crate) struct ViewerApp {
     window_title: String,
     /// Frames left in which the window is resized so the picture gets the scene's size.
     fit_frames: u32,
+    /// The timeline panel: playing, the field to key, the key selected.
+    pub(crate) timeline: TimelineState,
 }
 
 /// Prints `marcher-view: <line>` on stderr when `enabled`.
@@ -83,7 +86,7 @@ impl ViewerApp {
             .unwrap_or_else(|| PathBuf::from("."));
         let export_size = (opts.scene.image.width, opts.scene.image.height);
         let mut app = ViewerApp {
-            doc: Document::new(opts.scene, opts.path, opts.path_is_toml),
+            doc: Document::animated(opts.scene, opts.animation, opts.path, opts.path_is_toml),
             preview: PreviewState::new(move || ctx.request_repaint()),
             export: ExportState::new(export_size),
             dialogs: Dialogs::new(start_dir),
@@ -103,6 +106,7 @@ impl ViewerApp {
             quitting: false,
             window_title: String::new(),
             fit_frames: if opts.bench { 0 } else { 4 },
+            timeline: TimelineState::default(),
         };
         for w in opts.warnings {
             app.say(w, false);
@@ -167,7 +171,7 @@ impl ViewerApp {
 
     /// Copies the scene, as TOML, to the clipboard.
     pub(crate) fn copy_toml(&mut self) {
-        let text = marcher_scene::to_toml_string(&self.doc.scene);
+        let text = files::scene_toml(&self.doc.scene, self.doc.animation.as_ref());
         if self.clipboard.is_none() {
             match arboard::Clipboard::new() {
                 Ok(c) => self.clipboard = Some(c),
@@ -391,6 +395,13 @@ impl ViewerApp {
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status(ui));
         if self.bench.is_none() {
+            egui::Panel::bottom("timeline").show(ui, |ui| {
+                if let Some(e) = timeline::timeline_panel(ui, &mut self.doc, &mut self.timeline) {
+                    self.say(e, true);
+                }
+            });
+        }
+        if self.bench.is_none() {
             // Exactly this wide, so the first window (`window_size`) fits the picture
             // before any frame is drawn: a panel sized by its content came out a few
             // points narrower or wider than any constant.
@@ -414,7 +425,13 @@ impl ViewerApp {
         self.bench_step(&ctx);
         let settled = !ctx.input(|i| i.pointer.any_down());
         self.doc.history.observe(&self.doc.scene, settled);
-        self.preview.request(&self.doc.scene);
+        if timeline::play_step(&mut self.doc, &mut self.timeline, Instant::now()) {
+            log_line(self.log, || format!("timeline: frame {}", self.doc.frame));
+        }
+        if self.timeline.playing.is_some() {
+            ctx.request_repaint_after(Duration::from_millis(10));
+        }
+        self.preview.request(&timeline::shown(&self.doc));
         self.preview.previewer.tick();
         if self.preview.previewer.busy() {
             ctx.request_repaint_after(Duration::from_millis(30));
@@ -475,6 +492,7 @@ mod tests {
                 ctx.clone(),
                 ViewOptions {
                     scene,
+                    animation: None,
                     path_is_toml: path.is_some(),
                     path,
                     warnings: Vec::new(),
@@ -549,6 +567,28 @@ mod tests {
             h.app.preview.hover_depth
         );
         assert!(!h.app.doc.dirty(), "looking is no change");
+    }
+
+    #[test]
+    fn an_animated_preset_opens_at_frame_0_and_plays_its_orbit_in_the_picture() {
+        let mut h = Harness::new(small_scene(), None);
+        let preset = files::scenes_dir().unwrap().join("anim_julia_morph.toml");
+        h.app.open(preset, false);
+        assert_eq!(h.app.doc.animation.as_ref().unwrap().frames, Some(96));
+        assert_eq!(h.app.doc.frame, 0);
+        h.frame();
+        let first = h.app.preview.request_id;
+        let eye = timeline::shown(&h.app.doc).camera.eye;
+        h.app.timeline.playing = Some(Instant::now() - Duration::from_secs(1));
+        h.frame();
+        assert_eq!(h.app.doc.frame, 1, "one frame on");
+        assert_ne!(
+            timeline::shown(&h.app.doc).camera.eye,
+            eye,
+            "the orbit turns"
+        );
+        assert_ne!(h.app.preview.request_id, first, "the picture follows");
+        assert!(!h.app.doc.dirty(), "playing is no change");
     }
 
     #[test]

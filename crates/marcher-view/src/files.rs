@@ -3,6 +3,7 @@
 
 use eframe::egui::{self, Ui};
 use marcher_core::Scene;
+use marcher_scene::animation::Animation;
 use std::path::{Path, PathBuf};
 
 /// A scene read from a file.
@@ -10,6 +11,8 @@ use std::path::{Path, PathBuf};
 pub struct Opened {
     /// The scene.
     pub scene: Scene,
+    /// Its `[animation]`, where it has one.
+    pub animation: Option<Animation>,
     /// Where it came from.
     pub path: PathBuf,
     /// Whether saving may write back to `path` (it is a TOML scene file, not the seed's
@@ -24,6 +27,7 @@ pub struct Opened {
 pub fn open(path: &Path) -> Result<Opened, String> {
     let loaded = marcher_scene::load_with_notes(path).map_err(|e| e.to_string())?;
     Ok(Opened {
+        animation: loaded.timeline.as_ref().map(|t| t.animation().clone()),
         scene: loaded.scene,
         path: path.to_path_buf(),
         is_toml: loaded.format == marcher_scene::Format::Toml,
@@ -31,9 +35,19 @@ pub fn open(path: &Path) -> Result<Opened, String> {
     })
 }
 
-/// Writes the scene as complete TOML, through a temporary file renamed into place.
-pub fn save_toml(scene: &Scene, path: &Path) -> Result<(), String> {
+/// The scene as complete TOML, followed by its animation where it has one.
+pub fn scene_toml(scene: &Scene, animation: Option<&Animation>) -> String {
     let text = marcher_scene::to_toml_string(scene);
+    match animation {
+        Some(a) => format!("{text}\n{}", marcher_scene::animation::to_toml(a)),
+        None => text,
+    }
+}
+
+/// Writes the scene (and its animation) as complete TOML, through a temporary file renamed
+/// into place.
+pub fn save_toml(scene: &Scene, animation: Option<&Animation>, path: &Path) -> Result<(), String> {
+    let text = scene_toml(scene, animation);
     marcher_render::write_bytes_atomically(path, text.as_bytes())
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
@@ -241,7 +255,7 @@ mod tests {
         for rel in presets {
             let opened = open(&dir.join(&rel)).unwrap_or_else(|e| panic!("{e}"));
             let saved = out.join("saved.toml");
-            save_toml(&opened.scene, &saved).unwrap();
+            save_toml(&opened.scene, opened.animation.as_ref(), &saved).unwrap();
             let again = open(&saved).unwrap();
             assert!(again.is_toml);
             assert_eq!(again.scene, opened.scene, "{}", rel.display());
@@ -284,7 +298,7 @@ mod tests {
         );
         let e = open(&out.join("missing.toml")).unwrap_err();
         assert!(e.contains("missing.toml"), "{e}");
-        let e = save_toml(&Scene::default(), &out.join("no/such/dir/x.toml")).unwrap_err();
+        let e = save_toml(&Scene::default(), None, &out.join("no/such/dir/x.toml")).unwrap_err();
         assert!(e.contains("cannot write"), "{e}");
         std::fs::remove_dir_all(out).unwrap();
     }

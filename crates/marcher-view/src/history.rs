@@ -45,6 +45,12 @@ impl History {
         }
     }
 
+    /// Takes `current` as where the history stands, without a step (the timeline moved to
+    /// another frame: not an edit).
+    pub fn moved_to(&mut self, current: &Scene) {
+        self.committed = current.clone();
+    }
+
     /// Whether there is a step to undo.
     pub fn can_undo(&self) -> bool {
         !self.undo.is_empty()

@@ -19,6 +19,7 @@ mod input;
 pub mod panel;
 mod picture;
 pub mod preview;
+mod timeline;
 
 use marcher_core::Scene;
 use std::path::PathBuf;
@@ -29,6 +30,8 @@ use std::sync::atomic::{AtomicU32, Ordering};
 pub struct ViewOptions {
     /// The scene shown first.
     pub scene: Scene,
+    /// Its `[animation]`, where it has one (the timeline shows it).
+    pub animation: Option<marcher_scene::animation::Animation>,
     /// The file it came from, if any.
     pub path: Option<PathBuf>,
     /// Whether that file is TOML (so Save may write back to it).
