@@ -583,3 +583,29 @@ fn a_failing_row_sink_or_a_cancel_stops_the_render_and_writes_nothing() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn motion_blur_is_the_mean_of_its_instants_in_order() {
+    let a = small_julia();
+    let mut b = a.clone();
+    b.camera.eye[0] += 0.4;
+    let opts = RenderOptions {
+        aovs: true,
+        ..Default::default()
+    };
+    let fa = marcher_render::render(&a, &opts).unwrap();
+    let fb = marcher_render::render(&b, &opts).unwrap();
+    let blurred = marcher_render::render_blurred(&[a.clone(), b.clone()], &opts).unwrap();
+    let mut moved = 0;
+    for ((m, x), y) in blurred.color.iter().zip(&fa.color).zip(&fb.color) {
+        for k in 0..3 {
+            assert_eq!(m[k], (x[k] + y[k]) / 2.0);
+        }
+        moved += usize::from(x != y);
+    }
+    assert!(moved > 100, "the instants differ ({moved} pixels), so the test can fail");
+    // The AOVs are the middle instant's (the second of two), and one instant is the plain render.
+    assert_eq!(blurred.aovs.unwrap().depth, fb.aovs.unwrap().depth);
+    let one = marcher_render::render_blurred(std::slice::from_ref(&a), &opts).unwrap();
+    assert_eq!(one.color, fa.color);
+}
