@@ -161,23 +161,30 @@ def render_frames(
             result.skipped.append(i)
         else:
             todo.append(i)
-    if todo:
-        with _client(client) as c:
-            from distributed import as_completed
-
-            futures = {
-                c.submit(
-                    _render_frame, scenes[i], str(paths[i]), threads, pure=False, retries=TASK_RETRIES
-                ): i
-                for i in todo
-            }
-            report = _reporter(progress, "frames", len(todo))
-            for done, fut in enumerate(as_completed(futures), 1):
-                fut.result()
-                result.rendered.append(futures[fut])
-                report(done)
-    result.rendered.sort()
+    tasks = {i: (_render_frame, scenes[i], str(paths[i]), threads) for i in todo}
+    result.rendered = _run_frames(client, tasks, progress)
     return result
+
+
+def _run_frames(client: Any, tasks: dict[int, tuple[Any, ...]], progress: Progress) -> list[int]:
+    """Runs one Dask task per frame (``frame: (function, *arguments)``), retried where it
+    raised, and returns the frames done, in order."""
+    if not tasks:
+        return []
+    done_frames = []
+    with _client(client) as c:
+        from distributed import as_completed
+
+        futures = {
+            c.submit(fn, *args, pure=False, retries=TASK_RETRIES): frame
+            for frame, (fn, *args) in tasks.items()
+        }
+        report = _reporter(progress, "frames", len(tasks))
+        for done, fut in enumerate(as_completed(futures), 1):
+            fut.result()
+            done_frames.append(futures[fut])
+            report(done)
+    return sorted(done_frames)
 
 
 def _render_animation_frame(scene: Scene, frame: int, path: str, threads: int | None) -> str:
@@ -235,23 +242,8 @@ def render_animation(
         except SceneError:
             kept = False
         (result.skipped if kept else todo).append(n)
-    if todo:
-        with _client(client) as c:
-            from distributed import as_completed
-
-            futures = {
-                c.submit(
-                    _render_animation_frame, scene, n, str(paths[n - first]), threads,
-                    pure=False, retries=TASK_RETRIES,
-                ): n
-                for n in todo
-            }
-            report = _reporter(progress, "frames", len(todo))
-            for done, fut in enumerate(as_completed(futures), 1):
-                fut.result()
-                result.rendered.append(futures[fut])
-                report(done)
-    result.rendered.sort()
+    tasks = {n: (_render_animation_frame, scene, n, str(paths[n - first]), threads) for n in todo}
+    result.rendered = _run_frames(client, tasks, progress)
     if video is not None:
         assert ffmpeg is not None
         _encode_video(ffmpeg, out, first, len(numbers), scene.fps or 30.0, digits, Path(video))
