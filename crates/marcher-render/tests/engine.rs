@@ -603,7 +603,10 @@ fn motion_blur_is_the_mean_of_its_instants_in_order() {
         }
         moved += usize::from(x != y);
     }
-    assert!(moved > 100, "the instants differ ({moved} pixels), so the test can fail");
+    assert!(
+        moved > 100,
+        "the instants differ ({moved} pixels), so the test can fail"
+    );
     // The AOVs are the middle instant's (the second of two), and one instant is the plain render.
     assert_eq!(blurred.aovs.unwrap().depth, fb.aovs.unwrap().depth);
     let one = marcher_render::render_blurred(std::slice::from_ref(&a), &opts).unwrap();
