@@ -18,6 +18,9 @@ use std::time::{Duration, Instant};
 pub const PANEL_WIDTH: f32 = 360.0;
 /// Height of the menu bar and the status line together, in points.
 pub const BARS_HEIGHT: f32 = 64.0;
+/// About the timeline's height (a row of controls and a row per track), added to a first
+/// window for an animated scene.
+pub const TIMELINE_HEIGHT: f32 = 90.0;
 
 /// The state of `--bench`.
 struct Bench {
@@ -221,6 +224,14 @@ impl ViewerApp {
                 {
                     doc.history.redo(&mut doc.scene);
                 }
+                ui.separator();
+                if ui
+                    .add_enabled(doc.animation.is_none(), egui::Button::new("Animate"))
+                    .on_hover_text("Give the scene an [animation] of 48 frames at 24 fps and show the timeline, to key its fields and camera")
+                    .clicked()
+                {
+                    timeline::animate(doc);
+                }
             });
             ui.menu_button("View", |ui| {
                 if ui.button("Reset camera  (R)").clicked() {
@@ -394,7 +405,8 @@ impl ViewerApp {
 
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status(ui));
-        if self.bench.is_none() {
+        // The timeline shows for an animated scene (Edit › Animate makes one).
+        if self.bench.is_none() && self.doc.animation.is_some() {
             egui::Panel::bottom("timeline").show(ui, |ui| {
                 if let Some(e) = timeline::timeline_panel(ui, &mut self.doc, &mut self.timeline) {
                     self.say(e, true);

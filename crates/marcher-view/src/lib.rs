@@ -62,11 +62,17 @@ pub fn picture_size(width: u32, height: u32) -> [f32; 2] {
 }
 
 /// The window's first inner size for a picture of `width`×`height` pixels beside the
-/// panel (corrected once the panels are drawn).
-pub fn window_size(width: u32, height: u32, bench: bool) -> [f32; 2] {
+/// panel, with the timeline below it for an `animated` scene (corrected once the panels
+/// are drawn).
+pub fn window_size(width: u32, height: u32, bench: bool, animated: bool) -> [f32; 2] {
     let panel = if bench { 0.0 } else { app::PANEL_WIDTH };
+    let timeline = if animated && !bench {
+        app::TIMELINE_HEIGHT
+    } else {
+        0.0
+    };
     let [w, h] = picture_size(width, height);
-    [w + panel, h + app::BARS_HEIGHT]
+    [w + panel, h + app::BARS_HEIGHT + timeline]
 }
 
 /// Opens the window and runs until it is closed.
@@ -80,7 +86,12 @@ pub fn window_size(width: u32, height: u32, bench: bool) -> [f32; 2] {
 /// abort (status 134 in release builds); every other panic goes to the hook in place
 /// before.
 pub fn run(opts: ViewOptions) -> Result<(), ViewError> {
-    let size = window_size(opts.scene.image.width, opts.scene.image.height, opts.bench);
+    let size = window_size(
+        opts.scene.image.width,
+        opts.scene.image.height,
+        opts.bench,
+        opts.animation.is_some(),
+    );
     let native = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
             .with_title("Marcher")

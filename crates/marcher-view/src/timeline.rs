@@ -299,6 +299,17 @@ pub(crate) fn play_step(doc: &mut Document, state: &mut TimelineState, now: Inst
     }
 }
 
+/// Gives a still scene an animation to key: 48 frames at 24 fps, no tracks yet.
+pub(crate) fn animate(doc: &mut Document) {
+    if doc.animation.is_none() {
+        doc.animation = Some(Animation {
+            fps: 24.0,
+            frames: Some(48),
+            ..Animation::default()
+        });
+    }
+}
+
 /// The timeline panel. Returns a message for the status line where an action failed.
 pub(crate) fn timeline_panel(
     ui: &mut Ui,
@@ -312,20 +323,6 @@ pub(crate) fn timeline_panel(
         }
     };
     if doc.animation.is_none() {
-        ui.horizontal(|ui| {
-            ui.label("Timeline");
-            if ui
-                .button("Animate")
-                .on_hover_text("Give the scene an [animation] of 48 frames at 24 fps, to key its fields and camera")
-                .clicked()
-            {
-                doc.animation = Some(Animation {
-                    fps: 24.0,
-                    frames: Some(48),
-                    ..Animation::default()
-                });
-            }
-        });
         return failed;
     }
     let valid = timeline(doc);
@@ -602,6 +599,17 @@ mod tests {
             "frame 7 of the saved file is the frame shown"
         );
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn animate_gives_a_still_scene_a_timeline_to_key() {
+        let mut doc = doc_of("version = 1\n");
+        animate(&mut doc);
+        assert_eq!(doc.animation.as_ref().unwrap().frames, Some(48));
+        assert!(doc.dirty(), "an animation is a change to save");
+        key_field(&mut doc, "camera.fov_y_deg").unwrap();
+        go_to(&mut doc, 30).unwrap();
+        assert_eq!(doc.frame, 30, "one key holds while the second is found");
     }
 
     #[test]
