@@ -28,17 +28,18 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
     let mut files = Vec::new();
     scene_files(&common::repo().join("scenes"), &mut files);
     assert!(files.len() >= 2, "scenes found: {files:?}");
-    // An animated preset also shows its last frame.
+    // An animated preset also shows its last frame (which may fill the picture: a flight
+    // ends close to the surface).
     let mut scenes = Vec::new();
     for f in files {
         let loaded = marcher_scene::load_with_notes(&f).unwrap_or_else(|e| panic!("{e}"));
         if let Some(t) = &loaded.timeline {
             let last = t.scene_at((t.frames() - 1) as f64).unwrap();
-            scenes.push((f.with_extension("toml (last frame)"), last));
+            scenes.push((f.with_extension("toml (last frame)"), last, true));
         }
-        scenes.push((f, loaded.scene));
+        scenes.push((f, loaded.scene, false));
     }
-    for (f, mut s) in scenes {
+    for (f, mut s, last_frame) in scenes {
         s.image.width = 40;
         s.image.height = 30;
         s.image.samples = 1;
@@ -63,7 +64,7 @@ fn every_shipped_scene_renders_tiny_finite_and_not_all_background() {
         } else {
             let cover = film.coverage().unwrap();
             assert!(
-                cover > 0.02 && cover < 0.98,
+                cover > 0.02 && (cover < 0.98 || last_frame),
                 "{}: {:.1} % of rays hit",
                 f.display(),
                 100.0 * cover
