@@ -28,6 +28,9 @@ use serde::{Deserialize, Serialize};
 pub const MAX_FRAMES: u32 = 1_000_000;
 /// Most tracks an animation may have.
 pub const MAX_TRACKS: usize = 1024;
+/// Most keys an animation may have, its tracks' and the camera's together (each key's
+/// scene is read and checked when the file is read).
+pub const MAX_KEYS: usize = 10_000;
 /// Most sub-frames a frame's motion blur may average.
 pub const MAX_SHUTTER_SAMPLES: u32 = 64;
 
@@ -510,6 +513,14 @@ impl Timeline {
                     "has {} tracks; at most {MAX_TRACKS} are allowed",
                     a.tracks.len()
                 ),
+            );
+        }
+        let keys = a.tracks.iter().map(|t| t.keys.len()).sum::<usize>()
+            + a.camera.as_ref().map_or(0, |c| c.keys.len());
+        if keys > MAX_KEYS {
+            return fail(
+                "animation",
+                format!("has {keys} keys; at most {MAX_KEYS} are allowed"),
             );
         }
         let base = toml::Table::try_from(scene).expect("a scene always serialises");
