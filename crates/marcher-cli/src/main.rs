@@ -72,7 +72,7 @@ struct ViewArgs {
     bench: bool,
 }
 
-#[derive(clap::Args, Clone)]
+#[derive(clap::Args)]
 struct RenderArgs {
     /// The scene file: TOML, or a PNG with an embedded scene.
     scene: PathBuf,
@@ -283,12 +283,10 @@ fn convert(input: &Path, output: &Path, frame: Option<u32>) -> Result<(), Failur
                 &format!("frame {n} of {}", shown(input)),
             )
         }
-        (None, Some(timeline)) => format!(
-            "{}\n{}",
+        (None, timeline) => marcher_scene::animation::with_animation(
             marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input)),
-            marcher_scene::animation::to_toml(timeline.animation())
+            timeline.as_ref().map(|t| t.animation()),
         ),
-        (None, None) => marcher_scene::legacy::to_commented_toml(&loaded.scene, &shown(input)),
     };
     let written = marcher_render::output::stage(&target, None, |w| {
         std::io::Write::write_all(w, text.as_bytes())

@@ -160,14 +160,10 @@ impl PyScene {
     /// The complete scene as TOML (every field written); `from_toml` reads it back to an
     /// equal scene.
     fn to_toml(&self) -> String {
-        let scene = marcher_scene::to_toml_string(&self.inner);
-        match &self.timeline {
-            None => scene,
-            Some(t) => format!(
-                "{scene}\n{}",
-                marcher_scene::animation::to_toml(t.animation())
-            ),
-        }
+        marcher_scene::animation::with_animation(
+            marcher_scene::to_toml_string(&self.inner),
+            self.timeline.as_ref().map(|t| t.animation()),
+        )
     }
 
     /// The complete scene as a dict of the TOML schema; `from_dict` reads it back to an

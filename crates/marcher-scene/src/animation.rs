@@ -204,6 +204,15 @@ pub fn to_toml(animation: &Animation) -> String {
     toml::to_string(&Wrapper { animation }).expect("an animation always serialises")
 }
 
+/// A scene's TOML `text` followed by its `[animation]`, where it has one: the animated
+/// scene's file.
+pub fn with_animation(text: String, animation: Option<&Animation>) -> String {
+    match animation {
+        Some(a) => format!("{text}\n{}", to_toml(a)),
+        None => text,
+    }
+}
+
 /// One step of a field's path.
 #[derive(Clone, Debug, PartialEq)]
 enum Step {

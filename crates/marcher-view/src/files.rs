@@ -37,11 +37,7 @@ pub fn open(path: &Path) -> Result<Opened, String> {
 
 /// The scene as complete TOML, followed by its animation where it has one.
 pub fn scene_toml(scene: &Scene, animation: Option<&Animation>) -> String {
-    let text = marcher_scene::to_toml_string(scene);
-    match animation {
-        Some(a) => format!("{text}\n{}", marcher_scene::animation::to_toml(a)),
-        None => text,
-    }
+    marcher_scene::animation::with_animation(marcher_scene::to_toml_string(scene), animation)
 }
 
 /// Writes the scene (and its animation) as complete TOML, through a temporary file renamed
