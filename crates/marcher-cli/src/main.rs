@@ -1,6 +1,7 @@
 //! The `marcher` command: render scenes to images, animate them, list the formulas.
 
 mod animate;
+mod mesh;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -30,6 +31,9 @@ enum Command {
     Render(RenderArgs),
     /// Render an animated scene's frames to numbered PNGs, and to a video or a GIF.
     Animate(animate::AnimateArgs),
+    /// Mesh a scene's surface for printing or modelling: a closed, manifold triangle mesh
+    /// as PLY, OBJ, STL or glTF binary, made a layer of the grid at a time.
+    Mesh(mesh::MeshArgs),
     /// Explore a scene live in a window: orbit, pan, zoom and fly around it, tune its
     /// parameters, save it, export a PNG.
     View(ViewArgs),
@@ -192,6 +196,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(args, started),
         Command::Animate(args) => animate::animate(args),
+        Command::Mesh(args) => mesh::mesh(args),
         Command::View(args) => view(args),
         Command::List => {
             list();
