@@ -3,6 +3,8 @@
 //! `marcher` command. No rendering logic lives here: it converts, releases the GIL, and
 //! calls `marcher-scene` and `marcher-render`.
 
+mod mesh;
+
 use marcher_core::Scene as CoreScene;
 use marcher_core::fractal::DeKind;
 use marcher_core::fractal::hybrid::steps::{STEPS, Step};
@@ -297,29 +299,19 @@ impl PyScene {
     }
 }
 
-/// Renders on a worker thread without the GIL, checking for Ctrl-C (and any other signal
-/// handler's exception) every 20 ms; a raised exception cancels the render. Several
-/// scenes are the instants of a frame's motion blur, averaged.
-fn render_cancellable(
+/// Runs `work` on a thread of its own with the GIL released, checking for signals every
+/// 20 ms: on Ctrl-C the flag `work` was given is set, `work` is waited for (it stops at its
+/// next check of the flag) and the signal's exception is raised.
+pub(crate) fn cancellable<R: Send>(
     py: Python<'_>,
-    scenes: &[CoreScene],
-    threads: Option<usize>,
-    aovs: bool,
-    region: Option<Region>,
-) -> PyResult<Film> {
+    work: impl FnOnce(&AtomicBool) -> R + Send,
+) -> PyResult<R> {
     let cancel = AtomicBool::new(false);
-    let result = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel();
         let cancel = &cancel;
         s.spawn(move || {
-            let opts = RenderOptions {
-                threads,
-                aovs,
-                cancel: Some(cancel),
-                region,
-                ..Default::default()
-            };
-            let _ = tx.send(marcher_render::render_blurred(scenes, &opts));
+            let _ = tx.send(work(cancel));
         });
         let mut rx = rx;
         loop {
@@ -334,16 +326,36 @@ fn render_cancellable(
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if let Err(e) = py.check_signals() {
                         cancel.store(true, Ordering::Relaxed);
-                        // The worker sees the flag at its next row and stops.
                         let _ = py.detach(move || rx.recv());
                         return Err(e);
                     }
                 }
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    return Err(PyRuntimeError::new_err("the render thread stopped"));
+                    return Err(PyRuntimeError::new_err("the worker thread stopped"));
                 }
             }
         }
+    })
+}
+
+/// Renders `scenes` (the instants of one frame, averaged) with the GIL released, stopping
+/// at the next row on Ctrl-C.
+fn render_cancellable(
+    py: Python<'_>,
+    scenes: &[CoreScene],
+    threads: Option<usize>,
+    aovs: bool,
+    region: Option<Region>,
+) -> PyResult<Film> {
+    let result = cancellable(py, |cancel| {
+        let opts = RenderOptions {
+            threads,
+            aovs,
+            cancel: Some(cancel),
+            region,
+            ..Default::default()
+        };
+        marcher_render::render_blurred(scenes, &opts)
     })?;
     result.map_err(|e| match e {
         RenderError::TooLarge { .. } | RenderError::BadRegion { .. } => {
@@ -754,6 +766,10 @@ fn _marcher(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     m.add_function(wrap_pyfunction!(fractals, m)?)?;
     m.add_function(wrap_pyfunction!(denoise, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::mesh_layers, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::_mesh_part, m)?)?;
+    m.add_function(wrap_pyfunction!(mesh::save_mesh, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

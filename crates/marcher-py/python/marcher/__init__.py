@@ -9,8 +9,10 @@ The package drives the same engine as the ``marcher`` command::
 
 An animated scene (with an ``[animation]`` table) has ``scene.frames`` frames;
 ``scene.frame(n)`` is frame n's still scene and ``marcher.render_frame(scene, n, path)``
-writes it as ``marcher animate`` does. ``marcher.distributed`` spreads tiles and animation
-frames over a Dask cluster.
+writes it as ``marcher animate`` does. ``marcher.mesh(scene, resolution)`` gives the
+scene's surface as numpy arrays and ``marcher.save_mesh`` writes them as PLY, OBJ, STL or
+glTF. ``marcher.distributed`` spreads tiles, animation frames and mesh slabs over a Dask
+cluster.
 """
 
 import os
@@ -19,7 +21,7 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from . import _marcher
-from ._marcher import Scene, SceneError, __version__, fractals, render
+from ._marcher import Scene, SceneError, __version__, fractals, mesh, mesh_layers, render, save_mesh
 
 
 def save_png(
@@ -83,4 +85,16 @@ def denoise(image: Any, albedo: Any = None, normal: Any = None) -> "np.ndarray":
     return _marcher.denoise(*arrays, _pyoidn_library())
 
 
-__all__ = ["Scene", "SceneError", "__version__", "denoise", "fractals", "render", "render_frame", "save_png"]
+__all__ = [
+    "Scene",
+    "SceneError",
+    "__version__",
+    "denoise",
+    "fractals",
+    "mesh",
+    "mesh_layers",
+    "render",
+    "render_frame",
+    "save_mesh",
+    "save_png",
+]

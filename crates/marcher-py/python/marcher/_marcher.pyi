@@ -89,3 +89,41 @@ def denoise(
     normal: np.ndarray,
     library: Optional[str] = ...,
 ) -> np.ndarray: ...
+def mesh(
+    scene: Scene,
+    resolution: int = 256,
+    bounds: tuple[float, float, float, float, float, float] | None = None,
+    level: float | None = None,
+    min_size: float | None = None,
+    decimate: int | None = None,
+    threads: int | None = None,
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """The scene's surface as (vertices, faces, normals, colours): float32 (V, 3) positions,
+    uint32 (F, 3) triangles (counter-clockwise from outside), float32 unit normals and
+    float32 linear colours."""
+def mesh_layers(
+    scene: Scene,
+    resolution: int = 256,
+    bounds: tuple[float, float, float, float, float, float] | None = None,
+    level: float | None = None,
+) -> tuple[int, float]:
+    """The layers (cells along z) of the scene's mesh grid, and the iso level used."""
+def _mesh_part(
+    scene: Scene,
+    resolution: int,
+    start: int,
+    end: int,
+    bounds: tuple[float, float, float, float, float, float] | None = None,
+    level: float | None = None,
+    threads: int | None = None,
+) -> tuple[
+    npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32], npt.NDArray[np.float32], int, int
+]: ...
+def save_mesh(
+    path: str | os.PathLike[str],
+    vertices: npt.NDArray[np.float32],
+    faces: npt.NDArray[np.uint32],
+    normals: npt.NDArray[np.float32] | None = None,
+    colours: npt.NDArray[np.float32] | None = None,
+) -> None:
+    """Writes a mesh atomically as .ply, .obj, .stl or .glb (by the extension)."""

@@ -35,9 +35,9 @@ from typing import Any, Union
 
 import numpy as np
 
-from . import Scene, SceneError, _marcher, render, render_frame, save_png
+from . import Scene, SceneError, _marcher, render, render_frame, save_mesh, save_png
 
-__all__ = ["FramesResult", "render_animation", "render_frames", "render_tiles", "sweep_scene", "tiles"]
+__all__ = ["FramesResult", "mesh", "render_animation", "render_frames", "render_tiles", "sweep_scene", "tiles"]
 
 #: A progress report: ``True`` prints a line on stderr, ``False`` stays quiet, a callable
 #: is called as ``progress(done, total)`` each time a task finishes.
@@ -97,6 +97,91 @@ def render_tiles(
             fut.release()  # the workers need not keep a tile already copied
             report(done)
     return out
+
+
+MeshArrays = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _mesh_slab(
+    scene: Scene,
+    resolution: int,
+    start: int,
+    end: int,
+    bounds: tuple[float, ...] | None,
+    level: float | None,
+    threads: int | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int]:
+    return _marcher._mesh_part(scene, resolution, start, end, bounds, level, threads)
+
+
+def stitch(parts: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int]]) -> MeshArrays:
+    """Joins the meshes of consecutive ranges of layers (``_marcher._mesh_part``'s results,
+    in order) into one: each part's first ``prefix`` vertices are the part before's from its
+    ``tail`` on, so they are dropped and their numbers pointed there. The result is the
+    mesh ``marcher.mesh`` makes of the whole, array for array."""
+    verts, faces, normals, colours = [], [], [], []
+    count = 0
+    tail = 0
+    for n, (v, f, nv, c, prefix, part_tail) in enumerate(parts):
+        skip = 0 if n == 0 else prefix
+        base = count - skip
+        f = f.astype(np.int64)
+        f = np.where(f < skip, tail + f, base + f)
+        verts.append(v[skip:])
+        normals.append(nv[skip:])
+        colours.append(c[skip:])
+        faces.append(f.astype(np.uint32))
+        count += len(v) - skip
+        tail = base + part_tail
+    return (
+        np.concatenate(verts),
+        np.concatenate(faces),
+        np.concatenate(normals),
+        np.concatenate(colours),
+    )
+
+
+def mesh(
+    scene: Scene,
+    resolution: int = 256,
+    client: Any = None,
+    *,
+    slabs: int | None = None,
+    bounds: tuple[float, float, float, float, float, float] | None = None,
+    level: float | None = None,
+    path: str | os.PathLike[str] | None = None,
+    threads: int | None = 1,
+    progress: Progress = True,
+) -> MeshArrays:
+    """Meshes ``scene`` as ``slabs`` ranges of layers on Dask workers (default: four per
+    worker) and stitches them: the same arrays as ``marcher.mesh(scene, resolution)``.
+    With ``path``, also writes the mesh there (.ply, .obj, .stl or .glb) as
+    ``marcher mesh`` does. Each slab needs memory for one plane of the grid; the
+    stitched mesh is held here."""
+    layers, level_used = _marcher.mesh_layers(scene, resolution, bounds, level)
+    with _client(client) as c:
+        from distributed import as_completed
+
+        if slabs is None:
+            slabs = 4 * max(1, len(c.scheduler_info().get("workers", {})))
+        slabs = max(1, min(int(slabs), layers))
+        cuts = [round(layers * i / slabs) for i in range(slabs + 1)]
+        futures = {
+            c.submit(
+                _mesh_slab, scene, resolution, a, b, bounds, level, threads, pure=False, retries=TASK_RETRIES
+            ): i
+            for i, (a, b) in enumerate(zip(cuts, cuts[1:]))
+        }
+        results: list[Any] = [None] * slabs
+        report = _reporter(progress, "slabs", slabs)
+        for done, (fut, part) in enumerate(as_completed(futures, with_results=True), 1):
+            results[futures.pop(fut)] = part
+            fut.release()
+            report(done)
+    arrays = stitch(results)
+    if path is not None:
+        save_mesh(path, *arrays)
+    return arrays
 
 
 @dataclass
