@@ -35,7 +35,7 @@ pub struct MeshArgs {
     decimate: Option<usize>,
     /// Remove the pieces whose bounding box's diagonal is shorter than this, in scene units
     /// (the dust a fractal leaves).
-    #[arg(long, value_name = "SIZE")]
+    #[arg(long, value_name = "SIZE", allow_hyphen_values = true)]
     min_size: Option<f32>,
     /// The frame of the scene's animation to mesh (frame 0 of an animated scene without it).
     #[arg(long, value_name = "N")]

@@ -220,12 +220,15 @@ fn clipping_closes_the_cut() {
 
 #[test]
 fn dust_is_removed_and_decimation_keeps_the_mesh_closed() {
-    let mut m = mesh_of(&scene("kifs_menger.toml"), 48);
+    // At this resolution the sponge leaves specks of a cell or two beside its body.
+    let mut m = mesh_of(&scene("kifs_menger.toml"), 64);
     let before = m.topology().components;
     let removed = m.remove_small(0.2);
     let t = m.topology();
-    assert!(t.is_clean());
+    assert!(t.is_clean() && t.unused_vertices == 0);
+    assert!(removed > 10, "{removed} of {before} pieces removed");
     assert_eq!(t.components + removed as u64, before);
+    assert_eq!(t.components, 1);
     let mut s = mesh_of(&scene("sphere.toml"), 48);
     let n = s.faces.len();
     let (v0, a0) = (s.volume(), s.area());

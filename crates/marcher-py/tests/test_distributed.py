@@ -283,3 +283,16 @@ def test_the_animate_command_on_a_local_cluster_encodes_the_video(tmp_path, marc
     r = run_module("animate", bad, "-o", tmp_path / "bad", cwd=tmp_path)
     assert r.returncode == 2 and "bad.toml:" in r.stderr and "animation.track[0].field" in r.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_mesh_in_slabs_on_dask_is_the_local_mesh(client, julia, tmp_path):
+    local = marcher.mesh(julia, 48)
+    out = tmp_path / "d.ply"
+    stitched = md.mesh(julia, 48, client, slabs=5, path=out, progress=False)
+    for a, b in zip(local, stitched):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    import trimesh
+
+    back = trimesh.load(out, process=False)
+    assert back.is_watertight and back.is_winding_consistent
+    assert len(back.faces) == len(local[1])
