@@ -133,6 +133,12 @@ pub struct Extractor {
     xe_above: Vec<u32>,
     ye_above: Vec<u32>,
     ze: Vec<u32>,
+    /// The samples' signs (1 inside), packed 64 to a word, `words` words a row, of the
+    /// planes below and above: the scans of edges and cubes skip 64 samples of one sign
+    /// at a time.
+    bits_below: Vec<u64>,
+    bits_above: Vec<u64>,
+    words: usize,
     /// Positions of the vertices numbered from `window_first`: those made by the step
     /// before and this one, all a layer's triangles can name.
     window: Vec<[f64; 3]>,
@@ -150,6 +156,7 @@ impl Extractor {
     pub fn new(grid: Grid, k: u32, first: u32) -> Extractor {
         let (nx, ny) = grid.plane_dims();
         let n = nx * ny;
+        let words = nx.div_ceil(64);
         Extractor {
             grid,
             nx,
@@ -161,6 +168,9 @@ impl Extractor {
             xe_above: vec![NONE; (nx - 1) * ny],
             ye_above: vec![NONE; nx * (ny - 1)],
             ze: vec![NONE; n],
+            bits_below: vec![0; words * ny],
+            bits_above: vec![0; words * ny],
+            words,
             window: Vec::new(),
             window_first: first,
             next: first as u64,
@@ -171,6 +181,13 @@ impl Extractor {
     /// The buffer the next plane's values go into.
     pub fn plane_buffer(&mut self) -> &mut [f32] {
         &mut self.above
+    }
+
+    /// Puts `plane` (a plane's values) in as the next plane, giving back the buffer it
+    /// replaces, so the plane after can be sampled while this one is extracted.
+    pub fn swap_plane(&mut self, plane: &mut Vec<f32>) {
+        debug_assert_eq!(plane.len(), self.above.len());
+        std::mem::swap(&mut self.above, plane);
     }
 
     /// Takes the first plane (already in [`plane_buffer`](Self::plane_buffer)) and makes
@@ -196,9 +213,28 @@ impl Extractor {
         self.z_crossings(k, &mut made)?;
         let mut window = std::mem::take(&mut self.window);
         window.extend(made.vertices.iter().map(|v| v.position));
+        let w = self.words;
+        let last = last_word_mask(self.nx - 1);
         for j in 0..self.ny - 1 {
-            for i in 0..self.nx - 1 {
-                self.cube(i, j, &mut window, &mut made)?;
+            for word in 0..w {
+                // A cube is crossed unless its eight corners have one sign.
+                let (mut all, mut any) = (!0u64, 0u64);
+                for rows in [&self.bits_below, &self.bits_above] {
+                    for r in [&rows[j * w..(j + 1) * w], &rows[(j + 1) * w..(j + 2) * w]] {
+                        let (a, b) = (r[word], shifted(r, word));
+                        all &= a & b;
+                        any |= a | b;
+                    }
+                }
+                let mut crossed = any & !all;
+                if word == w - 1 {
+                    crossed &= last;
+                }
+                while crossed != 0 {
+                    let i = word * 64 + crossed.trailing_zeros() as usize;
+                    crossed &= crossed - 1;
+                    self.cube(i, j, &mut window, &mut made)?;
+                }
             }
         }
         self.window = window;
@@ -213,6 +249,7 @@ impl Extractor {
         std::mem::swap(&mut self.below, &mut self.above);
         std::mem::swap(&mut self.xe_below, &mut self.xe_above);
         std::mem::swap(&mut self.ye_below, &mut self.ye_above);
+        std::mem::swap(&mut self.bits_below, &mut self.bits_above);
         self.window.clear();
         self.window.extend(made.vertices.iter().map(|v| v.position));
         self.window_first = made.first;
@@ -240,35 +277,53 @@ impl Extractor {
         NewVertex { position, outward }
     }
 
-    /// The crossings of plane `k`'s x and y edges (its values in `above`).
+    /// The crossings of plane `k`'s x and y edges (its values in `above`), after packing
+    /// its signs. Only crossed edges get a number: the others are never looked up.
     fn plane_crossings(&mut self, k: u32, made: &mut Made) -> Result<(), TooManyVertices> {
-        let (nx, ny) = (self.nx, self.ny);
+        let (nx, ny, w) = (self.nx, self.ny, self.words);
+        let v = std::mem::take(&mut self.above);
+        let mut bits = std::mem::take(&mut self.bits_above);
+        for (row, out) in v.chunks_exact(nx).zip(bits.chunks_exact_mut(w)) {
+            out.fill(0);
+            for (i, x) in row.iter().enumerate() {
+                out[i / 64] |= ((*x < 0.0) as u64) << (i % 64);
+            }
+        }
         let mut xe = std::mem::take(&mut self.xe_above);
         let mut ye = std::mem::take(&mut self.ye_above);
-        let v = std::mem::take(&mut self.above);
         let result = (|| {
+            let last = last_word_mask(nx - 1);
             for j in 0..ny {
-                for i in 0..nx - 1 {
-                    let (fa, fb) = (v[j * nx + i], v[j * nx + i + 1]);
-                    xe[j * (nx - 1) + i] = if (fa < 0.0) != (fb < 0.0) {
-                        let p = self.grid.point(i as u32, j as u32, k);
-                        let c = self.crossing(p, fa, fb, 0);
-                        self.number(made, c)?
-                    } else {
-                        NONE
-                    };
+                let r = &bits[j * w..(j + 1) * w];
+                for word in 0..w {
+                    let mut crossed = r[word] ^ shifted(r, word);
+                    if word == w - 1 {
+                        crossed &= last;
+                    }
+                    while crossed != 0 {
+                        let i = word * 64 + crossed.trailing_zeros() as usize;
+                        crossed &= crossed - 1;
+                        let (fa, fb) = (v[j * nx + i], v[j * nx + i + 1]);
+                        let c = self.crossing(self.grid.point(i as u32, j as u32, k), fa, fb, 0);
+                        xe[j * (nx - 1) + i] = self.number(made, c)?;
+                    }
                 }
             }
+            let last = last_word_mask(nx);
             for j in 0..ny - 1 {
-                for i in 0..nx {
-                    let (fa, fb) = (v[j * nx + i], v[(j + 1) * nx + i]);
-                    ye[j * nx + i] = if (fa < 0.0) != (fb < 0.0) {
-                        let p = self.grid.point(i as u32, j as u32, k);
-                        let c = self.crossing(p, fa, fb, 1);
-                        self.number(made, c)?
-                    } else {
-                        NONE
-                    };
+                let (r0, r1) = (&bits[j * w..(j + 1) * w], &bits[(j + 1) * w..(j + 2) * w]);
+                for word in 0..w {
+                    let mut crossed = r0[word] ^ r1[word];
+                    if word == w - 1 {
+                        crossed &= last;
+                    }
+                    while crossed != 0 {
+                        let i = word * 64 + crossed.trailing_zeros() as usize;
+                        crossed &= crossed - 1;
+                        let (fa, fb) = (v[j * nx + i], v[(j + 1) * nx + i]);
+                        let c = self.crossing(self.grid.point(i as u32, j as u32, k), fa, fb, 1);
+                        ye[j * nx + i] = self.number(made, c)?;
+                    }
                 }
             }
             Ok(())
@@ -276,23 +331,24 @@ impl Extractor {
         self.xe_above = xe;
         self.ye_above = ye;
         self.above = v;
+        self.bits_above = bits;
         result
     }
 
     /// The crossings of the z edges between plane `k` (below) and `k + 1` (above).
     fn z_crossings(&mut self, k: u32, made: &mut Made) -> Result<(), TooManyVertices> {
-        let (nx, ny) = (self.nx, self.ny);
+        let (nx, ny, w) = (self.nx, self.ny, self.words);
         for j in 0..ny {
-            for i in 0..nx {
-                let at = j * nx + i;
-                let (fa, fb) = (self.below[at], self.above[at]);
-                self.ze[at] = if (fa < 0.0) != (fb < 0.0) {
-                    let p = self.grid.point(i as u32, j as u32, k);
-                    let c = self.crossing(p, fa, fb, 2);
-                    self.number(made, c)?
-                } else {
-                    NONE
-                };
+            for word in 0..w {
+                let mut crossed = self.bits_below[j * w + word] ^ self.bits_above[j * w + word];
+                while crossed != 0 {
+                    let i = word * 64 + crossed.trailing_zeros() as usize;
+                    crossed &= crossed - 1;
+                    let at = j * nx + i;
+                    let (fa, fb) = (self.below[at], self.above[at]);
+                    let c = self.crossing(self.grid.point(i as u32, j as u32, k), fa, fb, 2);
+                    self.ze[at] = self.number(made, c)?;
+                }
             }
         }
         Ok(())
@@ -364,12 +420,12 @@ impl Extractor {
                         ([q[1], q[3]], [q[0], q[2]])
                     };
                     let joined = v[ins[0]] * v[ins[1]] > v[outs[0]] * v[outs[1]];
-                    for n in 0..4 {
+                    for (n, &corner) in q.iter().enumerate() {
                         // Corner n between edges n − 1 and n.
                         let (before, after) = (edge(n + 3), edge(n));
-                        if inside(q[n]) && !joined {
+                        if inside(corner) && !joined {
                             next[before] = after as u8;
-                        } else if !inside(q[n]) && joined {
+                        } else if !inside(corner) && joined {
                             next[after] = before as u8;
                         }
                     }
@@ -417,7 +473,11 @@ impl Extractor {
             made.faces.push([id(0), id(1), id(2)]);
             return Ok(());
         }
-        let pts: Vec<[f64; 3]> = (0..k).map(|n| self.position(window, id(n))).collect();
+        let mut pts = [[0.0f64; 3]; 12];
+        for (n, p) in pts.iter_mut().enumerate().take(k) {
+            *p = self.position(window, id(n));
+        }
+        let pts = &pts[..k];
         // The fan apex whose diagonals all leave the cube's faces, with the fattest thinnest
         // triangle.
         let mut best: Option<(usize, f64)> = None;
@@ -428,24 +488,24 @@ impl Extractor {
                 continue;
             }
             let quality = (1..k - 1)
-                .map(|s| shape(pts[a], pts[(a + s) % k], pts[(a + s + 1) % k]))
+                .map(|s| shape2(pts[a], pts[(a + s) % k], pts[(a + s + 1) % k]))
                 .fold(f64::INFINITY, f64::min);
             if best.is_none_or(|(_, q)| quality > q) {
                 best = Some((a, quality));
             }
         }
         match best {
-            Some((a, q)) if q > 1e-6 => {
+            Some((a, q)) if q > 1e-12 => {
                 for s in 1..k - 1 {
                     made.faces.push([id(a), id(a + s), id(a + s + 1)]);
                 }
             }
             _ => {
                 let mut c = [0.0; 3];
-                for p in &pts {
+                for p in pts {
                     (0..3).for_each(|x| c[x] += p[x] / k as f64);
                 }
-                let outward = newell(&pts);
+                let outward = newell(pts);
                 let centre = self.number(
                     made,
                     NewVertex {
@@ -460,6 +520,20 @@ impl Extractor {
             }
         }
         Ok(())
+    }
+}
+
+/// Word `w` of a row of packed bits shifted down by one (bit i holds bit i + 1).
+#[inline]
+fn shifted(r: &[u64], w: usize) -> u64 {
+    (r[w] >> 1) | r.get(w + 1).map_or(0, |x| x << 63)
+}
+
+/// The bits of the last word of a row that stand for the first `n` positions.
+fn last_word_mask(n: usize) -> u64 {
+    match n % 64 {
+        0 => !0,
+        r => (1u64 << r) - 1,
     }
 }
 
@@ -479,12 +553,16 @@ fn norm2(a: [f64; 3]) -> f64 {
     a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
 }
 
-/// A triangle's shape: twice its area over its longest side squared (0 for a degenerate
-/// triangle, √3/2 for an equilateral one).
-fn shape(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let area2 = norm2(cross(sub(b, a), sub(c, a))).sqrt();
+/// A triangle's shape, squared: (twice its area over its longest side squared)², 0 for a
+/// degenerate triangle, ¾ for an equilateral one.
+fn shape2(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let area2 = norm2(cross(sub(b, a), sub(c, a)));
     let longest = norm2(sub(b, a)).max(norm2(sub(c, b))).max(norm2(sub(a, c)));
-    if longest > 0.0 { area2 / longest } else { 0.0 }
+    if longest > 0.0 {
+        area2 / (longest * longest)
+    } else {
+        0.0
+    }
 }
 
 /// A polygon's normal by Newell's method (its vector area).

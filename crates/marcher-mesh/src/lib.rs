@@ -217,12 +217,24 @@ impl<'a> Mesher<'a> {
             prefix: previous.len() as u32,
             tail: 0,
         };
+        // The next plane is sampled (on the other threads) while a layer is extracted.
+        let (nx, ny) = self.grid.plane_dims();
+        let mut next = vec![0.0f32; nx * ny];
+        self.field.plane(&self.grid, layers.start + 1, &mut next);
         for k in layers.clone() {
             if stopped() {
                 return Err(MeshError::Stopped);
             }
-            self.field.plane(&self.grid, k + 1, ex.plane_buffer());
-            let made = ex.layer().map_err(|_| MeshError::TooLarge)?;
+            ex.swap_plane(&mut next);
+            let (made, ()) = rayon::join(
+                || ex.layer(),
+                || {
+                    if k + 2 <= layers.end {
+                        self.field.plane(&self.grid, k + 2, &mut next);
+                    }
+                },
+            );
+            let made = made.map_err(|_| MeshError::TooLarge)?;
             let vertices = attributes.finish(&made.vertices);
             sink.add(&Chunk {
                 first: made.first,

@@ -296,3 +296,23 @@ def test_a_mesh_in_slabs_on_dask_is_the_local_mesh(client, julia, tmp_path):
     back = trimesh.load(out, process=False)
     assert back.is_watertight and back.is_winding_consistent
     assert len(back.faces) == len(local[1])
+
+
+def test_the_mesh_command_on_a_local_cluster(tmp_path, root):
+    out = tmp_path / "m.stl"
+    r = subprocess.run(
+        [sys.executable, "-m", "marcher.distributed", "mesh", root / "scenes" / "sphere.toml",
+         "-o", out, "-r", "24", "--slabs", "3"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "triangles" in r.stderr
+    local = marcher.mesh(marcher.Scene.load(root / "scenes" / "sphere.toml"), 24)
+    assert int.from_bytes(out.read_bytes()[80:84], "little") == len(local[1])
+    bad = subprocess.run(
+        [sys.executable, "-m", "marcher.distributed", "mesh", root / "scenes" / "sphere.toml",
+         "-o", tmp_path / "x.ply", "--bounds", "1,2"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert bad.returncode == 2 and "six numbers" in bad.stderr
+    assert not (tmp_path / "x.ply").exists()

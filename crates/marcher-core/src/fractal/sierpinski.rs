@@ -48,12 +48,12 @@ impl Formula for Sierpinski {
     const SUMMARY: &'static str = "Sierpinski tetrahedron by folding, with rotations and scale point";
     const DE_KIND: DeKind = DeKind::LowerBound;
 
-    #[inline]
+    #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         self.as_kifs().de(p, orbit)
     }
 
-    #[inline]
+    #[inline(always)]
     fn inside<T: Real>(&self, p: V3<T>) -> T::Mask {
         self.as_kifs().inside(p)
     }

@@ -492,7 +492,8 @@ def _parse_sweep(spec: str) -> tuple[str, SweepRange]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m marcher.distributed``: tiles of one image, or frames of a sweep."""
+    """``python -m marcher.distributed``: tiles of one image, frames of a sweep or of an
+    animation, or a mesh in slabs."""
     ap = argparse.ArgumentParser(
         prog="python -m marcher.distributed",
         description="Render Marcher scenes on a Dask cluster (a local one by default).",
@@ -523,9 +524,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     a.add_argument("--frames", help="A:B renders frames A to B (both included)")
     a.add_argument("--video", help="then encode the frames as H.264 video with ffmpeg")
     a.add_argument("--quiet", action="store_true", help="no progress")
+    m = sub.add_parser("mesh", help="a mesh of the scene, slabs of layers one task each")
+    m.add_argument("scene", help="scene file: TOML, a Marcher PNG, or the seed's files")
+    m.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
+    m.add_argument("-o", "--output", required=True, help="mesh to write: .ply, .obj, .stl or .glb")
+    m.add_argument("-r", "--resolution", type=int, default=256, help="cells along the longest side (default 256)")
+    m.add_argument("--slabs", type=int, help="ranges of layers to send out (default: four per worker)")
+    m.add_argument("--bounds", help="the box X0,Y0,Z0,X1,Y1,Z1 (default: the fractal's bounding cube)")
+    m.add_argument("--level", type=float, help="the iso level in scene units")
+    m.add_argument("--quiet", action="store_true", help="no progress")
     args = ap.parse_args(argv)
     if args.command == "animate":
         return _animate(args)
+    if args.command == "mesh":
+        return _mesh(args)
     try:
         scene = _with_image(Scene.load(args.scene), args.width, args.height, args.samples)
         progress = not args.quiet
@@ -550,6 +562,36 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"{args.output}: {len(r.rendered)} frames rendered, {len(r.skipped)} already there",
                     file=sys.stderr,
                 )
+    except (SceneError, ValueError) as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"marcher: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _mesh(args: argparse.Namespace) -> int:
+    """``python -m marcher.distributed mesh``."""
+    try:
+        bounds = None
+        if args.bounds:
+            try:
+                bounds = tuple(float(x) for x in args.bounds.split(","))
+            except ValueError:
+                raise ValueError(f"--bounds {args.bounds}: expected six numbers X0,Y0,Z0,X1,Y1,Z1") from None
+            if len(bounds) != 6:
+                raise ValueError(f"--bounds {args.bounds}: expected six numbers X0,Y0,Z0,X1,Y1,Z1")
+        out = Path(args.output)
+        if not out.parent.resolve().is_dir():
+            print(f"marcher: {out}: cannot write: folder {out.parent} does not exist", file=sys.stderr)
+            return 1
+        v, f, _, _ = mesh(
+            Scene.load(args.scene), args.resolution, args.scheduler, slabs=args.slabs, bounds=bounds,
+            level=args.level, path=out, progress=not args.quiet,
+        )
+        if not args.quiet:
+            print(f"{out}: {len(v)} vertices, {len(f)} triangles", file=sys.stderr)
     except (SceneError, ValueError) as e:
         print(f"marcher: {e}", file=sys.stderr)
         return 2
