@@ -109,8 +109,9 @@ impl Chunk<'_> {
     }
 }
 
-/// Where the mesher's output goes, a step at a time.
-pub trait Sink {
+/// Where the mesher's output goes, a step at a time (from another thread than the run's:
+/// a step is written while the next is extracted).
+pub trait Sink: Send {
     /// Takes one step's vertices and triangles.
     fn add(&mut self, chunk: &Chunk) -> std::io::Result<()>;
 }
@@ -217,37 +218,55 @@ impl<'a> Mesher<'a> {
             prefix: previous.len() as u32,
             tail: 0,
         };
-        // The next plane is sampled (on the other threads) while a layer is extracted.
+        // While one thread extracts a layer, the others sample the plane after it and
+        // write the layer before (its attributes found in between, on every thread).
         let (nx, ny) = self.grid.plane_dims();
         let mut next = vec![0.0f32; nx * ny];
         self.field.plane(&self.grid, layers.start + 1, &mut next);
+        let mut pending: Option<(u32, Vec<Vertex>, Vec<[u32; 3]>)> = None;
+        let write = |sink: &mut dyn Sink,
+                     pending: &Option<(u32, Vec<Vertex>, Vec<[u32; 3]>)>,
+                     previous: &[Vertex]| {
+            match pending {
+                Some((first, vertices, faces)) => sink.add(&Chunk {
+                    first: *first,
+                    vertices,
+                    faces,
+                    previous,
+                }),
+                None => Ok(()),
+            }
+        };
         for k in layers.clone() {
             if stopped() {
                 return Err(MeshError::Stopped);
             }
             ex.swap_plane(&mut next);
-            let (made, ()) = rayon::join(
+            let (made, ((), written)) = rayon::join(
                 || ex.layer(),
                 || {
-                    if k + 2 <= layers.end {
-                        self.field.plane(&self.grid, k + 2, &mut next);
-                    }
+                    rayon::join(
+                        || {
+                            if k + 2 <= layers.end {
+                                self.field.plane(&self.grid, k + 2, &mut next);
+                            }
+                        },
+                        || write(&mut *sink, &pending, &previous),
+                    )
                 },
             );
+            written?;
             let made = made.map_err(|_| MeshError::TooLarge)?;
             let vertices = attributes.finish(&made.vertices);
-            sink.add(&Chunk {
-                first: made.first,
-                vertices: &vertices,
-                faces: &made.faces,
-                previous: &previous,
-            })?;
             part.vertices += vertices.len() as u64;
             part.triangles += made.faces.len() as u64;
             part.tail = made.first;
-            previous = vertices;
+            if let Some((_, done, _)) = pending.replace((made.first, vertices, made.faces)) {
+                previous = done;
+            }
             progress(k + 1 - layers.start);
         }
+        write(sink, &pending, &previous)?;
         Ok(part)
     }
 

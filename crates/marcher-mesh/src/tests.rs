@@ -239,3 +239,41 @@ fn dust_is_removed_and_decimation_keeps_the_mesh_closed() {
     assert_eq!(t.unused_vertices, 0);
     assert!((s.volume() / v0 - 1.0).abs() < 0.01 && (s.area() / a0 - 1.0).abs() < 0.01);
 }
+
+#[test]
+fn every_shipped_scene_meshes_closed_and_oriented() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mut files = Vec::new();
+    for d in [dir.clone(), dir.join("peers"), dir.join("plane")] {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() > 30, "{} scenes", files.len());
+    for path in files {
+        let s = marcher_scene::load(&path).unwrap();
+        let mut options = MeshOptions::new(20);
+        if !s.fractal.bounding_radius().is_finite() {
+            options.bounds = Some(Bounds {
+                min: [-1.5; 3],
+                max: [1.5; 3],
+            });
+        }
+        let m = Mesher::new(&s, &options).unwrap().mesh(None).unwrap();
+        let t = m.topology();
+        assert!(
+            t.is_clean() && t.unused_vertices == 0,
+            "{}: {t:?}",
+            path.display()
+        );
+        assert!(
+            !m.faces.is_empty() && m.volume() > 0.0,
+            "{}",
+            path.display()
+        );
+    }
+}

@@ -71,6 +71,8 @@ pub struct Writer {
     min: [f32; 3],
     max: [f32; 3],
     comment: String,
+    /// The last colour converted to 8-bit sRGB, and what it gave (most meshes have one).
+    last_colour: ([f32; 3], [u8; 3]),
 }
 
 impl Writer {
@@ -86,6 +88,7 @@ impl Writer {
             min: [f32::MAX; 3],
             max: [f32::MIN; 3],
             comment: comment.replace(['\n', '\r'], " "),
+            last_colour: ([0.0; 3], [0; 3]),
         })
     }
 
@@ -159,17 +162,21 @@ impl Writer {
             self.min[a] = self.min[a].min(v.position[a]);
             self.max[a] = self.max[a].max(v.position[a]);
         }
+        if self.last_colour.0 != v.colour {
+            self.last_colour = (v.colour, v.colour.map(srgb8));
+        }
+        let srgb = self.last_colour.1;
         let w = &mut self.vertices;
         match self.format {
             Format::Ply => {
                 for x in v.position.iter().chain(&v.normal) {
                     w.write_all(&x.to_le_bytes())?;
                 }
-                w.write_all(&v.colour.map(srgb8))?;
+                w.write_all(&srgb)?;
             }
             Format::Obj => {
                 let [x, y, z] = v.position;
-                let [r, g, b] = v.colour.map(|c| srgb8(c) as f32 / 255.0);
+                let [r, g, b] = srgb.map(|c| c as f32 / 255.0);
                 let [nx, ny, nz] = v.normal;
                 writeln!(w, "v {x} {y} {z} {r:.4} {g:.4} {b:.4}\nvn {nx} {ny} {nz}")?;
             }

@@ -152,11 +152,21 @@ pub(super) fn fold_octahedral<T: Real>(p: V3<T>) -> V3<T> {
 }
 
 impl Map {
+    /// Made on every evaluation: inlined, with the rotations' zero test in line, since
+    /// most evaluations far from the attractor end after an iteration or two.
+    #[inline(always)]
     fn new(k: &Kifs) -> Self {
         let s1 = k.scale - 1.0;
+        let rotation = |angles: [f32; 3]| {
+            if angles == [0.0; 3] {
+                None
+            } else {
+                Rotation::from_euler_deg(angles)
+            }
+        };
         Map {
-            before: Rotation::from_euler_deg(k.rotation_before_deg),
-            after: Rotation::from_euler_deg(k.rotation_after_deg),
+            before: rotation(k.rotation_before_deg),
+            after: rotation(k.rotation_after_deg),
             scale: k.scale,
             offset: k.scale_point.map(|c| c * s1),
         }
