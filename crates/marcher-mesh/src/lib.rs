@@ -131,6 +131,13 @@ pub struct Part {
     pub tail: u32,
 }
 
+/// A layer's finished vertices and triangles, waiting to be written.
+struct Layer {
+    first: u32,
+    vertices: Vec<Vertex>,
+    faces: Vec<[u32; 3]>,
+}
+
 /// A scene made ready to mesh.
 pub struct Mesher<'a> {
     scene: &'a Scene,
@@ -223,20 +230,17 @@ impl<'a> Mesher<'a> {
         let (nx, ny) = self.grid.plane_dims();
         let mut next = vec![0.0f32; nx * ny];
         self.field.plane(&self.grid, layers.start + 1, &mut next);
-        let mut pending: Option<(u32, Vec<Vertex>, Vec<[u32; 3]>)> = None;
-        let write = |sink: &mut dyn Sink,
-                     pending: &Option<(u32, Vec<Vertex>, Vec<[u32; 3]>)>,
-                     previous: &[Vertex]| {
-            match pending {
-                Some((first, vertices, faces)) => sink.add(&Chunk {
-                    first: *first,
-                    vertices,
-                    faces,
+        let mut pending: Option<Layer> = None;
+        let write =
+            |sink: &mut dyn Sink, pending: &Option<Layer>, previous: &[Vertex]| match pending {
+                Some(l) => sink.add(&Chunk {
+                    first: l.first,
+                    vertices: &l.vertices,
+                    faces: &l.faces,
                     previous,
                 }),
                 None => Ok(()),
-            }
-        };
+            };
         for k in layers.clone() {
             if stopped() {
                 return Err(MeshError::Stopped);
@@ -261,8 +265,13 @@ impl<'a> Mesher<'a> {
             part.vertices += vertices.len() as u64;
             part.triangles += made.faces.len() as u64;
             part.tail = made.first;
-            if let Some((_, done, _)) = pending.replace((made.first, vertices, made.faces)) {
-                previous = done;
+            let layer = Layer {
+                first: made.first,
+                vertices,
+                faces: made.faces,
+            };
+            if let Some(done) = pending.replace(layer) {
+                previous = done.vertices;
             }
             progress(k + 1 - layers.start);
         }
