@@ -620,19 +620,7 @@ fn an_interrupted_render_leaves_the_earlier_file_and_no_temporary_one() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    // SAFETY: sends a signal to the child's process id; no memory is involved.
-    assert_eq!(
-        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
-        0
-    );
-    let result = child.wait_with_output().expect("wait for marcher");
-    let err = String::from_utf8_lossy(&result.stderr);
-    assert_eq!(result.status.code(), Some(130), "stderr: {err}");
-    assert!(err.contains("interrupted"), "{err}");
-    assert!(
-        start.elapsed() < Duration::from_secs(60),
-        "the interrupt was slow to act"
-    );
+    common::interrupt(child, Duration::from_secs(60));
     assert_eq!(fs::read(&out).unwrap(), b"the earlier result");
     assert_eq!(dir.entries(), vec!["out.png".to_string()]);
 }

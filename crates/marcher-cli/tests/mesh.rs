@@ -3,10 +3,10 @@
 
 use std::fs;
 use std::process::{Command, Output};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 mod common;
-use common::{TempDir, assert_code, s, stderr};
+use common::{TempDir, assert_code, interrupt, s, stderr};
 
 const SCENES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/");
 
@@ -237,20 +237,7 @@ fn an_interrupted_mesh_leaves_the_earlier_file_and_nothing_else() {
         child.try_wait().unwrap().is_none(),
         "marcher ended before the interrupt"
     );
-    let start = Instant::now();
-    // SAFETY: sends a signal to the child's process id; no memory is involved.
-    assert_eq!(
-        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
-        0
-    );
-    let result = child.wait_with_output().expect("wait for marcher");
-    let err = String::from_utf8_lossy(&result.stderr);
-    assert_eq!(result.status.code(), Some(130), "stderr: {err}");
-    assert!(err.contains("interrupted"), "{err}");
-    assert!(
-        start.elapsed() < Duration::from_secs(20),
-        "the interrupt was slow to act"
-    );
+    interrupt(child, Duration::from_secs(20));
     assert_eq!(fs::read(&out).unwrap(), b"the earlier result");
     assert_eq!(dir.entries(), vec!["m.ply".to_string()]);
 }

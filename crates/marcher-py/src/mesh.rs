@@ -236,7 +236,15 @@ pub fn save_mesh(
             )));
         }
     }
+    if let Some(bad) = positions.iter().flatten().find(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "vertices: {bad} is not a finite coordinate"
+        )));
+    }
     let faces = rows3(&faces, "faces")?;
+    if faces.is_empty() {
+        return Err(PyValueError::new_err("faces: the mesh has no triangles"));
+    }
     if let Some(bad) = faces.iter().flatten().find(|i| **i as usize >= n) {
         return Err(PyValueError::new_err(format!("faces: vertex {bad} of {n}")));
     }

@@ -117,6 +117,10 @@ def test_bad_requests_raise_and_write_nothing(root, tmp_path):
     v = np.zeros((3, 3), np.float32)
     with pytest.raises(ValueError, match="vertex 3 of 3"):
         marcher.save_mesh(tmp_path / "m.ply", v, np.array([[0, 1, 3]], np.uint32))
+    with pytest.raises(ValueError, match="no triangles"):
+        marcher.save_mesh(tmp_path / "m.glb", v, np.zeros((0, 3), np.uint32))
+    with pytest.raises(ValueError, match="finite"):
+        marcher.save_mesh(tmp_path / "m.ply", np.full((3, 3), np.nan, np.float32), np.array([[0, 1, 2]], np.uint32))
     with pytest.raises(ValueError, match=".ply, .obj"):
         marcher.save_mesh(tmp_path / "m.txt", v, np.array([[0, 1, 2]], np.uint32))
     assert list(tmp_path.iterdir()) == []

@@ -74,3 +74,21 @@ pub fn assert_code(o: &Output, code: i32) {
         stderr(o)
     );
 }
+
+/// Sends Ctrl-C (SIGINT, as a terminal does) to a running `marcher` and waits for it:
+/// asserts that it exits 130 saying it was interrupted, within `limit` of the signal.
+/// Returns its standard error.
+pub fn interrupt(child: std::process::Child, limit: std::time::Duration) -> String {
+    let start = std::time::Instant::now();
+    // SAFETY: sends a signal to the child's process id; no memory is involved.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
+        0
+    );
+    let result = child.wait_with_output().expect("wait for marcher");
+    let err = String::from_utf8_lossy(&result.stderr).into_owned();
+    assert_eq!(result.status.code(), Some(130), "stderr: {err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(start.elapsed() < limit, "the interrupt was slow to act");
+    err
+}
