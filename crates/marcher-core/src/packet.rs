@@ -413,6 +413,20 @@ pub trait Lanes: Real {
     fn fractal_inside(f: &Fractal, p: V3<Self>) -> Self::Mask;
 }
 
+/// The orbit receiver of the entry points: it records nothing, and evaluates a
+/// combination's members at the lane type's entry point again (see
+/// [`Orbit::member_de`](crate::fractal::Orbit::member_de)), so they run in its instructions.
+pub(crate) struct AtEntry;
+
+impl<T: Lanes> crate::fractal::Orbit<T> for AtEntry {
+    #[inline(always)]
+    fn visit(&mut self, _: crate::quat::Quat<T>, _: T::Mask) {}
+    #[inline(always)]
+    fn member_de(&mut self, f: &Fractal, p: V3<T>) -> T {
+        T::fractal_de(f, p)
+    }
+}
+
 /// The entry points of one lane type: its distance estimate `$de` and inside test
 /// `$inside`, each one function with the formulas inlined into it, compiled with the
 /// attributes given (a `target_feature`, or none for the baseline).
@@ -431,7 +445,7 @@ macro_rules! evaluation {
             }
             match f {
                 Fractal::Hybrid(h) => hybrid(h, p),
-                _ => f.de(p, &mut ()),
+                _ => f.de(p, &mut AtEntry),
             }
         }
         #[inline(never)]

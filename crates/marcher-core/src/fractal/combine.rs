@@ -111,7 +111,7 @@ impl Member {
         &self.transform
     }
 
-    #[inline]
+    #[inline(always)]
     fn to_object<T: Real>(&self, p: V3<T>) -> V3<T> {
         let o = self.transform.offset;
         let q = p - V3::new(T::splat(o[0]), T::splat(o[1]), T::splat(o[2]));
@@ -122,9 +122,13 @@ impl Member {
         q * T::splat(1.0 / self.transform.scale)
     }
 
-    #[inline]
+    /// Inlined into the combination's evaluation, itself inlined into the engine's entry
+    /// points, so the member's placement runs in their instructions; the member itself goes
+    /// through [`Orbit::member_de`], which ends the recursion `Fractal::de` →
+    /// `Combination::de` → member.
+    #[inline(always)]
     fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
-        T::splat(self.transform.scale) * self.fractal.de(self.to_object(p), orbit)
+        T::splat(self.transform.scale) * orbit.member_de(&self.fractal, self.to_object(p))
     }
 
     #[inline]
@@ -137,6 +141,12 @@ impl Member {
         let d = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
         d + self.transform.scale * self.fractal.bounding_radius()
     }
+}
+
+/// A member's distance estimate, in a function of its own (see [`Orbit::member_de`]).
+#[inline(never)]
+pub(crate) fn de_out_of_line<T: Real, O: Orbit<T>>(f: &Fractal, p: V3<T>, orbit: &mut O) -> T {
+    f.de(p, orbit)
 }
 
 /// Members combined by an operation.
@@ -229,7 +239,7 @@ impl Combination {
     }
 
     /// The combined distance estimate; every member reports its orbit to `orbit`.
-    #[inline]
+    #[inline(always)]
     pub fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
         let mut members = self.members.iter();
         let first = members

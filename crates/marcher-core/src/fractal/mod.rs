@@ -21,10 +21,21 @@ pub enum DeKind {
 
 /// Receives the orbit of a point while a formula iterates (for orbit-trap colouring).
 /// `()` ignores the orbit and costs nothing.
-pub trait Orbit<T: Real> {
+pub trait Orbit<T: Real>: Sized {
     /// Called after each iteration with the new orbit point; `active` marks lanes whose
     /// orbit has not escaped yet.
     fn visit(&mut self, z: Quat<T>, active: T::Mask);
+
+    /// The distance estimate of a combination's member at `p`, reporting to this receiver.
+    /// By default in a function of its own, which ends the recursion of a combination's
+    /// inlined evaluation; the engine's entry points (`packet`) give a receiver that
+    /// evaluates the member at the entry point again instead, so that it runs in the entry
+    /// point's instructions (evaluated in a plain function, every vector intrinsic of a
+    /// member would be a call).
+    #[inline(always)]
+    fn member_de(&mut self, f: &Fractal, p: V3<T>) -> T {
+        combine::de_out_of_line(f, p, self)
+    }
 }
 
 impl<T: Real> Orbit<T> for () {
@@ -158,8 +169,9 @@ macro_rules! registry {
             }
             /// The distance estimate at `p`, reporting the orbit to `orbit`.
             // Always inlined into the one evaluation function per lane type (`packet::Lanes`),
-            // so the formulas compile with its vector features; a combination's members go
-            // through `Combination::de`, which is not inlined, and so breaks the recursion.
+            // so the formulas compile with its vector features; a combination is inlined too,
+            // and its members go through `Real::member_de` (that entry point again, or a
+            // function of its own), which breaks the recursion.
             #[inline(always)]
             pub fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
                 match self {

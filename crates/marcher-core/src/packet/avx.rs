@@ -21,7 +21,7 @@
 //! block here relies on.
 
 use super::cpu::{Avx2, Avx512, Registers};
-use super::{Lanes, X2};
+use super::{AtEntry, Lanes, X2};
 use crate::Fractal;
 use crate::fractal::hybrid::Hybrid;
 use crate::lane::{Mask, Real, V3};
