@@ -241,19 +241,23 @@ impl Combination {
     /// The combined distance estimate; every member reports its orbit to `orbit`.
     #[inline(always)]
     pub fn de<T: Real, O: Orbit<T>>(&self, p: V3<T>, orbit: &mut O) -> T {
+        // A loop, not a fold: a fold's closure is a function the entry points need not
+        // inline, and outside them the members' placement would run without their
+        // instructions.
         let mut members = self.members.iter();
-        let first = members
+        let mut acc = members
             .next()
             .expect("a combination has members")
             .de(p, orbit);
-        members.fold(first, |acc, m| {
+        for m in members {
             let d = m.de(p, orbit);
-            match self.op {
+            acc = match self.op {
                 Operation::Union => acc.min(d),
                 Operation::Intersection => acc.max(d),
                 Operation::Difference => acc.max(-d),
-            }
-        })
+            };
+        }
+        acc
     }
 
     /// The combined inside test.
