@@ -244,7 +244,12 @@ fn dust_is_removed_and_decimation_keeps_the_mesh_closed() {
 fn every_shipped_scene_meshes_closed_and_oriented() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
     let mut files = Vec::new();
-    for d in [dir.clone(), dir.join("peers"), dir.join("plane")] {
+    for d in [
+        dir.clone(),
+        dir.join("peers"),
+        dir.join("plane"),
+        dir.join("traps"),
+    ] {
         for e in std::fs::read_dir(&d).unwrap() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "toml") {
@@ -253,7 +258,7 @@ fn every_shipped_scene_meshes_closed_and_oriented() {
         }
     }
     files.sort();
-    assert!(files.len() > 30, "{} scenes", files.len());
+    assert!(files.len() >= 45, "{} scenes", files.len());
     for path in files {
         let s = marcher_scene::load(&path).unwrap();
         let mut options = MeshOptions::new(20);
