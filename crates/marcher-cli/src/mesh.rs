@@ -5,7 +5,6 @@ use crate::{Failure, bad_input, catch_interrupts, chosen_frame, load, runtime, s
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_mesh::write::Writer;
 use marcher_mesh::{Bounds, Format, Mesh, MeshError, MeshOptions, Mesher, Sink};
-use marcher_render::output::Target;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -125,13 +124,7 @@ pub fn mesh(args: MeshArgs) -> Result<(), Failure> {
         e => bad_input(format!("{}: {e}", shown(&args.scene))),
     })?;
     let stop = catch_interrupts()?;
-    let spill_dir = match &target {
-        Target::Replace(p) => match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        },
-        _ => std::env::temp_dir(),
-    };
+    let spill_dir = target.scratch_dir();
     let layers = mesher.layers();
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = ProgressBar::new(layers as u64);

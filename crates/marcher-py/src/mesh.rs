@@ -260,13 +260,7 @@ pub fn save_mesh(
     };
     py.detach(|| {
         let target = marcher_render::output::Target::of(&path).map_err(std::io::Error::other)?;
-        let spill = match (&target, path.parent()) {
-            (marcher_render::output::Target::Replace(_), Some(d)) if !d.as_os_str().is_empty() => {
-                d.to_path_buf()
-            }
-            (marcher_render::output::Target::Replace(_), _) => PathBuf::from("."),
-            _ => std::env::temp_dir(),
-        };
+        let spill = target.scratch_dir();
         let comment = "Marcher mesh";
         let (staged, _) = marcher_render::output::stage(&target, None, |w| {
             mesh.write(format, &spill, comment, w)

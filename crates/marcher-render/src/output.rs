@@ -204,6 +204,15 @@ impl Target {
         }
     }
 
+    /// Where files that help make this output belong until it is written: beside a
+    /// replaced file (the same file system), else the system's temporary folder.
+    pub fn scratch_dir(&self) -> PathBuf {
+        match self {
+            Target::Replace(p) => folder_of(p).to_path_buf(),
+            Target::Direct(_) | Target::Descriptor(..) => std::env::temp_dir(),
+        }
+    }
+
     /// Whether the output is this process's standard output.
     pub fn is_stdout(&self) -> bool {
         matches!(self, Target::Descriptor(1, _))
