@@ -2,8 +2,8 @@
 //! `marcher render --frame N` writes it, then a video (by the `ffmpeg` program) or a GIF.
 
 use crate::{
-    Failure, Frame, LanesArg, RenderArgs, Run, bad_input, catch_interrupts, frame_of, load,
-    runtime, shown, target_of,
+    DeviceArg, Failure, Frame, LanesArg, RenderArgs, Run, bad_input, catch_interrupts, frame_of,
+    load, runtime, shown, target_of,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use marcher_render::RenderOptions;
@@ -49,6 +49,10 @@ pub struct AnimateArgs {
     /// Packet width (every choice gives the same frames; for measuring).
     #[arg(long, value_enum, default_value_t = LanesArg::Auto)]
     lanes: LanesArg,
+    /// Where to render (see `marcher render --device`): with gpu, every frame must be one
+    /// the GPU back end renders.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
+    device: DeviceArg,
     /// Denoise every frame with Intel Open Image Denoise (see `marcher render --denoise`).
     #[arg(long)]
     denoise: bool,
@@ -177,12 +181,24 @@ pub fn animate(args: AnimateArgs) -> Result<(), Failure> {
         lanes: args.lanes,
         resume: false,
         denoise: args.denoise,
+        device: args.device,
     };
     let width = digits(count);
     let mut denoise = args.denoise;
+    let lanes = (args.lanes != LanesArg::Auto).then_some("--lanes");
     for n in first..=last {
         let frame = frame_of(&loaded, &render_args(n, PathBuf::new()), Some(n))?;
         denoise |= frame.scene.output.denoise;
+        if let (DeviceArg::Gpu, Some(what)) = (
+            args.device,
+            crate::cpu_only(&frame.scene, &frame.instants, lanes),
+        ) {
+            return Err(crate::refusal(&args.scene, &format!("{what} (frame {n})")));
+        }
+    }
+    let opened = crate::open_gpu(args.device)?;
+    if let (Some(gpu), false) = (&opened, args.quiet) {
+        eprintln!("marcher: rendering on the GPU: {}", gpu.name());
     }
     let oidn = if denoise {
         Some(
@@ -242,6 +258,8 @@ pub fn animate(args: AnimateArgs) -> Result<(), Failure> {
                 lanes: args.lanes.into(),
                 ..RenderOptions::default()
             };
+            let reason = crate::cpu_only(&scene, &instants, lanes);
+            let gpu = crate::use_gpu(opened.as_ref(), args.device, reason, &args.scene, true)?;
             let run = Run {
                 args: &frame_args,
                 scene: &scene,
@@ -249,6 +267,7 @@ pub fn animate(args: AnimateArgs) -> Result<(), Failure> {
                 toml: &toml,
                 png: &target,
                 oidn: denoiser,
+                gpu,
             };
             let (elapsed, _, _) = pool.install(|| run.write_outputs(&opts, None))?;
             render_time += elapsed;

@@ -129,9 +129,22 @@ struct RenderArgs {
     /// with 2 where it is missing, before rendering.
     #[arg(long)]
     denoise: bool,
+    /// Where to render: auto takes a hardware GPU where one is found and the GPU back end
+    /// has every feature the scene uses (and says so), else the CPU; gpu takes any GPU
+    /// adapter (software ones too) and exits with 2 where there is none or the scene needs
+    /// what only the CPU renders; cpu never looks for one.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
+    device: DeviceArg,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum DeviceArg {
+    Auto,
+    Cpu,
+    Gpu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum LanesArg {
     Auto,
     Scalar,
@@ -470,6 +483,29 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         outputs.push((exr.as_path(), target));
     }
     check_distinct(&loaded, &outputs)?;
+    let flag = if args.resume {
+        Some("--resume")
+    } else if args.lanes != LanesArg::Auto {
+        Some("--lanes")
+    } else {
+        None
+    };
+    let reason = cpu_only(&scene, &instants, flag);
+    // With `--device gpu`, what the GPU lacks is refused before an adapter is looked for.
+    if let (DeviceArg::Gpu, Some(what)) = (args.device, &reason) {
+        return Err(refusal(&args.scene, what));
+    }
+    let opened = open_gpu(args.device)?;
+    let gpu = use_gpu(
+        opened.as_ref(),
+        args.device,
+        reason,
+        &args.scene,
+        args.quiet,
+    )?;
+    if let (Some(gpu), false) = (gpu, args.quiet) {
+        eprintln!("marcher: rendering on the GPU: {}", gpu.name());
+    }
 
     let bar = progress_bar(&args, w, h);
     let progress = |done: usize, _total: usize| {
@@ -501,6 +537,7 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
         toml: &toml,
         png: &png_target,
         oidn: oidn.as_ref(),
+        gpu,
     };
     let (elapsed, streamed, t_exr) = pool.install(|| run.write_outputs(&opts, bar.as_ref()))?;
     if let Some(c) = checkpoint {
@@ -542,6 +579,68 @@ fn render(args: RenderArgs, started: Instant) -> Result<(), Failure> {
     Ok(())
 }
 
+/// What keeps `scene` (`instants`: its motion blur's) on the CPU, beside `also` (a flag
+/// only the CPU engine has): the first feature the GPU back end lacks.
+fn cpu_only(
+    scene: &marcher_core::Scene,
+    instants: &[marcher_core::Scene],
+    also: Option<&str>,
+) -> Option<String> {
+    if !instants.is_empty() {
+        return Some("motion blur (`[animation] shutter`)".to_string());
+    }
+    if let Some(flag) = also {
+        return Some(flag.to_string());
+    }
+    marcher_gpu::supports(scene).err().map(|e| match e {
+        marcher_gpu::GpuError::Unsupported(what) => what,
+        e => e.to_string(),
+    })
+}
+
+/// The GPU `device` asks for, opened: `auto` a hardware one where there is one (else
+/// `None`, the CPU), `gpu` any adapter or exit 2, `cpu` none.
+fn open_gpu(device: DeviceArg) -> Result<Option<marcher_gpu::Gpu>, Failure> {
+    match device {
+        DeviceArg::Cpu => Ok(None),
+        DeviceArg::Auto => Ok(marcher_gpu::Gpu::new(true).ok()),
+        DeviceArg::Gpu => marcher_gpu::Gpu::new(false)
+            .map(Some)
+            .map_err(|e| bad_input(format!("--device gpu: {e}"))),
+    }
+}
+
+/// `--device gpu`'s exit 2 for a scene that needs `what`, which only the CPU renders.
+fn refusal(scene_path: &Path, what: &str) -> Failure {
+    bad_input(format!(
+        "{}: --device gpu: the GPU back end does not render {what} yet (--device cpu or auto renders it)",
+        shown(scene_path)
+    ))
+}
+
+/// Whether a render of `scene_path` goes to `gpu`, with `cpu_only` what keeps it from it:
+/// with `--device gpu` that is exit 2; with `auto` a note (unless `quiet`) and the CPU.
+fn use_gpu<'a>(
+    gpu: Option<&'a marcher_gpu::Gpu>,
+    device: DeviceArg,
+    cpu_only: Option<String>,
+    scene_path: &Path,
+    quiet: bool,
+) -> Result<Option<&'a marcher_gpu::Gpu>, Failure> {
+    match (cpu_only, device) {
+        (None, _) => Ok(gpu),
+        (Some(what), DeviceArg::Gpu) => Err(refusal(scene_path, &what)),
+        (Some(what), _) => {
+            if gpu.is_some() && !quiet {
+                eprintln!(
+                    "marcher: the GPU back end does not render {what} yet: rendering on the CPU"
+                );
+            }
+            Ok(None)
+        }
+    }
+}
+
 /// The progress bar of a render of `h` rows, on a terminal's standard error unless
 /// `--quiet`.
 fn progress_bar(args: &RenderArgs, w: u32, h: u32) -> Option<ProgressBar> {
@@ -567,6 +666,8 @@ struct Run<'a> {
     png: &'a Target,
     /// The denoiser, where the image is denoised.
     oidn: Option<&'a marcher_render::denoise::Oidn>,
+    /// The GPU, where the render runs on one.
+    gpu: Option<&'a marcher_gpu::Gpu>,
 }
 
 impl Run<'_> {
@@ -593,7 +694,7 @@ impl Run<'_> {
             StreamError::Render(e) => runtime(e),
             StreamError::Rows(e) => cannot_write(&args.output, e),
         };
-        let whole_film = self.oidn.is_some() || !self.instants.is_empty();
+        let whole_film = self.oidn.is_some() || !self.instants.is_empty() || self.gpu.is_some();
         let (mut streamed, png) = match whole_film {
             false => marcher_render::stage_png_while_rendering(
                 self.png,
@@ -636,11 +737,18 @@ impl Run<'_> {
         failure: impl Fn(StreamError) -> Failure,
     ) -> Result<(Streamed, marcher_render::output::Staged), Failure> {
         let start = Instant::now();
-        let mut film = match self.instants {
-            [] => marcher_render::render(self.scene, opts),
-            instants => marcher_render::render_blurred(instants, opts),
-        }
-        .map_err(|e| failure(StreamError::Render(e)))?;
+        let mut film = match (self.gpu, self.instants) {
+            (Some(gpu), _) => gpu
+                .render(self.scene, opts.aovs, opts.progress, opts.cancel)
+                .map_err(|e| match e {
+                    marcher_gpu::GpuError::Cancelled => interrupted(self.args, self.png),
+                    e => runtime(format!("{}: {e}", shown(&self.args.scene))),
+                })?,
+            (None, []) => marcher_render::render(self.scene, opts)
+                .map_err(|e| failure(StreamError::Render(e)))?,
+            (None, instants) => marcher_render::render_blurred(instants, opts)
+                .map_err(|e| failure(StreamError::Render(e)))?,
+        };
         if let Some(oidn) = self.oidn {
             oidn.denoise_film(&mut film).map_err(|e| {
                 runtime(format!("{}: cannot denoise: {e}", shown(&self.args.scene)))

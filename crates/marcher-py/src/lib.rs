@@ -370,8 +370,11 @@ fn render_cancellable(
 /// `region = (x, y, w, h)` renders only that rectangle of the image (its pixels are those
 /// of the whole render, bit for bit). With `aovs=True` the result is a dict of `color`,
 /// `depth` (H, W; +inf where the ray missed), `normal` (H, W, 3) and `steps` (H, W, uint32).
+/// `device` is `"cpu"` (the default: the same bits on every machine), `"gpu"` (any GPU
+/// adapter, or a ValueError where there is none or the scene needs what only the CPU
+/// renders) or `"auto"` (a hardware GPU where there is one and it renders the scene).
 #[pyfunction]
-#[pyo3(signature = (scene, width = None, height = None, samples = None, threads = None, aovs = false, region = None))]
+#[pyo3(signature = (scene, width = None, height = None, samples = None, threads = None, aovs = false, region = None, device = "cpu"))]
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
@@ -382,7 +385,11 @@ fn render<'py>(
     threads: Option<i64>,
     aovs: bool,
     region: Option<(i64, i64, i64, i64)>,
+    device: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let device: marcher_gpu::DeviceChoice = device
+        .parse()
+        .map_err(|e: String| PyValueError::new_err(format!("device: {e}")))?;
     let width = width.map(|v| whole("width", v)).transpose()?;
     let height = height.map(|v| whole("height", v)).transpose()?;
     let samples = samples.map(|v| whole("samples", v)).transpose()?;
@@ -424,8 +431,53 @@ fn render<'py>(
     };
     marcher_render::setup::check_threads(threads)
         .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
-    let film = render_cancellable(py, std::slice::from_ref(&s), threads, aovs, region)?;
+    let film = match gpu_for(device, &s, region.is_some())? {
+        Some(gpu) => cancellable(py, |cancel| gpu.render(&s, aovs, None, Some(cancel)))?
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        None => render_cancellable(py, std::slice::from_ref(&s), threads, aovs, region)?,
+    };
     film_to_numpy(py, film)
+}
+
+/// The GPU `device` picks for `scene`, opened once per process (its compiled pipelines
+/// kept): `None` renders on the CPU.
+fn gpu_for(
+    device: marcher_gpu::DeviceChoice,
+    scene: &CoreScene,
+    region: bool,
+) -> PyResult<Option<&'static marcher_gpu::Gpu>> {
+    use marcher_gpu::{DeviceChoice, Gpu, GpuError};
+    use std::sync::OnceLock;
+    static ANY: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    static HARDWARE: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    let cpu_only = if region {
+        Some("regions (`region=`)".to_string())
+    } else {
+        marcher_gpu::supports(scene).err().map(|e| match e {
+            GpuError::Unsupported(what) => what,
+            e => e.to_string(),
+        })
+    };
+    match device {
+        DeviceChoice::Cpu => Ok(None),
+        DeviceChoice::Gpu => {
+            if let Some(what) = cpu_only {
+                return Err(PyValueError::new_err(format!(
+                    "device=\"gpu\": the GPU back end does not render {what} yet"
+                )));
+            }
+            match ANY.get_or_init(|| Gpu::new(false).map_err(|e| e.to_string())) {
+                Ok(gpu) => Ok(Some(gpu)),
+                Err(e) => Err(PyValueError::new_err(format!("device=\"gpu\": {e}"))),
+            }
+        }
+        DeviceChoice::Auto => {
+            match HARDWARE.get_or_init(|| Gpu::new(true).map_err(|e| e.to_string())) {
+                Ok(gpu) if cpu_only.is_none() => Ok(Some(gpu)),
+                _ => Ok(None),
+            }
+        }
+    }
 }
 
 /// Renders frame `frame` of an animated scene to the PNG `path` (atomically), exactly as

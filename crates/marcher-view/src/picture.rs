@@ -190,13 +190,16 @@ impl PreviewState {
             let f = &s.frame;
             ui.separator();
             ui.label(format!(
-                "{}×{} · {} samples/px · {:.0} ms",
+                "{}×{} · {} samples/px · {:.0} ms · {}",
                 f.width,
                 f.height,
                 f.pass.per_pixel(),
-                f.render_time.as_secs_f64() * 1e3
+                f.render_time.as_secs_f64() * 1e3,
+                f.device.as_deref().map_or("CPU".to_string(), |g| format!("GPU {g}")),
             ))
-            .on_hover_text("Size, samples per pixel and render time of the picture shown");
+            .on_hover_text(
+                "Size, samples per pixel and render time of the picture shown, and the device that rendered it",
+            );
         }
         if let Some((id, done)) = self.previewer.progress()
             && id == self.request_id

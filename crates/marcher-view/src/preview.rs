@@ -159,6 +159,8 @@ pub struct Frame {
     pub depth: Vec<f32>,
     /// Time the engine took for this pass.
     pub render_time: Duration,
+    /// The GPU that rendered it (its name); `None` for the CPU.
+    pub device: Option<String>,
     /// Time from the request to this pass being ready.
     pub latency: Duration,
 }
@@ -244,6 +246,17 @@ struct Shared {
     notify: Box<dyn Fn() + Send + Sync>,
 }
 
+/// Where the worker renders: on the GPU opened (lazily, on the worker, so the window opens
+/// at once) where the scene's features are all on it, else on the CPU.
+enum Device {
+    /// A hardware GPU where one is found.
+    Auto,
+    /// This GPU (the tests' lavapipe), opened already.
+    Given(marcher_gpu::Gpu),
+    /// The CPU only.
+    Cpu,
+}
+
 impl Shared {
     fn lock(&self) -> MutexGuard<'_, State> {
         // A panic on the worker would poison the lock; the state stays usable.
@@ -258,8 +271,24 @@ pub struct Previewer {
 }
 
 impl Previewer {
-    /// Starts the worker; `notify` is called (from the worker) whenever a frame is ready.
+    /// Starts the worker, rendering on a hardware GPU where one is found and renders the
+    /// scene, else on the CPU; `notify` is called (from the worker) whenever a frame is
+    /// ready.
     pub fn new(notify: impl Fn() + Send + Sync + 'static) -> Self {
+        Self::start(notify, Device::Auto)
+    }
+
+    /// [`new`](Self::new) on the CPU only.
+    pub fn cpu(notify: impl Fn() + Send + Sync + 'static) -> Self {
+        Self::start(notify, Device::Cpu)
+    }
+
+    /// [`new`](Self::new) on `gpu` (where it renders the scene).
+    pub fn on(gpu: marcher_gpu::Gpu, notify: impl Fn() + Send + Sync + 'static) -> Self {
+        Self::start(notify, Device::Given(gpu))
+    }
+
+    fn start(notify: impl Fn() + Send + Sync + 'static, device: Device) -> Self {
         let shared = Arc::new(Shared {
             state: Mutex::new(State::default()),
             wake: Condvar::new(),
@@ -271,7 +300,14 @@ impl Previewer {
             let shared = shared.clone();
             std::thread::Builder::new()
                 .name("marcher-preview".into())
-                .spawn(move || work(&shared))
+                .spawn(move || {
+                    let gpu = match device {
+                        Device::Auto => marcher_gpu::Gpu::new(true).ok(),
+                        Device::Given(gpu) => Some(gpu),
+                        Device::Cpu => None,
+                    };
+                    work(&shared, gpu.as_ref())
+                })
                 .expect("the preview thread starts")
         };
         Previewer {
@@ -352,7 +388,35 @@ impl Drop for Previewer {
     }
 }
 
-fn work(shared: &Shared) {
+/// The film of one pass: on `gpu` where it renders the scene (the path tracer's passes stay
+/// on the CPU), else on the CPU; with the GPU's name where it rendered.
+fn render_pass(
+    gpu: Option<&marcher_gpu::Gpu>,
+    scene: &Scene,
+    opts: &RenderOptions,
+) -> Result<(marcher_render::Film, Option<String>), PassError> {
+    if let Some(gpu) = gpu.filter(|_| opts.paths.is_none() && marcher_gpu::supports(scene).is_ok())
+    {
+        return match gpu.render(scene, opts.aovs, opts.progress, opts.cancel) {
+            Ok(film) => Ok((film, Some(gpu.name()))),
+            Err(marcher_gpu::GpuError::Cancelled) => Err(PassError::Cancelled),
+            Err(e) => Err(PassError::Failed(e.to_string())),
+        };
+    }
+    match marcher_render::render(scene, opts) {
+        Ok(film) => Ok((film, None)),
+        Err(RenderError::Cancelled) => Err(PassError::Cancelled),
+        Err(e) => Err(PassError::Failed(e.to_string())),
+    }
+}
+
+/// Why a pass gave no film.
+enum PassError {
+    Cancelled,
+    Failed(String),
+}
+
+fn work(shared: &Shared, gpu: Option<&marcher_gpu::Gpu>) {
     loop {
         let (id, request, asked) = {
             let mut st = shared.lock();
@@ -400,7 +464,8 @@ fn work(shared: &Shared) {
                 shared.rows_done.fetch_max(done, Ordering::Relaxed);
             };
             let started = Instant::now();
-            let result = marcher_render::render(
+            let result = render_pass(
+                gpu,
                 &scene,
                 &RenderOptions {
                     aovs: true,
@@ -414,7 +479,7 @@ fn work(shared: &Shared) {
             let mut st = shared.lock();
             st.running = None;
             match result {
-                Ok(mut film) => {
+                Ok((mut film, device)) => {
                     let per_pixel = match pass.paths {
                         None => pass.samples * pass.samples,
                         Some((_, count)) => count,
@@ -436,14 +501,15 @@ fn work(shared: &Shared) {
                         rgba,
                         depth,
                         render_time,
+                        device,
                         latency: asked.elapsed(),
                     });
                     drop(st);
                     (shared.notify)();
                 }
-                Err(RenderError::Cancelled) => break,
-                Err(e) => {
-                    st.error = Some(e.to_string());
+                Err(PassError::Cancelled) => break,
+                Err(PassError::Failed(e)) => {
+                    st.error = Some(e);
                     drop(st);
                     (shared.notify)();
                     break;
@@ -586,7 +652,7 @@ mod tests {
     #[test]
     fn a_path_traced_request_ends_with_the_engines_image_of_all_its_paths() {
         let (tx, rx) = mpsc::channel();
-        let p = Previewer::new(move || {
+        let p = Previewer::cpu(move || {
             let _ = tx.send(());
         });
         let mut scene = small_scene();
@@ -611,6 +677,43 @@ mod tests {
         assert_eq!(off, 0, "pixels off by more than one level");
     }
 
+    /// On a GPU (any adapter: lavapipe in CI) every pass says so, and the last looks like
+    /// the CPU engine's image of the scene.
+    #[test]
+    fn on_a_gpu_the_passes_say_so_and_end_with_the_cpus_picture() {
+        let gpu = marcher_gpu::Gpu::new(false).expect("a GPU adapter (lavapipe in CI)");
+        let name = gpu.name();
+        let (tx, rx) = mpsc::channel();
+        let p = Previewer::on(gpu, move || {
+            let _ = tx.send(());
+        });
+        let mut scene = small_scene();
+        let id = p.submit(request(scene.clone(), 1));
+        let frames = frames_until_last(&p, &rx, id);
+        assert!(
+            frames
+                .iter()
+                .all(|f| f.device.as_deref() == Some(name.as_str()))
+        );
+        let last = frames.last().unwrap();
+        (scene.image.width, scene.image.height, scene.image.samples) = (96, 72, 1);
+        let cpu = frame_bytes(
+            &marcher_render::render(&scene, &RenderOptions::default()).unwrap(),
+            &scene,
+        );
+        let off = last
+            .rgba
+            .iter()
+            .zip(&cpu)
+            .filter(|(a, b)| a.abs_diff(**b) > 2)
+            .count();
+        assert!(
+            off * 500 <= cpu.len(),
+            "{off} of {} bytes differ by more than 2",
+            cpu.len()
+        );
+    }
+
     #[test]
     fn the_coarse_scale_fits_the_budget() {
         assert_eq!(coarse_scale(None, 640, 480), FIRST_SCALE);
@@ -623,7 +726,7 @@ mod tests {
     #[test]
     fn passes_arrive_in_order_and_the_last_is_the_engines_image() {
         let (tx, rx) = mpsc::channel();
-        let p = Previewer::new(move || {
+        let p = Previewer::cpu(move || {
             let _ = tx.send(());
         });
         let scene = small_scene();
@@ -655,7 +758,7 @@ mod tests {
     #[test]
     fn a_new_request_supersedes_the_old_one() {
         let (tx, rx) = mpsc::channel();
-        let p = Previewer::new(move || {
+        let p = Previewer::cpu(move || {
             let _ = tx.send(());
         });
         // A slow first request (many samples), then at once a different one.
@@ -676,7 +779,7 @@ mod tests {
 
     #[test]
     fn dropping_the_previewer_stops_a_long_render_promptly() {
-        let p = Previewer::new(|| {});
+        let p = Previewer::cpu(|| {});
         let mut scene = small_scene();
         scene.image.samples = 1;
         p.submit(Request {

@@ -55,6 +55,7 @@ def render(
     threads: int | None = None,
     aovs: Literal[False] = False,
     region: tuple[int, int, int, int] | None = None,
+    device: Literal["cpu", "gpu", "auto"] = "cpu",
 ) -> npt.NDArray[np.float32]: ...
 @overload
 def render(
@@ -66,6 +67,7 @@ def render(
     *,
     aovs: Literal[True],
     region: tuple[int, int, int, int] | None = None,
+    device: Literal["cpu", "gpu", "auto"] = "cpu",
 ) -> dict[str, npt.NDArray[Any]]: ...
 def save_png(
     path: str | os.PathLike[str],

@@ -1,0 +1,628 @@
+// The WGSL twin of `hybrid.rs`: the chain of steps, read from the parameter buffer, iterated to the escape radius.
+
+// The chain follows the settings (`marcher-gpu/src/hybrid.rs` packs it): at HYBRID_END the
+// number of steps, four_d, log, squared, whether the slice is turned and its rows (4 × 4);
+// then a record of HYBRID_STEP_STRIDE floats per step as the chain runs it (an addition
+// taken over by the step before has no record): its kind, repeat, first, last, the
+// addition it ends with (HYBRID_ADD_*), that addition's constant (4), then from
+// HYBRID_STEP_PARAMS its parameters as the Rust prepares them.
+const HYBRID_CHAIN_HEADER: u32 = 21u;
+const HYBRID_STEP_STRIDE: u32 = 24u;
+const HYBRID_STEP_PARAMS: u32 = 9u;
+const HYBRID_MAX_STEPS: u32 = 32u;
+const HYBRID_MAX_REPEAT: u32 = 16u;
+
+const HYBRID_ADD_NOTHING: u32 = 0u;
+const HYBRID_ADD_CONSTANT: u32 = 1u;
+const HYBRID_ADD_POINT: u32 = 2u;
+
+// The kinds: the index of the step in `STEPS`.
+const HYBRID_KIND_BOX_FOLD: u32 = 0u;
+const HYBRID_KIND_SPHERE_FOLD: u32 = 1u;
+const HYBRID_KIND_SCALE: u32 = 2u;
+const HYBRID_KIND_ROTATION: u32 = 3u;
+const HYBRID_KIND_TRANSLATION: u32 = 4u;
+const HYBRID_KIND_ABS: u32 = 5u;
+const HYBRID_KIND_TETRAHEDRAL_FOLD: u32 = 6u;
+const HYBRID_KIND_OCTAHEDRAL_FOLD: u32 = 7u;
+const HYBRID_KIND_MENGER: u32 = 8u;
+const HYBRID_KIND_MANDELBULB: u32 = 9u;
+const HYBRID_KIND_QUAT_SQUARE: u32 = 10u;
+const HYBRID_KIND_QUAT_CUBE: u32 = 11u;
+const HYBRID_KIND_ADD_C: u32 = 12u;
+const HYBRID_KIND_ADD_POINT: u32 = 13u;
+
+struct Hybrid {
+    iterations: u32,
+    bail2: f32,
+    de_shift: f32,
+    bound: f32,
+    slice: Slice,
+    four: bool,
+    log: bool,
+    squared: bool,
+    count: u32,
+    // The first step's record.
+    chain: u32,
+}
+
+fn hybrid_load(b: u32) -> Hybrid {
+    let r = pf(b + HYBRID_ESCAPE_RADIUS);
+    let h = b + HYBRID_END;
+    let slice = Slice(pf(b + HYBRID_SLICE_W), pb(h + 4u), pv4(h + 5u), pv4(h + 9u), pv4(h + 13u), pv4(h + 17u));
+    return Hybrid(
+        pu(b + HYBRID_ITERATIONS),
+        r * r,
+        pf(b + HYBRID_DE_SHIFT),
+        pf(b + HYBRID_BOUND),
+        slice,
+        pb(h + 1u),
+        pb(h + 2u),
+        pb(h + 3u),
+        min(pu(h), HYBRID_MAX_STEPS),
+        h + HYBRID_CHAIN_HEADER,
+    );
+}
+
+// The lane types' min and max (`self < other ? self : other`), NaN and signed zeros
+// included, where the Rust takes them.
+fn hybrid_max(a: f32, b: f32) -> f32 {
+    return select(b, a, a > b);
+}
+
+fn hybrid_min(a: f32, b: f32) -> f32 {
+    return select(b, a, a < b);
+}
+
+fn hybrid_clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    return hybrid_min(hybrid_max(x, lo), hi);
+}
+
+// `lane/math.rs`'s f32 functions (Cephes), operation for operation, for the Mandelbulb
+// step of a power that is not whole.
+
+fn hybrid_negate_where(mask: bool, v: f32) -> f32 {
+    return select(v, -v, mask);
+}
+
+fn hybrid_clamp_keep_nan(x: f32, lo: f32, hi: f32) -> f32 {
+    return hybrid_min(hi, hybrid_max(lo, x));
+}
+
+fn hybrid_quarter_turns(m: f32, c: f32, u: f32, w: f32) -> f32 {
+    let hi = m * bitcast<f32>(0x3f490fdcu);
+    let cu = c * u;
+    let s = hi + cu;
+    let err = cu - (s - hi);
+    return s + (err + fma(m, bitcast<f32>(0xb3aeef4cu), c * w));
+}
+
+// (sin x, cos x).
+fn hybrid_sin_cos(x: f32) -> vec2f {
+    let kq = floor(fma(x, bitcast<f32>(0x3f22f983u), 0.5));
+    var r = fma(kq, -bitcast<f32>(0x3fc90fdbu), x);
+    r = fma(kq, -bitcast<f32>(0xb33bbd2eu), r);
+    r = fma(kq, -bitcast<f32>(0xa6f72cedu), r);
+    let z = r * r;
+    var sp = fma(z, -1.9515296e-4, 8.332161e-3);
+    sp = fma(z, sp, -1.6666655e-1);
+    var cp = fma(z, 2.4433157e-5, -1.3887316e-3);
+    cp = fma(z, cp, 4.1666646e-2);
+    cp = fma(z, cp, -0.5);
+    let s = fma(r * z, sp, r);
+    let c = fma(z, cp, 1.0);
+    let half = floor(kq * 0.5);
+    let quarter = floor(kq * 0.25);
+    let odd = fma(half, -2.0, kq);
+    let q = fma(quarter, -4.0, kq);
+    let swap = odd > 0.5;
+    let sin = hybrid_negate_where(q > 1.5, select(s, c, swap));
+    let cos = hybrid_negate_where(q > 0.5 && q < 2.5, select(c, s, swap));
+    return vec2f(sin, cos);
+}
+
+// (m, u, w) with atan(num/den) = m·π/4 + u + w.
+fn hybrid_atan_octant(num: f32, den: f32) -> vec3f {
+    let mid = num > den * 0.41421357;
+    let h = select(1.0, 0.5, den > 1.0);
+    let nh = num * h;
+    let dh = den * h;
+    let t = select(num, nh - dh, mid) / select(den, nh + dh, mid);
+    let m = select(0.0, 1.0, mid);
+    let z = t * t;
+    var p = fma(z, 8.0537446e-2, -1.3877685e-1);
+    p = fma(z, p, 1.9977711e-1);
+    p = fma(z, p, -3.333295e-1);
+    return vec3f(m, t, (t * z) * p);
+}
+
+fn hybrid_atan2(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    let ay = abs(y);
+    let swap = ax < ay;
+    let num = select(ay, ax, swap);
+    let den = select(ax, ay, swap);
+    let o = hybrid_atan_octant(num, select(den, 1.0, den <= 0.0));
+    var m = select(o.x, 2.0 - o.x, swap);
+    var c = select(1.0, -1.0, swap);
+    let left = x < 0.0;
+    m = select(m, 4.0 - m, left);
+    c = hybrid_negate_where(left, c);
+    let below = y < 0.0;
+    return hybrid_quarter_turns(hybrid_negate_where(below, m), hybrid_negate_where(below, c), o.y, o.z);
+}
+
+// (m, c, u, w) with asin|x| = m·π/4 + c·(u + w).
+fn hybrid_asin_parts(x: f32) -> vec4f {
+    let a = abs(x);
+    let big = a > 0.5;
+    let z = select(a * a, (1.0 - a) * 0.5, big);
+    let s = select(a, sqrt(z), big);
+    var p = fma(z, 4.21632e-2, 2.4181312e-2);
+    p = fma(z, p, 4.5470025e-2);
+    p = fma(z, p, 7.4953005e-2);
+    p = fma(z, p, 1.6666752e-1);
+    return vec4f(select(0.0, 2.0, big), select(1.0, -2.0, big), s, (s * z) * p);
+}
+
+fn hybrid_asin(x_in: f32) -> f32 {
+    let x = hybrid_clamp_keep_nan(x_in, -1.0, 1.0);
+    let a = hybrid_asin_parts(x);
+    let neg = x < 0.0;
+    return hybrid_quarter_turns(hybrid_negate_where(neg, a.x), hybrid_negate_where(neg, a.y), a.z, a.w);
+}
+
+fn hybrid_acos(x_in: f32) -> f32 {
+    let x = hybrid_clamp_keep_nan(x_in, -1.0, 1.0);
+    let a = hybrid_asin_parts(x);
+    let neg = x < 0.0;
+    let m = 2.0 - hybrid_negate_where(neg, a.x);
+    return hybrid_quarter_turns(m, hybrid_negate_where(!neg, a.y), a.z, a.w);
+}
+
+// 2ⁿ for a whole n from its bits (`exp2_int_f32`).
+fn hybrid_exp2_int(n: f32) -> f32 {
+    let biased = u32(clamp(floor(n) + 127.0, 0.0, 255.0));
+    return bitcast<f32>(biased << 23u);
+}
+
+fn hybrid_exp_with_tail(x_in: f32, tail: f32) -> f32 {
+    let x = hybrid_clamp_keep_nan(x_in, -104.0, 89.0);
+    let n = floor(fma(x, 1.442695, 0.5));
+    var r = fma(n, -0.6933594, x);
+    r = fma(n, 2.1219444e-4, r) + tail;
+    var p = fma(r, 1.9875691e-4, 1.3981999e-3);
+    p = fma(r, p, 8.333452e-3);
+    p = fma(r, p, 4.1665796e-2);
+    p = fma(r, p, 1.6666666e-1);
+    p = fma(r, p, 0.5);
+    let y = fma(p, r * r, r) + 1.0;
+    let up = n >= 64.0;
+    let down = n <= -64.0;
+    let s = select(select(0.0, -64.0, down), 64.0, up);
+    let scale = select(select(1.0, bitcast<f32>(0x1f800000u), down), bitcast<f32>(0x5f800000u), up);
+    return (y * hybrid_exp2_int(n - s)) * scale;
+}
+
+// ln x for positive normal x (`ln_f32`).
+fn hybrid_ln(x: f32) -> f32 {
+    let bits = bitcast<u32>(x);
+    let e0 = i32((bits >> 23u) & 0xffu) - 127;
+    let m0 = bitcast<f32>((bits & 0x007fffffu) | 0x3f800000u);
+    let big = m0 > 1.4142135;
+    let m = select(m0, 0.5 * m0, big);
+    let e = f32(e0 + select(0, 1, big));
+    let t = m - 1.0;
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let q0 = fma(t, -2.4999994e-1, 3.333333e-1);
+    let q1 = fma(t, -1.6668058e-1, 2.0000714e-1);
+    let q2 = fma(t, -1.2420141e-1, 1.4249323e-1);
+    let q3 = fma(t, -1.151461e-1, 1.16769984e-1);
+    let r0 = fma(q1, t2, q0);
+    let r1 = fma(q3, t2, q2);
+    let p = fma(t4 * t4, 7.0376836e-2, fma(r1, t4, r0));
+    let low = fma(e, -2.1219444e-4, t2 * -0.5);
+    let y = fma(t * t2, p, low);
+    return fma(e, 0.6933594, t + y);
+}
+
+// x^y for x ≥ 0 and y > 0, the exponents the Mandelbulb step takes (`pow` without its
+// branches for y ≤ 0, which need +∞).
+fn hybrid_pow(x: f32, y: f32) -> f32 {
+    let ax = abs(x);
+    let tiny = ax < 1.1754944e-38;
+    let xs = select(ax, ax * 16777216.0, tiny);
+    let e = select(0.0, -24.0, tiny);
+    let l = fma(e, 0.6933594, fma(e, -2.1219444e-4, hybrid_ln(xs)));
+    let p = y * l;
+    let splittable = abs(p) <= 2048.0 && abs(y) <= 1e30;
+    let tail = select(0.0, fma(y, l, -p), splittable);
+    let r = hybrid_exp_with_tail(p, tail);
+    let regular = 0.0 < ax && ax <= F32_MAX;
+    return select(ax, r, regular);
+}
+
+// The steps (`hybrid/steps.rs`) and the formulas' functions they call.
+
+struct HybridState {
+    z: vec4f,
+    dr: f32,
+}
+
+fn hybrid_norm3(z: vec4f) -> f32 {
+    return fma(z.x, z.x, fma(z.y, z.y, z.z * z.z));
+}
+
+fn hybrid_norm(z: vec4f, four: bool) -> f32 {
+    if four {
+        return q_norm2(z);
+    }
+    return hybrid_norm3(z);
+}
+
+fn hybrid_reads_norm(kind: u32) -> bool {
+    return kind == HYBRID_KIND_MANDELBULB || kind == HYBRID_KIND_QUAT_SQUARE || kind == HYBRID_KIND_QUAT_CUBE;
+}
+
+// g·dr, or g²·|z′|² where squared.
+fn hybrid_grow(g: f32, dr: f32, squared: bool) -> f32 {
+    if squared {
+        return g * g * dr;
+    }
+    return g * dr;
+}
+
+// `Add::derivative`: g·dr, plus 1 (in one multiply-add) where the point is added.
+fn hybrid_derivative(add: u32, g: f32, dr: f32) -> f32 {
+    if add == HYBRID_ADD_POINT {
+        return fma(g, dr, 1.0);
+    }
+    return g * dr;
+}
+
+fn hybrid_fold_coordinate(x: f32, limit: f32, value: f32) -> f32 {
+    let high = select(x, value - x, limit < x);
+    return select(high, -value - x, x < -limit);
+}
+
+fn hybrid_reflect(x: f32, limit: f32) -> f32 {
+    return fma(2.0, hybrid_clamp(x, -limit, limit), -x);
+}
+
+// a: limit, value, whether value = 2·limit.
+fn hybrid_box_fold(v: vec3f, a: u32) -> vec3f {
+    let limit = pf(a);
+    if pb(a + 2u) {
+        return vec3f(hybrid_reflect(v.x, limit), hybrid_reflect(v.y, limit), hybrid_reflect(v.z, limit));
+    }
+    let value = pf(a + 1u);
+    return vec3f(
+        hybrid_fold_coordinate(v.x, limit, value),
+        hybrid_fold_coordinate(v.y, limit, value),
+        hybrid_fold_coordinate(v.z, limit, value),
+    );
+}
+
+// a: m², f², the inner factor, the guard max(m², 1e-30), the offset (3).
+fn hybrid_sphere_fold(v: vec3f, dr: f32, a: u32, squared: bool) -> vec4f {
+    let min2 = pf(a);
+    let fixed2 = pf(a + 1u);
+    let o = pv3(a + 4u);
+    let q = v - o;
+    let r2 = fma(q.x, q.x, fma(q.y, q.y, q.z * q.z));
+    let inverted = fixed2 / hybrid_max(r2, pf(a + 3u));
+    let factor = select(select(1.0, inverted, r2 < fixed2), pf(a + 2u), r2 < min2);
+    return vec4f(q * factor + o, hybrid_grow(factor, dr, squared));
+}
+
+// `kifs::scale_about`: p·s − offset.
+fn hybrid_scale_about(p: vec3f, s: f32, offset: vec3f) -> vec3f {
+    return vec3f(fma(p.x, s, -offset.x), fma(p.y, s, -offset.y), fma(p.z, s, -offset.z));
+}
+
+fn hybrid_order(a: f32, b: f32) -> vec2f {
+    return vec2f(hybrid_max(a, b), hybrid_min(a, b));
+}
+
+fn hybrid_sort_descending(p: vec3f) -> vec3f {
+    let xy = hybrid_order(p.x, p.y);
+    let xz = hybrid_order(xy.x, p.z);
+    let yz = hybrid_order(xy.y, xz.y);
+    return vec3f(xz.x, yz.x, yz.y);
+}
+
+fn hybrid_fold_sum(a: f32, b: f32) -> vec2f {
+    return vec2f(hybrid_max(a, -b), hybrid_max(b, -a));
+}
+
+fn hybrid_fold_tetrahedral(p: vec3f) -> vec3f {
+    let s = hybrid_sort_descending(p);
+    let xy = hybrid_fold_sum(s.x, s.y);
+    let xz = hybrid_fold_sum(xy.x, s.z);
+    let yz = hybrid_fold_sum(xy.y, xz.y);
+    return vec3f(xz.x, yz.x, yz.y);
+}
+
+fn hybrid_fold_octahedral(p: vec3f) -> vec3f {
+    return hybrid_sort_descending(abs(p));
+}
+
+// (a + i·b)·(c + i·d).
+fn hybrid_cmul(z: vec2f, w: vec2f) -> vec2f {
+    return vec2f(fma(z.x, w.x, -(z.y * w.y)), fma(z.x, w.y, z.y * w.x));
+}
+
+// zᵏ by repeated squaring, for a whole k ≥ 1.
+fn hybrid_cpowi(z: vec2f, k_in: u32) -> vec2f {
+    var base = z;
+    var k = k_in;
+    while k != 0u && (k & 1u) == 0u {
+        base = hybrid_cmul(base, base);
+        k >>= 1u;
+    }
+    var out = base;
+    k >>= 1u;
+    while k > 0u {
+        base = hybrid_cmul(base, base);
+        if (k & 1u) == 1u {
+            out = hybrid_cmul(out, base);
+        }
+        k >>= 1u;
+    }
+    return out;
+}
+
+// rᵏ by repeated squaring, for a whole k ≥ 0.
+fn hybrid_powi(r: f32, k_in: u32) -> f32 {
+    var out = 1.0;
+    var base = r;
+    var k = k_in;
+    while k > 0u {
+        if (k & 1u) == 1u {
+            out *= base;
+        }
+        k >>= 1u;
+        if k > 0u {
+            base *= base;
+        }
+    }
+    return out;
+}
+
+// The Mandelbulb step's parameters at a: the power n, polar, the whole n (0 for another
+// power), the θ and φ offsets in radians, then for a whole n the turns by n·offset: θ's
+// (whether, cos, sin), φ's (whether, cos, sin); then n − 1.
+
+// (ring, height, spin) of `Mandelbulb::angles_whole`.
+fn hybrid_angles_whole(v: vec3f, n: u32, a: u32) -> vec4f {
+    let polar = pb(a + 1u);
+    let rho = sqrt(fma(v.x, v.x, v.y * v.y));
+    let elevation = hybrid_cpowi(select(vec2f(rho, v.z), vec2f(v.z, rho), polar), n);
+    let on_axis = rho <= 0.0;
+    let inv = 1.0 / select(rho, 1.0, on_axis);
+    let unit = vec2f(select(v.x * inv, 1.0, on_axis), select(v.y * inv, 0.0, on_axis));
+    var e = elevation;
+    if pb(a + 5u) {
+        e = hybrid_cmul(e, pv2(a + 6u));
+    }
+    var spin = hybrid_cpowi(unit, n);
+    if pb(a + 8u) {
+        spin = hybrid_cmul(spin, pv2(a + 9u));
+    }
+    if polar {
+        return vec4f(e.y, e.x, spin);
+    }
+    return vec4f(e.x, e.y, spin);
+}
+
+// (ring, height, spin) of `Mandelbulb::angles_real`, given r = |z| and rn = rⁿ.
+fn hybrid_angles_real(v: vec3f, r: f32, rn: f32, a: u32) -> vec4f {
+    let n = pf(a);
+    let polar = pb(a + 1u);
+    let safe = hybrid_max(r, 1e-30);
+    let cz = hybrid_clamp(v.z / safe, -1.0, 1.0);
+    var theta: f32;
+    if polar {
+        theta = hybrid_acos(cz);
+    } else {
+        theta = hybrid_asin(cz);
+    }
+    theta = theta + pf(a + 3u);
+    let phi = hybrid_atan2(v.y, v.x) + pf(a + 4u);
+    let t = hybrid_sin_cos(theta * n);
+    let s = hybrid_sin_cos(phi * n);
+    if polar {
+        return vec4f(t.x * rn, t.y * rn, s.y, s.x);
+    }
+    return vec4f(t.y * rn, t.x * rn, s.y, s.x);
+}
+
+// `Mandelbulb::step`: z ← zⁿ (+ c) and the derivative, given r = |z|.
+fn hybrid_bulb(v: vec3f, r: f32, dr: f32, add: u32, c: vec4f, a: u32) -> vec4f {
+    let whole = pu(a + 2u);
+    var rn1: f32;
+    var angles: vec4f;
+    if whole != 0u {
+        rn1 = hybrid_powi(r, whole - 1u);
+        angles = hybrid_angles_whole(v, whole, a);
+    } else {
+        rn1 = hybrid_pow(r, pf(a + 11u));
+        angles = hybrid_angles_real(v, r, rn1 * r, a);
+    }
+    let next_dr = hybrid_derivative(add, pf(a), rn1 * dr);
+    let ring = angles.x;
+    if add == HYBRID_ADD_NOTHING {
+        return vec4f(ring * angles.z, ring * angles.w, angles.y, next_dr);
+    }
+    return vec4f(fma(ring, angles.z, c.x), fma(ring, angles.w, c.y), angles.y + c.z, next_dr);
+}
+
+// One step of kind `kind` with its parameters at `a`: `Step::map`. `n2` is |z|² where the
+// step reads it; `c` what `add` adds (the constant, or the point).
+fn hybrid_map(kind: u32, a: u32, z: vec4f, n2: f32, dr: f32, add: u32, c: vec4f, four: bool, squared: bool) -> HybridState {
+    let v = z.xyz;
+    var out = HybridState(z, dr);
+    switch kind {
+        case HYBRID_KIND_BOX_FOLD: {
+            out.z = vec4f(hybrid_box_fold(v, a), z.w);
+        }
+        case HYBRID_KIND_SPHERE_FOLD: {
+            let f = hybrid_sphere_fold(v, dr, a, squared);
+            out = HybridState(vec4f(f.xyz, z.w), f.w);
+        }
+        // a: s, |s|, whether about the origin, the offset point·(s − 1) (3).
+        case HYBRID_KIND_SCALE: {
+            let s = pf(a);
+            var w: vec3f;
+            if pb(a + 2u) {
+                if add == HYBRID_ADD_NOTHING {
+                    w = v * s;
+                } else {
+                    w = vec3f(fma(s, v.x, c.x), fma(s, v.y, c.y), fma(s, v.z, c.z));
+                }
+            } else {
+                w = hybrid_scale_about(v, s, pv3(a + 3u));
+            }
+            let g = pf(a + 1u);
+            var next_dr: f32;
+            if squared {
+                next_dr = g * g * dr;
+            } else {
+                next_dr = hybrid_derivative(add, g, dr);
+            }
+            out = HybridState(vec4f(w, z.w), next_dr);
+        }
+        // a: whether it turns, the rows (3 × 3).
+        case HYBRID_KIND_ROTATION: {
+            if pb(a) {
+                let r0 = pv3(a + 1u);
+                let r1 = pv3(a + 4u);
+                let r2 = pv3(a + 7u);
+                out.z = vec4f(
+                    fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
+                    fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
+                    fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
+                    z.w,
+                );
+            }
+        }
+        case HYBRID_KIND_TRANSLATION: {
+            out.z = vec4f(v + pv3(a), z.w);
+        }
+        case HYBRID_KIND_ABS: {
+            out.z = vec4f(abs(v), z.w);
+        }
+        case HYBRID_KIND_TETRAHEDRAL_FOLD: {
+            out.z = vec4f(hybrid_fold_tetrahedral(v), z.w);
+        }
+        case HYBRID_KIND_OCTAHEDRAL_FOLD: {
+            out.z = vec4f(hybrid_fold_octahedral(v), z.w);
+        }
+        // a: s, the offset c·(s − 1) (3), h = ½·offset_z.
+        case HYBRID_KIND_MENGER: {
+            var w = hybrid_scale_about(hybrid_fold_octahedral(v), pf(a), pv3(a + 1u));
+            let h = pf(a + 4u);
+            w.z = abs(w.z + h) - h;
+            out = HybridState(vec4f(w, z.w), hybrid_grow(pf(a), dr, squared));
+        }
+        case HYBRID_KIND_MANDELBULB: {
+            var r2 = n2;
+            if four {
+                r2 = hybrid_norm3(z);
+            }
+            let b = hybrid_bulb(v, sqrt(r2), dr, add, c, a);
+            out = HybridState(vec4f(b.xyz, z.w), b.w);
+        }
+        case HYBRID_KIND_QUAT_SQUARE: {
+            if squared {
+                out.dr = 4.0 * n2 * dr;
+            } else {
+                out.dr = hybrid_derivative(add, 2.0 * sqrt(n2), dr);
+            }
+            if add == HYBRID_ADD_NOTHING {
+                out.z = q_square(z);
+            } else {
+                out.z = q_square_add(z, c);
+            }
+        }
+        case HYBRID_KIND_QUAT_CUBE: {
+            if squared {
+                out.dr = 9.0 * (n2 * n2) * dr;
+            } else {
+                out.dr = hybrid_derivative(add, 3.0 * n2, dr);
+            }
+            if add == HYBRID_ADD_NOTHING {
+                out.z = q_mul(q_square(z), z);
+            } else {
+                out.z = q_mul(q_square(z), z) + c;
+            }
+        }
+        // a: c (4; w = 0 in a 3D chain).
+        case HYBRID_KIND_ADD_C: {
+            out.z = z + pv4(a);
+        }
+        case HYBRID_KIND_ADD_POINT: {
+            if add == HYBRID_ADD_POINT {
+                out = HybridState(z + c, dr + 1.0);
+            }
+        }
+        default: {}
+    }
+    return out;
+}
+
+fn hybrid_de(p: vec3f, f: Hybrid) -> f32 {
+    var q = vec4f(p, 0.0);
+    if f.four {
+        q = slice_point(f.slice, p);
+    }
+    var z = q;
+    var dr = 1.0;
+    var n2 = hybrid_norm(z, f.four);
+    var r2 = n2;
+    for (var i = 1u; i <= f.iterations; i++) {
+        // One pass of the chain: `n2` is |z|² until a step changes z.
+        var fresh = true;
+        for (var k = 0u; k < f.count; k++) {
+            let s = f.chain + k * HYBRID_STEP_STRIDE;
+            let first = pu(s + 2u);
+            let last = pu(s + 3u);
+            if i < first || (last != 0u && i > last) {
+                continue;
+            }
+            let kind = pu(s);
+            let add = pu(s + 4u);
+            let c = select(pv4(s + 5u), q, add == HYBRID_ADD_POINT);
+            let repeat = min(pu(s + 1u), HYBRID_MAX_REPEAT);
+            for (var j = 0u; j < repeat; j++) {
+                var n = n2;
+                if !fresh && hybrid_reads_norm(kind) {
+                    n = hybrid_norm(z, f.four);
+                }
+                fresh = false;
+                let next = hybrid_map(kind, s + HYBRID_STEP_PARAMS, z, n, dr, add, c, f.four, f.squared);
+                z = next.z;
+                dr = next.dr;
+            }
+        }
+        n2 = hybrid_norm(z, f.four);
+        r2 = n2;
+        orbit_visit(z, true);
+        if !(n2 <= f.bail2) {
+            break;
+        }
+    }
+    var de: f32;
+    if !f.log {
+        de = linear_de(r2, f.de_shift, dr);
+    } else if f.squared {
+        de = log_de_squared(r2, dr);
+    } else {
+        de = log_de(r2, dr);
+    }
+    // `outside_floor`: |p| − bound outside the bound where the estimate is not positive.
+    let pp = fma(p.x, p.x, fma(p.y, p.y, p.z * p.z));
+    let outside = f.bound * f.bound < pp;
+    return select(de, sqrt(pp) - f.bound, outside && de <= 0.0);
+}
