@@ -113,9 +113,19 @@ pub fn supports(scene: &Scene) -> Result<(), GpuError> {
     if scene.material.occlusion > 0.0 && scene.ao.mode == OcclusionMode::Rays {
         return no("ray-traced ambient occlusion (`ao.mode = \"rays\"`)");
     }
-    if scene.fractal.plane().is_some() {
-        // Drawn on the plane: nothing else matters.
-        return Ok(());
+    if let Fractal::Julia2d(_) = scene.fractal {
+        // Measured: at the shipped views' 500–1000 iterations, 0.8 % of the pixels escape
+        // or not by the f32 rounding of their starting point (the CPU draws the plane in
+        // f64), above the 0.1 % the parity tests allow.
+        return no("the 2D Julia sets (iterated in f64 on the CPU)");
+    }
+    if let Some(view) = scene.fractal.plane() {
+        // f32 plane coordinates resolve about 2⁻²⁰ of the view's distance from 0.
+        let pixel = view.width / scene.image.width.max(1) as f32;
+        let at = view.center[0].abs().max(view.center[1].abs()).max(1.0);
+        if pixel < at * 2f32.powi(-17) {
+            return no("a zoom into the plane deeper than f32 resolves");
+        }
     }
     Ok(())
 }
@@ -462,7 +472,8 @@ impl Gpu {
             immediate_size: 0,
         });
         Ok(Gpu {
-            max_binding: (limits.max_storage_buffer_binding_size as u64)
+            max_binding: limits
+                .max_storage_buffer_binding_size
                 .min(limits.max_buffer_size),
             adapter: info,
             device,

@@ -82,7 +82,7 @@ fn points(f: &Fractal) -> Vec<Vec3> {
         let d = -p.normalize_or(Vec3::X);
         for _ in 0..40 {
             let e = f.de::<f32, ()>(V3::splat(p), &mut ());
-            if !(e > 1e-4 * r) || p.length() > 1.5 * r {
+            if e.is_nan() || e <= 1e-4 * r || p.length() > 1.5 * r {
                 break;
             }
             p += d * e.min(0.5 * r);
@@ -155,7 +155,7 @@ fn distance_estimates_match_the_cpu() {
         dep.sort_by(|a, b| a.total_cmp(b));
         let (p999, max) = (dep[dep.len() * 999 / 1000], dep[dep.len() - 1]);
         println!("{name:28} p99.9 {p999:.2e}  max {max:.2e}");
-        if !(p999 <= 1e-3 && max <= 5e-2) {
+        if p999.is_nan() || max.is_nan() || p999 > 1e-3 || max > 5e-2 {
             let worst = cpu
                 .iter()
                 .zip(&got)

@@ -252,7 +252,7 @@ enum Device {
     /// A hardware GPU where one is found.
     Auto,
     /// This GPU (the tests' lavapipe), opened already.
-    Given(marcher_gpu::Gpu),
+    Given(Box<marcher_gpu::Gpu>),
     /// The CPU only.
     Cpu,
 }
@@ -285,7 +285,7 @@ impl Previewer {
 
     /// [`new`](Self::new) on `gpu` (where it renders the scene).
     pub fn on(gpu: marcher_gpu::Gpu, notify: impl Fn() + Send + Sync + 'static) -> Self {
-        Self::start(notify, Device::Given(gpu))
+        Self::start(notify, Device::Given(Box::new(gpu)))
     }
 
     fn start(notify: impl Fn() + Send + Sync + 'static, device: Device) -> Self {
@@ -303,7 +303,7 @@ impl Previewer {
                 .spawn(move || {
                     let gpu = match device {
                         Device::Auto => marcher_gpu::Gpu::new(true).ok(),
-                        Device::Given(gpu) => Some(gpu),
+                        Device::Given(gpu) => Some(*gpu),
                         Device::Cpu => None,
                     };
                     work(&shared, gpu.as_ref())

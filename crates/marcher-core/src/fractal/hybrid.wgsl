@@ -463,112 +463,97 @@ fn hybrid_bulb(v: vec3f, r: f32, dr: f32, add: u32, c: vec4f, a: u32) -> vec4f {
 fn hybrid_map(kind: u32, a: u32, z: vec4f, n2: f32, dr: f32, add: u32, c: vec4f, four: bool, squared: bool) -> HybridState {
     let v = z.xyz;
     var out = HybridState(z, dr);
-    switch kind {
-        case HYBRID_KIND_BOX_FOLD: {
-            out.z = vec4f(hybrid_box_fold(v, a), z.w);
-        }
-        case HYBRID_KIND_SPHERE_FOLD: {
-            let f = hybrid_sphere_fold(v, dr, a, squared);
-            out = HybridState(vec4f(f.xyz, z.w), f.w);
-        }
-        // a: s, |s|, whether about the origin, the offset point·(s − 1) (3).
-        case HYBRID_KIND_SCALE: {
-            let s = pf(a);
-            var w: vec3f;
-            if pb(a + 2u) {
-                if add == HYBRID_ADD_NOTHING {
-                    w = v * s;
-                } else {
-                    w = vec3f(fma(s, v.x, c.x), fma(s, v.y, c.y), fma(s, v.z, c.z));
-                }
-            } else {
-                w = hybrid_scale_about(v, s, pv3(a + 3u));
-            }
-            let g = pf(a + 1u);
-            var next_dr: f32;
-            if squared {
-                next_dr = g * g * dr;
-            } else {
-                next_dr = hybrid_derivative(add, g, dr);
-            }
-            out = HybridState(vec4f(w, z.w), next_dr);
-        }
-        // a: whether it turns, the rows (3 × 3).
-        case HYBRID_KIND_ROTATION: {
-            if pb(a) {
-                let r0 = pv3(a + 1u);
-                let r1 = pv3(a + 4u);
-                let r2 = pv3(a + 7u);
-                out.z = vec4f(
-                    fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
-                    fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
-                    fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
-                    z.w,
-                );
-            }
-        }
-        case HYBRID_KIND_TRANSLATION: {
-            out.z = vec4f(v + pv3(a), z.w);
-        }
-        case HYBRID_KIND_ABS: {
-            out.z = vec4f(abs(v), z.w);
-        }
-        case HYBRID_KIND_TETRAHEDRAL_FOLD: {
-            out.z = vec4f(hybrid_fold_tetrahedral(v), z.w);
-        }
-        case HYBRID_KIND_OCTAHEDRAL_FOLD: {
-            out.z = vec4f(hybrid_fold_octahedral(v), z.w);
-        }
-        // a: s, the offset c·(s − 1) (3), h = ½·offset_z.
-        case HYBRID_KIND_MENGER: {
-            var w = hybrid_scale_about(hybrid_fold_octahedral(v), pf(a), pv3(a + 1u));
-            let h = pf(a + 4u);
-            w.z = abs(w.z + h) - h;
-            out = HybridState(vec4f(w, z.w), hybrid_grow(pf(a), dr, squared));
-        }
-        case HYBRID_KIND_MANDELBULB: {
-            var r2 = n2;
-            if four {
-                r2 = hybrid_norm3(z);
-            }
-            let b = hybrid_bulb(v, sqrt(r2), dr, add, c, a);
-            out = HybridState(vec4f(b.xyz, z.w), b.w);
-        }
-        case HYBRID_KIND_QUAT_SQUARE: {
-            if squared {
-                out.dr = 4.0 * n2 * dr;
-            } else {
-                out.dr = hybrid_derivative(add, 2.0 * sqrt(n2), dr);
-            }
+    if kind == HYBRID_KIND_BOX_FOLD {
+        out.z = vec4f(hybrid_box_fold(v, a), z.w);
+    } else if kind == HYBRID_KIND_SPHERE_FOLD {
+        let f = hybrid_sphere_fold(v, dr, a, squared);
+        out = HybridState(vec4f(f.xyz, z.w), f.w);
+    // a: s, |s|, whether about the origin, the offset point·(s − 1) (3).
+    } else if kind == HYBRID_KIND_SCALE {
+        let s = pf(a);
+        var w: vec3f;
+        if pb(a + 2u) {
             if add == HYBRID_ADD_NOTHING {
-                out.z = q_square(z);
+                w = v * s;
             } else {
-                out.z = q_square_add(z, c);
+                w = vec3f(fma(s, v.x, c.x), fma(s, v.y, c.y), fma(s, v.z, c.z));
             }
+        } else {
+            w = hybrid_scale_about(v, s, pv3(a + 3u));
         }
-        case HYBRID_KIND_QUAT_CUBE: {
-            if squared {
-                out.dr = 9.0 * (n2 * n2) * dr;
-            } else {
-                out.dr = hybrid_derivative(add, 3.0 * n2, dr);
-            }
-            if add == HYBRID_ADD_NOTHING {
-                out.z = q_mul(q_square(z), z);
-            } else {
-                out.z = q_mul(q_square(z), z) + c;
-            }
+        let g = pf(a + 1u);
+        var next_dr: f32;
+        if squared {
+            next_dr = g * g * dr;
+        } else {
+            next_dr = hybrid_derivative(add, g, dr);
         }
-        // a: c (4; w = 0 in a 3D chain).
-        case HYBRID_KIND_ADD_C: {
-            out.z = z + pv4(a);
+        out = HybridState(vec4f(w, z.w), next_dr);
+    // a: whether it turns, the rows (3 × 3).
+    } else if kind == HYBRID_KIND_ROTATION {
+        if pb(a) {
+            let r0 = pv3(a + 1u);
+            let r1 = pv3(a + 4u);
+            let r2 = pv3(a + 7u);
+            out.z = vec4f(
+                fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
+                fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
+                fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
+                z.w,
+            );
         }
-        case HYBRID_KIND_ADD_POINT: {
-            if add == HYBRID_ADD_POINT {
-                out = HybridState(z + c, dr + 1.0);
-            }
+    } else if kind == HYBRID_KIND_TRANSLATION {
+        out.z = vec4f(v + pv3(a), z.w);
+    } else if kind == HYBRID_KIND_ABS {
+        out.z = vec4f(abs(v), z.w);
+    } else if kind == HYBRID_KIND_TETRAHEDRAL_FOLD {
+        out.z = vec4f(hybrid_fold_tetrahedral(v), z.w);
+    } else if kind == HYBRID_KIND_OCTAHEDRAL_FOLD {
+        out.z = vec4f(hybrid_fold_octahedral(v), z.w);
+    // a: s, the offset c·(s − 1) (3), h = ½·offset_z.
+    } else if kind == HYBRID_KIND_MENGER {
+        var w = hybrid_scale_about(hybrid_fold_octahedral(v), pf(a), pv3(a + 1u));
+        let h = pf(a + 4u);
+        w.z = abs(w.z + h) - h;
+        out = HybridState(vec4f(w, z.w), hybrid_grow(pf(a), dr, squared));
+    } else if kind == HYBRID_KIND_MANDELBULB {
+        var r2 = n2;
+        if four {
+            r2 = hybrid_norm3(z);
         }
-        default: {}
+        let b = hybrid_bulb(v, sqrt(r2), dr, add, c, a);
+        out = HybridState(vec4f(b.xyz, z.w), b.w);
+    } else if kind == HYBRID_KIND_QUAT_SQUARE {
+        if squared {
+            out.dr = 4.0 * n2 * dr;
+        } else {
+            out.dr = hybrid_derivative(add, 2.0 * sqrt(n2), dr);
+        }
+        if add == HYBRID_ADD_NOTHING {
+            out.z = q_square(z);
+        } else {
+            out.z = q_square_add(z, c);
+        }
+    } else if kind == HYBRID_KIND_QUAT_CUBE {
+        if squared {
+            out.dr = 9.0 * (n2 * n2) * dr;
+        } else {
+            out.dr = hybrid_derivative(add, 3.0 * n2, dr);
+        }
+        if add == HYBRID_ADD_NOTHING {
+            out.z = q_mul(q_square(z), z);
+        } else {
+            out.z = q_mul(q_square(z), z) + c;
+        }
+    // a: c (4; w = 0 in a 3D chain).
+    } else if kind == HYBRID_KIND_ADD_C {
+        out.z = z + pv4(a);
+    } else if kind == HYBRID_KIND_ADD_POINT {
+        if add == HYBRID_ADD_POINT {
+            out = HybridState(z + c, dr + 1.0);
+        }
     }
+
     return out;
 }
 
@@ -588,13 +573,13 @@ fn hybrid_de(p: vec3f, f: Hybrid) -> f32 {
             let s = f.chain + k * HYBRID_STEP_STRIDE;
             let first = pu(s + 2u);
             let last = pu(s + 3u);
+            var repeat = min(pu(s + 1u), HYBRID_MAX_REPEAT);
             if i < first || (last != 0u && i > last) {
-                continue;
+                repeat = 0u;
             }
             let kind = pu(s);
             let add = pu(s + 4u);
             let c = select(pv4(s + 5u), q, add == HYBRID_ADD_POINT);
-            let repeat = min(pu(s + 1u), HYBRID_MAX_REPEAT);
             for (var j = 0u; j < repeat; j++) {
                 var n = n2;
                 if !fresh && hybrid_reads_norm(kind) {

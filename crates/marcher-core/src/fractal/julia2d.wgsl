@@ -27,9 +27,8 @@ fn julia2d_load(b: u32) -> Julia2d {
     );
 }
 
-// `plane::colour` and its `bound`, from the end of the orbit: n iterations, |zₙ| and
-// |z′ₙ|·2^-dz_exp.
-fn julia2d_colour(f: Julia2d, escaped: bool, n: f32, r_in: f32, dr: f32, dz_exp: i32, pixel_size: f32) -> vec3f {
+// `plane::colour` and its `bound`, from the end of the orbit: n iterations, |zₙ| and |z′ₙ|.
+fn julia2d_colour(f: Julia2d, escaped: bool, n: f32, r_in: f32, dr: f32, pixel_size: f32) -> vec3f {
     if f.coloring == 0u {
         return select(vec3f(1.0, 0.0, 0.0), vec3f(0.0), escaped);
     }
@@ -37,16 +36,14 @@ fn julia2d_colour(f: Julia2d, escaped: bool, n: f32, r_in: f32, dr: f32, dz_exp:
         return vec3f(0.0);
     }
     if f.coloring == 1u {
+        // The Rust's floor of 1e-300 as the least normal f32.
         let ratio = max(log(r_in) / log(f.escape_radius), 1.17549435e-38);
         let nu = n + 1.0 - log(ratio) / 0.6931471805599453;
         let phase = (f.palette_c * (0.05 * nu) + f.palette_d) * 6.283185307179586;
         return f.palette_a + f.palette_b * cos(phase);
     }
     let r = max(r_in, 1e-20);
-    var bound = 0.5 * r * log(r) / max(dr, 1e-20);
-    if dz_exp > 0 {
-        bound = ldexp(ldexp(bound, -100), -min(dz_exp - 100, 100));
-    }
+    let bound = 0.5 * r * log(r) / max(dr, 1e-20);
     // x^¼ as two square roots.
     return vec3f(sqrt(sqrt(clamp(bound / pixel_size, 0.0, 1.0))));
 }
@@ -55,23 +52,15 @@ fn julia2d_plane(x: f32, y: f32, pixel_size: f32, f: Julia2d) -> vec4f {
     let c = f.c;
     var z = vec2f(x, y);
     var dz = vec2f(1.0, 0.0);
-    // z′ is kept as dz·2^dz_exp: near the set it outgrows the range of f32 (not of the
-    // Rust's f64), and scaling by powers of two changes no bit of its significand.
-    var dz_exp = 0;
     var n = 0.0;
     var alive = true;
     for (var i = 0u; i < f.iterations; i++) {
-        // z′ ← (2 + 0i)·z·z′ + 0, the (2 + 0i)·z being 2z for a finite z.
+        // z′ ← (2 + 0i)·z·z′ + 0 from the z before the step, (2 + 0i)·z being 2z for a
+        // finite z.
         let tz = 2.0 * z;
-        let dz_next = vec2f(tz.x * dz.x - tz.y * dz.y, tz.x * dz.y + tz.y * dz.x);
-        let z_next = vec2f(z.x * z.x - z.y * z.y + c.x, z.x * z.y + z.y * z.x + c.y);
-        dz = dz_next;
-        z = z_next;
+        dz = vec2f(tz.x * dz.x - tz.y * dz.y, tz.x * dz.y + tz.y * dz.x);
+        z = vec2f(z.x * z.x - z.y * z.y + c.x, z.x * z.y + z.y * z.x + c.y);
         n = n + 1.0;
-        if max(abs(dz.x), abs(dz.y)) > 1e30 {
-            dz = ldexp(dz, vec2i(-100));
-            dz_exp += 100;
-        }
         alive = fma(z.x, z.x, z.y * z.y) <= f.bail2;
         if !alive {
             break;
@@ -79,6 +68,6 @@ fn julia2d_plane(x: f32, y: f32, pixel_size: f32, f: Julia2d) -> vec4f {
     }
     let r = sqrt(fma(z.x, z.x, z.y * z.y));
     let dr = sqrt(fma(dz.x, dz.x, dz.y * dz.y));
-    let colour = julia2d_colour(f, !alive, n, r, dr, dz_exp, pixel_size);
+    let colour = julia2d_colour(f, !alive, n, r, dr, pixel_size);
     return vec4f(colour, select(0.0, 1.0, alive));
 }
