@@ -1,8 +1,8 @@
 //! The hybrid's chain in the parameter buffer, after its settings, as `hybrid.wgsl` reads
-//! it: a header (the step count, what `Hybrid::new` derives, the slice's rows), then one
-//! fixed-size record per step as the chain runs it, an addition taken over by the step
-//! before folded into that step's record, with the parameters prepared as the Rust
-//! prepares them (products, rotation matrices, angle turns).
+//! it: a header (the number of ops, what `Hybrid::new` derives, the slice's rows), then
+//! one fixed-size record per op of the chain as `Hybrid::new` compiles it (a step once per
+//! repeat, an addition taken over by the step before in that step's record), with the
+//! parameters prepared as the Rust prepares them (products, rotation matrices, turns).
 
 use marcher_core::fractal::hybrid::steps::{STEPS, Step};
 use marcher_core::fractal::hybrid::{ChainStep, Hybrid};
@@ -10,14 +10,14 @@ use marcher_core::fractal::slice::Slice;
 use marcher_core::lane::V3;
 use marcher_core::rotation::Rotation;
 
-/// Floats before the first record (`HYBRID_CHAIN_HEADER`): the count, four_d, log,
-/// squared, whether the slice is turned, its rows (16).
+/// Floats before the first record (`HYBRID_CHAIN_HEADER`): the number of ops, four_d,
+/// log, squared, whether the slice is turned, its rows (16).
 const HEADER: usize = 21;
-/// Floats per step (`HYBRID_STEP_STRIDE`).
-const STRIDE: usize = 24;
-/// Where a record's parameters start (`HYBRID_STEP_PARAMS`): after the kind, repeat,
-/// first, last, the addition and its constant (4).
-const PARAMS: usize = 9;
+/// Floats per op (`HYBRID_OP_STRIDE`).
+const STRIDE: usize = 20;
+/// Where an op's parameters start (`HYBRID_OP_PARAMS`): after the kind, first, last, the
+/// addition and its constant (4).
+const PARAMS: usize = 8;
 
 /// What a record's step adds at its end (`HYBRID_ADD_*`).
 const ADD_NOTHING: f32 = 0.0;
@@ -106,7 +106,7 @@ fn constant(c: [f32; 4], four: bool) -> [f32; 4] {
     if four { c } else { [c[0], c[1], c[2], 0.0] }
 }
 
-/// The record of `s`, which adds nothing unless it is `add_point`.
+/// An op of `s`, which adds nothing unless it is `add_point`.
 fn record(s: &ChainStep, four: bool) -> [f32; STRIDE] {
     let mut r = [0.0; STRIDE];
     let kind = STEPS
@@ -114,10 +114,9 @@ fn record(s: &ChainStep, four: bool) -> [f32; STRIDE] {
         .position(|info| info.tag == s.step.tag())
         .expect("a library step");
     r[0] = kind as f32;
-    r[1] = s.repeat as f32;
-    r[2] = iteration(s.first);
-    r[3] = iteration(s.last);
-    r[4] = if matches!(s.step, Step::AddPoint(_)) {
+    r[1] = iteration(s.first);
+    r[2] = iteration(s.last);
+    r[3] = if matches!(s.step, Step::AddPoint(_)) {
         ADD_POINT
     } else {
         ADD_NOTHING
@@ -152,28 +151,29 @@ pub(crate) fn pack_chain(h: &Hybrid, out: &mut Vec<f32>) {
             .iter()
             .all(|s| !matches!(s.step, Step::BulbPower(_) | Step::AddPoint(_)));
 
-    // `compile`, with a step's repeats in its record.
+    // `compile`.
     let mut records: Vec<[f32; STRIDE]> = Vec::new();
     let mut previous: Option<&ChainStep> = None;
     for s in steps {
         if let (Some(p), Some(last)) = (previous, records.last_mut())
             && matches!(s.step, Step::AddC(_) | Step::AddPoint(_))
-            && last[4] == ADD_NOTHING
+            && last[3] == ADD_NOTHING
             && takes_addition(&p.step)
             && (p.repeat, p.first, p.last) == (1, s.first, s.last)
             && s.repeat == 1
         {
             match &s.step {
                 Step::AddC(a) => {
-                    last[4] = ADD_CONSTANT;
-                    last[5..9].copy_from_slice(&constant(a.c, four));
+                    last[3] = ADD_CONSTANT;
+                    last[4..8].copy_from_slice(&constant(a.c, four));
                 }
-                _ => last[4] = ADD_POINT,
+                _ => last[3] = ADD_POINT,
             }
             previous = None;
             continue;
         }
-        records.push(record(s, four));
+        let op = record(s, four);
+        records.extend(std::iter::repeat_n(op, s.repeat as usize));
         previous = Some(s);
     }
 
@@ -220,8 +220,8 @@ mod tests {
     #[test]
     fn the_layout_is_the_shaders() {
         assert!(declares("HYBRID_CHAIN_HEADER", HEADER));
-        assert!(declares("HYBRID_STEP_STRIDE", STRIDE));
-        assert!(declares("HYBRID_STEP_PARAMS", PARAMS));
+        assert!(declares("HYBRID_OP_STRIDE", STRIDE));
+        assert!(declares("HYBRID_OP_PARAMS", PARAMS));
         assert!(declares("HYBRID_ADD_CONSTANT", ADD_CONSTANT as usize));
         assert!(declares("HYBRID_ADD_POINT", ADD_POINT as usize));
         for (i, info) in STEPS.iter().enumerate() {
@@ -239,12 +239,9 @@ mod tests {
             );
         }
         assert!(declares(
-            "HYBRID_MAX_STEPS",
+            "HYBRID_MAX_OPS",
             marcher_core::fractal::hybrid::MAX_STEPS
-        ));
-        assert!(declares(
-            "HYBRID_MAX_REPEAT",
-            marcher_core::fractal::hybrid::MAX_REPEAT as usize
+                * marcher_core::fractal::hybrid::MAX_REPEAT as usize
         ));
     }
 
@@ -258,10 +255,10 @@ mod tests {
         assert_eq!(&out[..5], &[4.0, 0.0, 0.0, 0.0, 0.0]);
         assert_eq!(out.len(), HEADER + 4 * STRIDE);
         let rec = |k: usize| &out[HEADER + k * STRIDE..HEADER + (k + 1) * STRIDE];
-        assert_eq!(&rec(0)[..5], &[9.0, 1.0, 1.0, 2.0, ADD_POINT]);
+        assert_eq!(&rec(0)[..4], &[9.0, 1.0, 2.0, ADD_POINT]);
         assert_eq!(rec(0)[PARAMS + 2], 8.0, "power 8 is whole");
-        assert_eq!(&rec(1)[..5], &[0.0, 1.0, 3.0, 0.0, ADD_NOTHING]);
-        assert_eq!(&rec(3)[..5], &[2.0, 1.0, 3.0, 0.0, ADD_POINT]);
+        assert_eq!(&rec(1)[..4], &[0.0, 3.0, 0.0, ADD_NOTHING]);
+        assert_eq!(&rec(3)[..4], &[2.0, 3.0, 0.0, ADD_POINT]);
         // The identity slice.
         assert_eq!(&out[5..9], &[1.0, 0.0, 0.0, 0.0]);
         assert_eq!(&out[17..21], &[0.0, 0.0, 0.0, 1.0]);
@@ -281,7 +278,7 @@ mod tests {
         pack_chain(&h, &mut out);
         // The cube takes the second addition over.
         assert_eq!(&out[..5], &[4.0, 1.0, 1.0, 1.0, 1.0]);
-        assert_eq!(out[HEADER + 3 * STRIDE + 4], ADD_CONSTANT);
+        assert_eq!(out[HEADER + 3 * STRIDE + 3], ADD_CONSTANT);
         // The rows are the slice's.
         let s = Slice::new(0.5, h.settings.slice_rotation_deg);
         let q = s.point(V3::<f32>::new(0.25, -0.5, 1.0));

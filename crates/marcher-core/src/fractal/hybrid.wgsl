@@ -1,16 +1,16 @@
 // The WGSL twin of `hybrid.rs`: the chain of steps, read from the parameter buffer, iterated to the escape radius.
 
 // The chain follows the settings (`marcher-gpu/src/hybrid.rs` packs it): at HYBRID_END the
-// number of steps, four_d, log, squared, whether the slice is turned and its rows (4 × 4);
-// then a record of HYBRID_STEP_STRIDE floats per step as the chain runs it (an addition
-// taken over by the step before has no record): its kind, repeat, first, last, the
-// addition it ends with (HYBRID_ADD_*), that addition's constant (4), then from
-// HYBRID_STEP_PARAMS its parameters as the Rust prepares them.
+// number of ops, four_d, log, squared, whether the slice is turned and its rows (4 × 4);
+// then HYBRID_OP_STRIDE floats per op, the Rust's `Op`s (a step once per repeat; an
+// addition taken over by the step before has none): its kind, first, last, the addition
+// it ends with (HYBRID_ADD_*), that addition's constant (4), then from HYBRID_OP_PARAMS
+// the step's parameters as the Rust prepares them.
 const HYBRID_CHAIN_HEADER: u32 = 21u;
-const HYBRID_STEP_STRIDE: u32 = 24u;
-const HYBRID_STEP_PARAMS: u32 = 9u;
-const HYBRID_MAX_STEPS: u32 = 32u;
-const HYBRID_MAX_REPEAT: u32 = 16u;
+const HYBRID_OP_STRIDE: u32 = 20u;
+const HYBRID_OP_PARAMS: u32 = 8u;
+// MAX_STEPS × MAX_REPEAT.
+const HYBRID_MAX_OPS: u32 = 512u;
 
 const HYBRID_ADD_NOTHING: u32 = 0u;
 const HYBRID_ADD_CONSTANT: u32 = 1u;
@@ -42,7 +42,7 @@ struct Hybrid {
     log: bool,
     squared: bool,
     count: u32,
-    // The first step's record.
+    // The first op.
     chain: u32,
 }
 
@@ -59,7 +59,7 @@ fn hybrid_load(b: u32) -> Hybrid {
         pb(h + 1u),
         pb(h + 2u),
         pb(h + 3u),
-        min(pu(h), HYBRID_MAX_STEPS),
+        min(pu(h), HYBRID_MAX_OPS),
         h + HYBRID_CHAIN_HEADER,
     );
 }
@@ -353,32 +353,36 @@ fn hybrid_cmul(z: vec2f, w: vec2f) -> vec2f {
     return vec2f(fma(z.x, w.x, -(z.y * w.y)), fma(z.x, w.y, z.y * w.x));
 }
 
-// zᵏ by repeated squaring, for a whole k ≥ 1.
+// zᵏ by repeated squaring, for a whole k from 1 to 16, unrolled.
 fn hybrid_cpowi(z: vec2f, k_in: u32) -> vec2f {
     var base = z;
     var k = k_in;
-    while k != 0u && (k & 1u) == 0u {
-        base = hybrid_cmul(base, base);
-        k >>= 1u;
+    for (var n = 0u; n < 4u; n++) {
+        if (k & 1u) == 0u {
+            base = hybrid_cmul(base, base);
+            k >>= 1u;
+        }
     }
     var out = base;
     k >>= 1u;
-    while k > 0u {
-        base = hybrid_cmul(base, base);
-        if (k & 1u) == 1u {
-            out = hybrid_cmul(out, base);
+    for (var n = 0u; n < 4u; n++) {
+        if k > 0u {
+            base = hybrid_cmul(base, base);
+            if (k & 1u) == 1u {
+                out = hybrid_cmul(out, base);
+            }
+            k >>= 1u;
         }
-        k >>= 1u;
     }
     return out;
 }
 
-// rᵏ by repeated squaring, for a whole k ≥ 0.
+// rᵏ by repeated squaring, for a whole k from 0 to 15.
 fn hybrid_powi(r: f32, k_in: u32) -> f32 {
     var out = 1.0;
     var base = r;
     var k = k_in;
-    while k > 0u {
+    for (var n = 0u; n < 4u; n++) {
         if (k & 1u) == 1u {
             out *= base;
         }
@@ -463,97 +467,112 @@ fn hybrid_bulb(v: vec3f, r: f32, dr: f32, add: u32, c: vec4f, a: u32) -> vec4f {
 fn hybrid_map(kind: u32, a: u32, z: vec4f, n2: f32, dr: f32, add: u32, c: vec4f, four: bool, squared: bool) -> HybridState {
     let v = z.xyz;
     var out = HybridState(z, dr);
-    if kind == HYBRID_KIND_BOX_FOLD {
-        out.z = vec4f(hybrid_box_fold(v, a), z.w);
-    } else if kind == HYBRID_KIND_SPHERE_FOLD {
-        let f = hybrid_sphere_fold(v, dr, a, squared);
-        out = HybridState(vec4f(f.xyz, z.w), f.w);
-    // a: s, |s|, whether about the origin, the offset point·(s − 1) (3).
-    } else if kind == HYBRID_KIND_SCALE {
-        let s = pf(a);
-        var w: vec3f;
-        if pb(a + 2u) {
-            if add == HYBRID_ADD_NOTHING {
-                w = v * s;
+    switch kind {
+        case HYBRID_KIND_BOX_FOLD: {
+            out.z = vec4f(hybrid_box_fold(v, a), z.w);
+        }
+        case HYBRID_KIND_SPHERE_FOLD: {
+            let f = hybrid_sphere_fold(v, dr, a, squared);
+            out = HybridState(vec4f(f.xyz, z.w), f.w);
+        }
+        // a: s, |s|, whether about the origin, the offset point·(s − 1) (3).
+        case HYBRID_KIND_SCALE: {
+            let s = pf(a);
+            var w: vec3f;
+            if pb(a + 2u) {
+                if add == HYBRID_ADD_NOTHING {
+                    w = v * s;
+                } else {
+                    w = vec3f(fma(s, v.x, c.x), fma(s, v.y, c.y), fma(s, v.z, c.z));
+                }
             } else {
-                w = vec3f(fma(s, v.x, c.x), fma(s, v.y, c.y), fma(s, v.z, c.z));
+                w = hybrid_scale_about(v, s, pv3(a + 3u));
             }
-        } else {
-            w = hybrid_scale_about(v, s, pv3(a + 3u));
+            let g = pf(a + 1u);
+            var next_dr: f32;
+            if squared {
+                next_dr = g * g * dr;
+            } else {
+                next_dr = hybrid_derivative(add, g, dr);
+            }
+            out = HybridState(vec4f(w, z.w), next_dr);
         }
-        let g = pf(a + 1u);
-        var next_dr: f32;
-        if squared {
-            next_dr = g * g * dr;
-        } else {
-            next_dr = hybrid_derivative(add, g, dr);
+        // a: whether it turns, the rows (3 × 3).
+        case HYBRID_KIND_ROTATION: {
+            if pb(a) {
+                let r0 = pv3(a + 1u);
+                let r1 = pv3(a + 4u);
+                let r2 = pv3(a + 7u);
+                out.z = vec4f(
+                    fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
+                    fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
+                    fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
+                    z.w,
+                );
+            }
         }
-        out = HybridState(vec4f(w, z.w), next_dr);
-    // a: whether it turns, the rows (3 × 3).
-    } else if kind == HYBRID_KIND_ROTATION {
-        if pb(a) {
-            let r0 = pv3(a + 1u);
-            let r1 = pv3(a + 4u);
-            let r2 = pv3(a + 7u);
-            out.z = vec4f(
-                fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
-                fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
-                fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
-                z.w,
-            );
+        case HYBRID_KIND_TRANSLATION: {
+            out.z = vec4f(v + pv3(a), z.w);
         }
-    } else if kind == HYBRID_KIND_TRANSLATION {
-        out.z = vec4f(v + pv3(a), z.w);
-    } else if kind == HYBRID_KIND_ABS {
-        out.z = vec4f(abs(v), z.w);
-    } else if kind == HYBRID_KIND_TETRAHEDRAL_FOLD {
-        out.z = vec4f(hybrid_fold_tetrahedral(v), z.w);
-    } else if kind == HYBRID_KIND_OCTAHEDRAL_FOLD {
-        out.z = vec4f(hybrid_fold_octahedral(v), z.w);
-    // a: s, the offset c·(s − 1) (3), h = ½·offset_z.
-    } else if kind == HYBRID_KIND_MENGER {
-        var w = hybrid_scale_about(hybrid_fold_octahedral(v), pf(a), pv3(a + 1u));
-        let h = pf(a + 4u);
-        w.z = abs(w.z + h) - h;
-        out = HybridState(vec4f(w, z.w), hybrid_grow(pf(a), dr, squared));
-    } else if kind == HYBRID_KIND_MANDELBULB {
-        var r2 = n2;
-        if four {
-            r2 = hybrid_norm3(z);
+        case HYBRID_KIND_ABS: {
+            out.z = vec4f(abs(v), z.w);
         }
-        let b = hybrid_bulb(v, sqrt(r2), dr, add, c, a);
-        out = HybridState(vec4f(b.xyz, z.w), b.w);
-    } else if kind == HYBRID_KIND_QUAT_SQUARE {
-        if squared {
-            out.dr = 4.0 * n2 * dr;
-        } else {
-            out.dr = hybrid_derivative(add, 2.0 * sqrt(n2), dr);
+        case HYBRID_KIND_TETRAHEDRAL_FOLD: {
+            out.z = vec4f(hybrid_fold_tetrahedral(v), z.w);
         }
-        if add == HYBRID_ADD_NOTHING {
-            out.z = q_square(z);
-        } else {
-            out.z = q_square_add(z, c);
+        case HYBRID_KIND_OCTAHEDRAL_FOLD: {
+            out.z = vec4f(hybrid_fold_octahedral(v), z.w);
         }
-    } else if kind == HYBRID_KIND_QUAT_CUBE {
-        if squared {
-            out.dr = 9.0 * (n2 * n2) * dr;
-        } else {
-            out.dr = hybrid_derivative(add, 3.0 * n2, dr);
+        // a: s, the offset c·(s − 1) (3), h = ½·offset_z.
+        case HYBRID_KIND_MENGER: {
+            var w = hybrid_scale_about(hybrid_fold_octahedral(v), pf(a), pv3(a + 1u));
+            let h = pf(a + 4u);
+            w.z = abs(w.z + h) - h;
+            out = HybridState(vec4f(w, z.w), hybrid_grow(pf(a), dr, squared));
         }
-        if add == HYBRID_ADD_NOTHING {
-            out.z = q_mul(q_square(z), z);
-        } else {
-            out.z = q_mul(q_square(z), z) + c;
+        case HYBRID_KIND_MANDELBULB: {
+            var r2 = n2;
+            if four {
+                r2 = hybrid_norm3(z);
+            }
+            let b = hybrid_bulb(v, sqrt(r2), dr, add, c, a);
+            out = HybridState(vec4f(b.xyz, z.w), b.w);
         }
-    // a: c (4; w = 0 in a 3D chain).
-    } else if kind == HYBRID_KIND_ADD_C {
-        out.z = z + pv4(a);
-    } else if kind == HYBRID_KIND_ADD_POINT {
-        if add == HYBRID_ADD_POINT {
-            out = HybridState(z + c, dr + 1.0);
+        case HYBRID_KIND_QUAT_SQUARE: {
+            if squared {
+                out.dr = 4.0 * n2 * dr;
+            } else {
+                out.dr = hybrid_derivative(add, 2.0 * sqrt(n2), dr);
+            }
+            if add == HYBRID_ADD_NOTHING {
+                out.z = q_square(z);
+            } else {
+                out.z = q_square_add(z, c);
+            }
         }
+        case HYBRID_KIND_QUAT_CUBE: {
+            if squared {
+                out.dr = 9.0 * (n2 * n2) * dr;
+            } else {
+                out.dr = hybrid_derivative(add, 3.0 * n2, dr);
+            }
+            if add == HYBRID_ADD_NOTHING {
+                out.z = q_mul(q_square(z), z);
+            } else {
+                out.z = q_mul(q_square(z), z) + c;
+            }
+        }
+        // a: c (4; w = 0 in a 3D chain).
+        case HYBRID_KIND_ADD_C: {
+            out.z = z + pv4(a);
+        }
+        case HYBRID_KIND_ADD_POINT: {
+            if add == HYBRID_ADD_POINT {
+                out = HybridState(z + c, dr + 1.0);
+            }
+        }
+        default: {}
     }
-
     return out;
 }
 
@@ -570,26 +589,23 @@ fn hybrid_de(p: vec3f, f: Hybrid) -> f32 {
         // One pass of the chain: `n2` is |z|² until a step changes z.
         var fresh = true;
         for (var k = 0u; k < f.count; k++) {
-            let s = f.chain + k * HYBRID_STEP_STRIDE;
-            let first = pu(s + 2u);
-            let last = pu(s + 3u);
-            var repeat = min(pu(s + 1u), HYBRID_MAX_REPEAT);
+            let s = f.chain + k * HYBRID_OP_STRIDE;
+            let first = pu(s + 1u);
+            let last = pu(s + 2u);
             if i < first || (last != 0u && i > last) {
-                repeat = 0u;
+                continue;
             }
             let kind = pu(s);
-            let add = pu(s + 4u);
-            let c = select(pv4(s + 5u), q, add == HYBRID_ADD_POINT);
-            for (var j = 0u; j < repeat; j++) {
-                var n = n2;
-                if !fresh && hybrid_reads_norm(kind) {
-                    n = hybrid_norm(z, f.four);
-                }
-                fresh = false;
-                let next = hybrid_map(kind, s + HYBRID_STEP_PARAMS, z, n, dr, add, c, f.four, f.squared);
-                z = next.z;
-                dr = next.dr;
+            let add = pu(s + 3u);
+            let c = select(pv4(s + 4u), q, add == HYBRID_ADD_POINT);
+            var n = n2;
+            if !fresh && hybrid_reads_norm(kind) {
+                n = hybrid_norm(z, f.four);
             }
+            fresh = false;
+            let next = hybrid_map(kind, s + HYBRID_OP_PARAMS, z, n, dr, add, c, f.four, f.squared);
+            z = next.z;
+            dr = next.dr;
         }
         n2 = hybrid_norm(z, f.four);
         r2 = n2;
