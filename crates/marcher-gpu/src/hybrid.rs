@@ -290,6 +290,47 @@ mod tests {
         }
     }
 
+    /// A step runs once per repeat, each an op; a repeated step takes no addition over,
+    /// nor does a scaling about another point than the origin.
+    #[test]
+    fn repeats_are_ops_of_their_own() {
+        let step = |tag: &str, repeat: u32| ChainStep {
+            repeat,
+            ..ChainStep::new(Step::from_tag(tag).unwrap())
+        };
+        let mut about = Step::from_tag("scale").unwrap();
+        about
+            .set(
+                "point",
+                &marcher_core::params::ParamValue::Vector(vec![1.0, 0.0, 0.0]),
+            )
+            .unwrap();
+        let steps = vec![
+            step("scale", 2),
+            step("add_point", 1),
+            ChainStep::new(about),
+            step("add_point", 3),
+        ];
+        let h = Hybrid::new(HybridSettings::default(), steps).unwrap();
+        let mut out = Vec::new();
+        pack_chain(&h, &mut out);
+        let ops: Vec<[f32; 2]> = out[HEADER..].chunks(STRIDE).map(|r| [r[0], r[3]]).collect();
+        let (scale, add_point) = (2.0, 13.0);
+        assert_eq!(
+            ops,
+            [
+                [scale, ADD_NOTHING],
+                [scale, ADD_NOTHING],
+                [add_point, ADD_POINT],
+                [scale, ADD_NOTHING],
+                [add_point, ADD_POINT],
+                [add_point, ADD_POINT],
+                [add_point, ADD_POINT],
+            ]
+        );
+        assert_eq!(out[0], 7.0);
+    }
+
     #[test]
     fn pack_appends_after_the_settings() {
         let f = Fractal::from_tag("hybrid").unwrap();

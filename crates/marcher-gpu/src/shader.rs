@@ -21,7 +21,8 @@
 //!   `fn <tag>_plane(x: f32, y: f32, pixel_size: f32, f: <Type>) -> vec4f`, the linear
 //!   colour and 1 in w where the point lies in the set.
 //!
-//! It may use everything in `wgsl/prelude.wgsl`.
+//! It may use everything in `wgsl/prelude.wgsl`, and what [`needs`] names for it (another
+//! formula's twin where the Rust builds on that formula).
 
 use marcher_core::fractal::combine::Operation;
 use marcher_core::fractal::{FORMULAS, Fractal};
@@ -55,6 +56,19 @@ twins!(
     "hypercomplex_julia",
     "hybrid",
 );
+
+/// What a twin builds on besides the prelude, as its Rust file does: other formulas' twins
+/// (included with their offsets) and `plane.wgsl`, the twin of `plane.rs`.
+fn needs(tag: &str) -> &'static [&'static str] {
+    match tag {
+        "sierpinski" => &["kifs"],
+        "julia2d" | "mandelbrot2d" => &["plane"],
+        _ => &[],
+    }
+}
+
+/// The twin of `plane.rs`, which the formulas of the complex plane share.
+const PLANE: &str = include_str!("../../marcher-core/src/fractal/plane.wgsl");
 
 /// The twin of the formula with scene-file tag `tag`.
 pub(crate) fn twin(tag: &str) -> Option<&'static str> {
@@ -269,8 +283,15 @@ pub(crate) fn module(code: &SceneCode, kernel: &str) -> String {
     let mut out = String::with_capacity(64 * 1024);
     out.push_str(PRELUDE);
     out.push('\n');
+    let wanted = |tag: &str| {
+        code.tags.contains(&tag) || code.tags.iter().any(|t| needs(t).contains(&tag))
+    };
+    if wanted("plane") {
+        out.push_str(PLANE);
+        out.push('\n');
+    }
     for info in FORMULAS {
-        if !code.tags.contains(&info.tag) {
+        if !wanted(info.tag) {
             continue;
         }
         if let Some(src) = twin(info.tag) {

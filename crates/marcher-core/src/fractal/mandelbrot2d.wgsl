@@ -1,71 +1,21 @@
 // The WGSL twin of `mandelbrot2d.rs`: z ← z² + c from 0 with ∂z/∂c, coloured as `plane.rs` does, in f32.
 
 struct Mandelbrot2d {
-    iterations: u32,
-    escape_radius: f32,
-    bail2: f32,
-    coloring: u32,
-    palette_a: vec3f,
-    palette_b: vec3f,
-    palette_c: vec3f,
-    palette_d: vec3f,
+    plane: Plane,
 }
 
 fn mandelbrot2d_load(b: u32) -> Mandelbrot2d {
-    let r = pf(b + MANDELBROT2D_ESCAPE_RADIUS);
-    return Mandelbrot2d(
-        pu(b + MANDELBROT2D_ITERATIONS),
-        r,
-        r * r,
-        pu(b + MANDELBROT2D_COLORING),
+    let palette = array<vec3f, 4>(
         pv3(b + MANDELBROT2D_PALETTE_A),
         pv3(b + MANDELBROT2D_PALETTE_B),
         pv3(b + MANDELBROT2D_PALETTE_C),
         pv3(b + MANDELBROT2D_PALETTE_D),
     );
-}
-
-// `plane::colour` and its `bound`, from the end of the orbit: n iterations, |zₙ| and |z′ₙ|.
-fn mandelbrot2d_colour(f: Mandelbrot2d, escaped: bool, n: f32, r_in: f32, dr: f32, pixel_size: f32) -> vec3f {
-    if f.coloring == 0u {
-        return select(vec3f(1.0, 0.0, 0.0), vec3f(0.0), escaped);
-    }
-    if !escaped {
-        return vec3f(0.0);
-    }
-    if f.coloring == 1u {
-        // The Rust's floor of 1e-300 as the least normal f32.
-        let ratio = max(log(r_in) / log(f.escape_radius), 1.17549435e-38);
-        let nu = n + 1.0 - log(ratio) / 0.6931471805599453;
-        let phase = (f.palette_c * (0.05 * nu) + f.palette_d) * 6.283185307179586;
-        return f.palette_a + f.palette_b * cos(phase);
-    }
-    let r = max(r_in, 1e-20);
-    let bound = 0.5 * r * log(r) / max(dr, 1e-20);
-    // x^¼ as two square roots.
-    return vec3f(sqrt(sqrt(clamp(bound / pixel_size, 0.0, 1.0))));
+    return Mandelbrot2d(
+        plane_new(pu(b + MANDELBROT2D_ITERATIONS), pf(b + MANDELBROT2D_ESCAPE_RADIUS), pu(b + MANDELBROT2D_COLORING), palette),
+    );
 }
 
 fn mandelbrot2d_plane(x: f32, y: f32, pixel_size: f32, f: Mandelbrot2d) -> vec4f {
-    let c = vec2f(x, y);
-    var z = vec2f(0.0);
-    var dz = vec2f(0.0);
-    var n = 0.0;
-    var alive = true;
-    for (var i = 0u; i < f.iterations; i++) {
-        // z′ ← (2 + 0i)·z·z′ + 1 from the z before the step, (2 + 0i)·z being 2z for a
-        // finite z.
-        let tz = 2.0 * z;
-        dz = vec2f(tz.x * dz.x - tz.y * dz.y + 1.0, tz.x * dz.y + tz.y * dz.x);
-        z = vec2f(z.x * z.x - z.y * z.y + c.x, z.x * z.y + z.y * z.x + c.y);
-        n = n + 1.0;
-        alive = fma(z.x, z.x, z.y * z.y) <= f.bail2;
-        if !alive {
-            break;
-        }
-    }
-    let r = sqrt(fma(z.x, z.x, z.y * z.y));
-    let dr = sqrt(fma(dz.x, dz.x, dz.y * dz.y));
-    let colour = mandelbrot2d_colour(f, !alive, n, r, dr, pixel_size);
-    return vec4f(colour, select(0.0, 1.0, alive));
+    return plane_orbit(vec2f(0.0), vec2f(x, y), vec2f(0.0), true, f.plane, pixel_size);
 }

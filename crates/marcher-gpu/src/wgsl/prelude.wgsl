@@ -108,6 +108,47 @@ fn slice_point(s: Slice, p: vec3f) -> vec4f {
     return vec4f(slice_row(s.r0, p, s.w), slice_row(s.r1, p, s.w), slice_row(s.r2, p, s.w), slice_row(s.r3, p, s.w));
 }
 
+// `rotation.rs`, as the folding formulas prepare and apply it.
+// (sin a, cos a) of `a` in degrees. The Rust takes them in f64: reducing by whole quarter
+// turns first keeps those exact here too, and Cephes' sinf/cosf polynomials on the rest
+// (|x| ≤ π/4) round within about an ulp.
+fn sin_cos_deg(a: f32) -> vec2f {
+    let q = round(a / 90.0);
+    let x = fma(-90.0, q, a) * 0.017453292519943295;
+    let z = x * x;
+    let s = fma(fma(fma(-1.9515295891e-4, z, 8.3321608736e-3), z, -1.6666654611e-1), z * x, x);
+    let c = fma(fma(fma(2.443315711809948e-5, z, -1.388731625493765e-3), z, 4.166664568298827e-2), z * z, fma(-0.5, z, 1.0));
+    switch (i32(q) & 3) {
+        case 0: { return vec2f(s, c); }
+        case 1: { return vec2f(c, -s); }
+        case 2: { return vec2f(-s, -c); }
+        default: { return vec2f(-c, s); }
+    }
+}
+
+// `Rotation::from_euler_deg`: the rows of R = R_z·R_y·R_x.
+fn rotation_from_euler_deg(angles: vec3f) -> array<vec3f, 3> {
+    let x = sin_cos_deg(angles.x);
+    let y = sin_cos_deg(angles.y);
+    let z = sin_cos_deg(angles.z);
+    let sx = x.x; let cx = x.y;
+    let sy = y.x; let cy = y.y;
+    let sz = z.x; let cz = z.y;
+    return array<vec3f, 3>(
+        vec3f(cy * cz, sx * sy * cz - cx * sz, cx * sy * cz + sx * sz),
+        vec3f(cy * sz, sx * sy * sz + cx * cz, cx * sy * sz - sx * cz),
+        vec3f(-sy, sx * cy, cx * cy),
+    );
+}
+
+fn rotate_rows(r0: vec3f, r1: vec3f, r2: vec3f, p: vec3f) -> vec3f {
+    return vec3f(
+        fma(r0.x, p.x, fma(r0.y, p.y, r0.z * p.z)),
+        fma(r1.x, p.x, fma(r1.y, p.y, r1.z * p.z)),
+        fma(r2.x, p.x, fma(r2.y, p.y, r2.z * p.z)),
+    );
+}
+
 // The orbit receiver (`shade/trap.rs`): after each iteration a formula calls
 // `orbit_visit(z, alive)` with its orbit point as a quaternion (x, y, z, w) and whether
 // the orbit is still inside the escape radius. It records the trap distances only while
