@@ -21,7 +21,7 @@
 //!   `fn <tag>_plane(x: f32, y: f32, pixel_size: f32, f: <Type>) -> vec4f`, the linear
 //!   colour and 1 in w where the point lies in the set.
 //!
-//! It may use everything in `wgsl/prelude.wgsl`, and what [`needs`] names for it (another
+//! It may use everything in `wgsl/prelude.wgsl` and `wgsl/math.wgsl`, and what [`needs`] names for it (another
 //! formula's twin where the Rust builds on that formula).
 
 use marcher_core::fractal::combine::Operation;
@@ -29,8 +29,9 @@ use marcher_core::fractal::{FORMULAS, Fractal};
 use marcher_core::params::{ParamInfo, ParamKind, ParamValue};
 use std::fmt::Write as _;
 
-/// The prelude every twin may use.
+/// The prelude every twin may use, and its part of `lane/math.rs`'s functions.
 pub(crate) const PRELUDE: &str = include_str!("wgsl/prelude.wgsl");
+const MATH: &str = include_str!("wgsl/math.wgsl");
 
 macro_rules! twins {
     ($($tag:literal),* $(,)?) => {
@@ -283,9 +284,10 @@ pub(crate) fn module(code: &SceneCode, kernel: &str) -> String {
     let mut out = String::with_capacity(64 * 1024);
     out.push_str(PRELUDE);
     out.push('\n');
-    let wanted = |tag: &str| {
-        code.tags.contains(&tag) || code.tags.iter().any(|t| needs(t).contains(&tag))
-    };
+    out.push_str(MATH);
+    out.push('\n');
+    let wanted =
+        |tag: &str| code.tags.contains(&tag) || code.tags.iter().any(|t| needs(t).contains(&tag));
     if wanted("plane") {
         out.push_str(PLANE);
         out.push('\n');

@@ -64,184 +64,8 @@ fn hybrid_load(b: u32) -> Hybrid {
     );
 }
 
-// The lane types' min and max (`self < other ? self : other`), NaN and signed zeros
-// included, where the Rust takes them.
-fn hybrid_max(a: f32, b: f32) -> f32 {
-    return select(b, a, a > b);
-}
-
-fn hybrid_min(a: f32, b: f32) -> f32 {
-    return select(b, a, a < b);
-}
-
-fn hybrid_clamp(x: f32, lo: f32, hi: f32) -> f32 {
-    return hybrid_min(hybrid_max(x, lo), hi);
-}
-
 // `lane/math.rs`'s f32 functions (Cephes), operation for operation, for the Mandelbulb
 // step of a power that is not whole.
-
-fn hybrid_negate_where(mask: bool, v: f32) -> f32 {
-    return select(v, -v, mask);
-}
-
-fn hybrid_clamp_keep_nan(x: f32, lo: f32, hi: f32) -> f32 {
-    return hybrid_min(hi, hybrid_max(lo, x));
-}
-
-fn hybrid_quarter_turns(m: f32, c: f32, u: f32, w: f32) -> f32 {
-    let hi = m * bitcast<f32>(0x3f490fdcu);
-    let cu = c * u;
-    let s = hi + cu;
-    let err = cu - (s - hi);
-    return s + (err + fma(m, bitcast<f32>(0xb3aeef4cu), c * w));
-}
-
-// (sin x, cos x).
-fn hybrid_sin_cos(x: f32) -> vec2f {
-    let kq = floor(fma(x, bitcast<f32>(0x3f22f983u), 0.5));
-    var r = fma(kq, -bitcast<f32>(0x3fc90fdbu), x);
-    r = fma(kq, -bitcast<f32>(0xb33bbd2eu), r);
-    r = fma(kq, -bitcast<f32>(0xa6f72cedu), r);
-    let z = r * r;
-    var sp = fma(z, -1.9515296e-4, 8.332161e-3);
-    sp = fma(z, sp, -1.6666655e-1);
-    var cp = fma(z, 2.4433157e-5, -1.3887316e-3);
-    cp = fma(z, cp, 4.1666646e-2);
-    cp = fma(z, cp, -0.5);
-    let s = fma(r * z, sp, r);
-    let c = fma(z, cp, 1.0);
-    let half = floor(kq * 0.5);
-    let quarter = floor(kq * 0.25);
-    let odd = fma(half, -2.0, kq);
-    let q = fma(quarter, -4.0, kq);
-    let swap = odd > 0.5;
-    let sin = hybrid_negate_where(q > 1.5, select(s, c, swap));
-    let cos = hybrid_negate_where(q > 0.5 && q < 2.5, select(c, s, swap));
-    return vec2f(sin, cos);
-}
-
-// (m, u, w) with atan(num/den) = m·π/4 + u + w.
-fn hybrid_atan_octant(num: f32, den: f32) -> vec3f {
-    let mid = num > den * 0.41421357;
-    let h = select(1.0, 0.5, den > 1.0);
-    let nh = num * h;
-    let dh = den * h;
-    let t = select(num, nh - dh, mid) / select(den, nh + dh, mid);
-    let m = select(0.0, 1.0, mid);
-    let z = t * t;
-    var p = fma(z, 8.0537446e-2, -1.3877685e-1);
-    p = fma(z, p, 1.9977711e-1);
-    p = fma(z, p, -3.333295e-1);
-    return vec3f(m, t, (t * z) * p);
-}
-
-fn hybrid_atan2(y: f32, x: f32) -> f32 {
-    let ax = abs(x);
-    let ay = abs(y);
-    let swap = ax < ay;
-    let num = select(ay, ax, swap);
-    let den = select(ax, ay, swap);
-    let o = hybrid_atan_octant(num, select(den, 1.0, den <= 0.0));
-    var m = select(o.x, 2.0 - o.x, swap);
-    var c = select(1.0, -1.0, swap);
-    let left = x < 0.0;
-    m = select(m, 4.0 - m, left);
-    c = hybrid_negate_where(left, c);
-    let below = y < 0.0;
-    return hybrid_quarter_turns(hybrid_negate_where(below, m), hybrid_negate_where(below, c), o.y, o.z);
-}
-
-// (m, c, u, w) with asin|x| = m·π/4 + c·(u + w).
-fn hybrid_asin_parts(x: f32) -> vec4f {
-    let a = abs(x);
-    let big = a > 0.5;
-    let z = select(a * a, (1.0 - a) * 0.5, big);
-    let s = select(a, sqrt(z), big);
-    var p = fma(z, 4.21632e-2, 2.4181312e-2);
-    p = fma(z, p, 4.5470025e-2);
-    p = fma(z, p, 7.4953005e-2);
-    p = fma(z, p, 1.6666752e-1);
-    return vec4f(select(0.0, 2.0, big), select(1.0, -2.0, big), s, (s * z) * p);
-}
-
-fn hybrid_asin(x_in: f32) -> f32 {
-    let x = hybrid_clamp_keep_nan(x_in, -1.0, 1.0);
-    let a = hybrid_asin_parts(x);
-    let neg = x < 0.0;
-    return hybrid_quarter_turns(hybrid_negate_where(neg, a.x), hybrid_negate_where(neg, a.y), a.z, a.w);
-}
-
-fn hybrid_acos(x_in: f32) -> f32 {
-    let x = hybrid_clamp_keep_nan(x_in, -1.0, 1.0);
-    let a = hybrid_asin_parts(x);
-    let neg = x < 0.0;
-    let m = 2.0 - hybrid_negate_where(neg, a.x);
-    return hybrid_quarter_turns(m, hybrid_negate_where(!neg, a.y), a.z, a.w);
-}
-
-// 2ⁿ for a whole n from its bits (`exp2_int_f32`).
-fn hybrid_exp2_int(n: f32) -> f32 {
-    let biased = u32(clamp(floor(n) + 127.0, 0.0, 255.0));
-    return bitcast<f32>(biased << 23u);
-}
-
-fn hybrid_exp_with_tail(x_in: f32, tail: f32) -> f32 {
-    let x = hybrid_clamp_keep_nan(x_in, -104.0, 89.0);
-    let n = floor(fma(x, 1.442695, 0.5));
-    var r = fma(n, -0.6933594, x);
-    r = fma(n, 2.1219444e-4, r) + tail;
-    var p = fma(r, 1.9875691e-4, 1.3981999e-3);
-    p = fma(r, p, 8.333452e-3);
-    p = fma(r, p, 4.1665796e-2);
-    p = fma(r, p, 1.6666666e-1);
-    p = fma(r, p, 0.5);
-    let y = fma(p, r * r, r) + 1.0;
-    let up = n >= 64.0;
-    let down = n <= -64.0;
-    let s = select(select(0.0, -64.0, down), 64.0, up);
-    let scale = select(select(1.0, bitcast<f32>(0x1f800000u), down), bitcast<f32>(0x5f800000u), up);
-    return (y * hybrid_exp2_int(n - s)) * scale;
-}
-
-// ln x for positive normal x (`ln_f32`).
-fn hybrid_ln(x: f32) -> f32 {
-    let bits = bitcast<u32>(x);
-    let e0 = i32((bits >> 23u) & 0xffu) - 127;
-    let m0 = bitcast<f32>((bits & 0x007fffffu) | 0x3f800000u);
-    let big = m0 > 1.4142135;
-    let m = select(m0, 0.5 * m0, big);
-    let e = f32(e0 + select(0, 1, big));
-    let t = m - 1.0;
-    let t2 = t * t;
-    let t4 = t2 * t2;
-    let q0 = fma(t, -2.4999994e-1, 3.333333e-1);
-    let q1 = fma(t, -1.6668058e-1, 2.0000714e-1);
-    let q2 = fma(t, -1.2420141e-1, 1.4249323e-1);
-    let q3 = fma(t, -1.151461e-1, 1.16769984e-1);
-    let r0 = fma(q1, t2, q0);
-    let r1 = fma(q3, t2, q2);
-    let p = fma(t4 * t4, 7.0376836e-2, fma(r1, t4, r0));
-    let low = fma(e, -2.1219444e-4, t2 * -0.5);
-    let y = fma(t * t2, p, low);
-    return fma(e, 0.6933594, t + y);
-}
-
-// x^y for x ≥ 0 and y > 0, the exponents the Mandelbulb step takes (`pow` without its
-// branches for y ≤ 0, which need +∞).
-fn hybrid_pow(x: f32, y: f32) -> f32 {
-    let ax = abs(x);
-    let tiny = ax < 1.1754944e-38;
-    let xs = select(ax, ax * 16777216.0, tiny);
-    let e = select(0.0, -24.0, tiny);
-    let l = fma(e, 0.6933594, fma(e, -2.1219444e-4, hybrid_ln(xs)));
-    let p = y * l;
-    let splittable = abs(p) <= 2048.0 && abs(y) <= 1e30;
-    let tail = select(0.0, fma(y, l, -p), splittable);
-    let r = hybrid_exp_with_tail(p, tail);
-    let regular = 0.0 < ax && ax <= F32_MAX;
-    return select(ax, r, regular);
-}
 
 // The steps (`hybrid/steps.rs`) and the formulas' functions they call.
 
@@ -287,7 +111,7 @@ fn hybrid_fold_coordinate(x: f32, limit: f32, value: f32) -> f32 {
 }
 
 fn hybrid_reflect(x: f32, limit: f32) -> f32 {
-    return fma(2.0, hybrid_clamp(x, -limit, limit), -x);
+    return fma(2.0, math_clamp(x, -limit, limit), -x);
 }
 
 // a: limit, value, whether value = 2·limit.
@@ -311,7 +135,7 @@ fn hybrid_sphere_fold(v: vec3f, dr: f32, a: u32, squared: bool) -> vec4f {
     let o = pv3(a + 4u);
     let q = v - o;
     let r2 = fma(q.x, q.x, fma(q.y, q.y, q.z * q.z));
-    let inverted = fixed2 / hybrid_max(r2, pf(a + 3u));
+    let inverted = fixed2 / math_max(r2, pf(a + 3u));
     let factor = select(select(1.0, inverted, r2 < fixed2), pf(a + 2u), r2 < min2);
     return vec4f(q * factor + o, hybrid_grow(factor, dr, squared));
 }
@@ -322,7 +146,7 @@ fn hybrid_scale_about(p: vec3f, s: f32, offset: vec3f) -> vec3f {
 }
 
 fn hybrid_order(a: f32, b: f32) -> vec2f {
-    return vec2f(hybrid_max(a, b), hybrid_min(a, b));
+    return vec2f(math_max(a, b), math_min(a, b));
 }
 
 fn hybrid_sort_descending(p: vec3f) -> vec3f {
@@ -333,7 +157,7 @@ fn hybrid_sort_descending(p: vec3f) -> vec3f {
 }
 
 fn hybrid_fold_sum(a: f32, b: f32) -> vec2f {
-    return vec2f(hybrid_max(a, -b), hybrid_max(b, -a));
+    return vec2f(math_max(a, -b), math_max(b, -a));
 }
 
 fn hybrid_fold_tetrahedral(p: vec3f) -> vec3f {
@@ -348,52 +172,6 @@ fn hybrid_fold_octahedral(p: vec3f) -> vec3f {
     return hybrid_sort_descending(abs(p));
 }
 
-// (a + i·b)·(c + i·d).
-fn hybrid_cmul(z: vec2f, w: vec2f) -> vec2f {
-    return vec2f(fma(z.x, w.x, -(z.y * w.y)), fma(z.x, w.y, z.y * w.x));
-}
-
-// zᵏ by repeated squaring, for a whole k from 1 to 16, unrolled.
-fn hybrid_cpowi(z: vec2f, k_in: u32) -> vec2f {
-    var base = z;
-    var k = k_in;
-    for (var n = 0u; n < 4u; n++) {
-        if (k & 1u) == 0u {
-            base = hybrid_cmul(base, base);
-            k >>= 1u;
-        }
-    }
-    var out = base;
-    k >>= 1u;
-    for (var n = 0u; n < 4u; n++) {
-        if k > 0u {
-            base = hybrid_cmul(base, base);
-            if (k & 1u) == 1u {
-                out = hybrid_cmul(out, base);
-            }
-            k >>= 1u;
-        }
-    }
-    return out;
-}
-
-// rᵏ by repeated squaring, for a whole k from 0 to 15.
-fn hybrid_powi(r: f32, k_in: u32) -> f32 {
-    var out = 1.0;
-    var base = r;
-    var k = k_in;
-    for (var n = 0u; n < 4u; n++) {
-        if (k & 1u) == 1u {
-            out *= base;
-        }
-        k >>= 1u;
-        if k > 0u {
-            base *= base;
-        }
-    }
-    return out;
-}
-
 // The Mandelbulb step's parameters at a: the power n, polar, the whole n (0 for another
 // power), the θ and φ offsets in radians, then for a whole n the turns by n·offset: θ's
 // (whether, cos, sin), φ's (whether, cos, sin); then n − 1.
@@ -402,17 +180,17 @@ fn hybrid_powi(r: f32, k_in: u32) -> f32 {
 fn hybrid_angles_whole(v: vec3f, n: u32, a: u32) -> vec4f {
     let polar = pb(a + 1u);
     let rho = sqrt(fma(v.x, v.x, v.y * v.y));
-    let elevation = hybrid_cpowi(select(vec2f(rho, v.z), vec2f(v.z, rho), polar), n);
+    let elevation = math_cpowi(select(vec2f(rho, v.z), vec2f(v.z, rho), polar), n);
     let on_axis = rho <= 0.0;
     let inv = 1.0 / select(rho, 1.0, on_axis);
     let unit = vec2f(select(v.x * inv, 1.0, on_axis), select(v.y * inv, 0.0, on_axis));
     var e = elevation;
     if pb(a + 5u) {
-        e = hybrid_cmul(e, pv2(a + 6u));
+        e = math_cmul(e, pv2(a + 6u));
     }
-    var spin = hybrid_cpowi(unit, n);
+    var spin = math_cpowi(unit, n);
     if pb(a + 8u) {
-        spin = hybrid_cmul(spin, pv2(a + 9u));
+        spin = math_cmul(spin, pv2(a + 9u));
     }
     if polar {
         return vec4f(e.y, e.x, spin);
@@ -424,18 +202,18 @@ fn hybrid_angles_whole(v: vec3f, n: u32, a: u32) -> vec4f {
 fn hybrid_angles_real(v: vec3f, r: f32, rn: f32, a: u32) -> vec4f {
     let n = pf(a);
     let polar = pb(a + 1u);
-    let safe = hybrid_max(r, 1e-30);
-    let cz = hybrid_clamp(v.z / safe, -1.0, 1.0);
+    let safe = math_max(r, 1e-30);
+    let cz = math_clamp(v.z / safe, -1.0, 1.0);
     var theta: f32;
     if polar {
-        theta = hybrid_acos(cz);
+        theta = math_acos(cz);
     } else {
-        theta = hybrid_asin(cz);
+        theta = math_asin(cz);
     }
     theta = theta + pf(a + 3u);
-    let phi = hybrid_atan2(v.y, v.x) + pf(a + 4u);
-    let t = hybrid_sin_cos(theta * n);
-    let s = hybrid_sin_cos(phi * n);
+    let phi = math_atan2(v.y, v.x) + pf(a + 4u);
+    let t = math_sin_cos(theta * n);
+    let s = math_sin_cos(phi * n);
     if polar {
         return vec4f(t.x * rn, t.y * rn, s.y, s.x);
     }
@@ -448,10 +226,10 @@ fn hybrid_bulb(v: vec3f, r: f32, dr: f32, add: u32, c: vec4f, a: u32) -> vec4f {
     var rn1: f32;
     var angles: vec4f;
     if whole != 0u {
-        rn1 = hybrid_powi(r, whole - 1u);
+        rn1 = math_powi(r, whole - 1u);
         angles = hybrid_angles_whole(v, whole, a);
     } else {
-        rn1 = hybrid_pow(r, pf(a + 11u));
+        rn1 = math_pow(r, pf(a + 11u));
         angles = hybrid_angles_real(v, r, rn1 * r, a);
     }
     let next_dr = hybrid_derivative(add, pf(a), rn1 * dr);
@@ -497,18 +275,10 @@ fn hybrid_map(kind: u32, a: u32, z: vec4f, n2: f32, dr: f32, add: u32, c: vec4f,
             }
             out = HybridState(vec4f(w, z.w), next_dr);
         }
-        // a: whether it turns, the rows (3 × 3).
+        // a: whether it turns, the rows of `Rotation::from_euler_deg` (3 × 3).
         case HYBRID_KIND_ROTATION: {
             if pb(a) {
-                let r0 = pv3(a + 1u);
-                let r1 = pv3(a + 4u);
-                let r2 = pv3(a + 7u);
-                out.z = vec4f(
-                    fma(r0.x, v.x, fma(r0.y, v.y, r0.z * v.z)),
-                    fma(r1.x, v.x, fma(r1.y, v.y, r1.z * v.z)),
-                    fma(r2.x, v.x, fma(r2.y, v.y, r2.z * v.z)),
-                    z.w,
-                );
+                out.z = vec4f(rotate_rows(pv3(a + 1u), pv3(a + 4u), pv3(a + 7u), v), z.w);
             }
         }
         case HYBRID_KIND_TRANSLATION: {
