@@ -174,6 +174,9 @@ pub struct Gpu {
     lost: Arc<Mutex<Option<String>>>,
     /// The largest storage buffer binding, in bytes.
     max_binding: u64,
+    /// The most bytes of film a tile takes (64 MiB, so a slow device returns between
+    /// tiles, or the binding limit if smaller).
+    tile_bytes: u64,
 }
 
 /// The uniform block of `kernel.wgsl` (`Frame`), as 4-byte words.
@@ -471,10 +474,12 @@ impl Gpu {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let max_binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         Ok(Gpu {
-            max_binding: limits
-                .max_storage_buffer_binding_size
-                .min(limits.max_buffer_size),
+            max_binding,
+            tile_bytes: max_binding.min(64 << 20),
             adapter: info,
             device,
             queue,
@@ -483,6 +488,13 @@ impl Gpu {
             cache: Mutex::new(HashMap::new()),
             lost,
         })
+    }
+
+    /// Caps a tile's film at `bytes` (at least one pixel's; never above the device's
+    /// limit): the tests' way to split small images into many tiles.
+    #[doc(hidden)]
+    pub fn set_tile_bytes(&mut self, bytes: u64) {
+        self.tile_bytes = bytes.clamp(STRIDE as u64 * 4, self.max_binding);
     }
 
     /// The adapter's name and backend, for a status line ("NVIDIA H100 (Vulkan)").
@@ -696,10 +708,9 @@ impl Gpu {
         };
         let lights = self.storage("lights", &light_bytes);
         let points = self.storage("points", &[0u8; 16]);
-        // Tiles of whole rows, as many as a film buffer of the device's binding limit (and
-        // 64 MiB, so a slow device returns between tiles) holds.
+        // Tiles of whole rows, as many as a tile's film may hold.
         let row_bytes = (width as u64) * (stride as u64) * 4;
-        let budget = self.max_binding.min(64 << 20);
+        let budget = self.tile_bytes;
         let rows = (budget / row_bytes.max(1)).clamp(1, height as u64) as u32;
         // A tile much wider than a row is split across columns too.
         let tile_w = if row_bytes > budget {

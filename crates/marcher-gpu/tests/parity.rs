@@ -239,3 +239,26 @@ fn shipped_scenes_look_the_same() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// An image split into tiles of a few rows, and rows into pieces (a tile's film capped at
+/// 7 rows' worth, then at under one row's), is the image rendered in one tile, to the bit,
+/// AOVs included.
+#[test]
+fn tiles_make_the_same_film_as_one_tile() {
+    let mut scene =
+        marcher_scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/julia.toml"))
+            .unwrap();
+    (scene.image.width, scene.image.height) = (61, 37);
+    let mut gpu = Gpu::new(false).expect("an adapter");
+    let whole = gpu.render(&scene, true, None, None).unwrap();
+    let row = 61 * 12 * 4;
+    for bytes in [7 * row, row / 3] {
+        gpu.set_tile_bytes(bytes);
+        let rows = std::sync::Mutex::new(Vec::new());
+        let progress = |done: usize, total: usize| rows.lock().unwrap().push((done, total));
+        let tiled = gpu.render(&scene, true, Some(&progress), None).unwrap();
+        assert!(tiled == whole, "{bytes} bytes a tile");
+        let rows = rows.into_inner().unwrap();
+        assert!(rows.len() > 5 && rows.last() == Some(&(37, 37)), "{rows:?}");
+    }
+}
