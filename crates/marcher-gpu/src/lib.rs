@@ -1,5 +1,5 @@
 //! Marcher's GPU back end: the CPU engine's pictures from WGSL compute shaders through
-//! wgpu (Vulkan, Metal, DX12 or GL).
+//! wgpu (Vulkan, Metal or DX12).
 //!
 //! [`Gpu::new`] finds an adapter; [`Gpu::render`] renders a scene into the same
 //! [`Film`] the CPU engine fills, tile by tile within the device's limits;
@@ -367,25 +367,19 @@ fn frame_of(scene: &Scene) -> (Frame, Vec<GpuLight>) {
 
 impl Gpu {
     /// Opens the best adapter wgpu offers (a discrete GPU before an integrated one, a
-    /// software one last; the back ends as `WGPU_BACKEND` names them, else Vulkan, Metal
-    /// and DX12, then GL): with `hardware_only`, only a hardware GPU on the first three
-    /// (not a software rasteriser such as lavapipe, which is slower than the CPU engine).
+    /// software one last; on Vulkan, Metal or DX12, or those `WGPU_BACKEND` names): with
+    /// `hardware_only`, only a hardware GPU (not a software rasteriser such as lavapipe,
+    /// which is slower than the CPU engine).
     pub fn new(hardware_only: bool) -> Result<Gpu, GpuError> {
         if hardware_only && !hardware_may_exist() {
             return Err(GpuError::NoAdapter(
                 " (no GPU device under /dev/dri or /dev/nvidia*)".into(),
             ));
         }
-        // The primary back ends first (Vulkan, Metal, DX12), GL only where they find
-        // nothing and any adapter will do: opening GL probes the window system, which
-        // Mesa complains about on standard error on a machine without one, and a GPU
-        // without any of the primary back ends is rare. `WGPU_BACKEND` picks the back ends
-        // instead.
-        let tries = match wgpu::Backends::from_env() {
-            Some(b) => vec![b],
-            None if hardware_only => vec![wgpu::Backends::PRIMARY],
-            None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
-        };
+        // Vulkan, Metal and DX12 (wgpu's GL back end is not built: it runs compute shaders
+        // only on GL 4.3 or GLES 3.1, where a GPU has Vulkan too); `WGPU_BACKEND` narrows
+        // them.
+        let tries = [wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY)];
         let mut best: Option<wgpu::Adapter> = None;
         for backends in tries {
             let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
