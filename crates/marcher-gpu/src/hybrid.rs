@@ -34,15 +34,6 @@ fn flag(b: bool) -> f32 {
     if b { 1.0 } else { 0.0 }
 }
 
-/// Whether the step can end with an addition (`Step::takes_addition`).
-fn takes_addition(step: &Step) -> bool {
-    match step {
-        Step::Scale(s) => s.point == [0.0; 3],
-        Step::BulbPower(_) | Step::QuatSquare(_) | Step::QuatCube(_) => true,
-        _ => false,
-    }
-}
-
 /// The step's parameters as the shader reads them.
 fn params(step: &Step, four: bool) -> Vec<f32> {
     match step {
@@ -129,36 +120,16 @@ fn record(s: &ChainStep, four: bool) -> [f32; STRIDE] {
 /// Appends the chain of `h` after its settings.
 pub(crate) fn pack_chain(h: &Hybrid, out: &mut Vec<f32>) {
     let steps = h.steps();
-    // `Hybrid::new`'s four_d, log and squared.
-    let four = steps
-        .iter()
-        .any(|s| matches!(s.step, Step::QuatSquare(_) | Step::QuatCube(_)));
-    let last = h.settings.iterations;
-    let power = steps.iter().any(|s| {
-        matches!(
-            s.step,
-            Step::BulbPower(_) | Step::QuatSquare(_) | Step::QuatCube(_)
-        ) && s.first <= last
-            && (s.last == 0 || s.last >= last)
-    });
-    let log = match h.settings.de {
-        0 => power,
-        1 => false,
-        _ => true,
-    };
-    let squared = log
-        && steps
-            .iter()
-            .all(|s| !matches!(s.step, Step::BulbPower(_) | Step::AddPoint(_)));
+    let (four, log, squared) = (h.is_four_d(), h.is_log(), h.is_squared());
 
     // `compile`.
     let mut records: Vec<[f32; STRIDE]> = Vec::new();
     let mut previous: Option<&ChainStep> = None;
     for s in steps {
         if let (Some(p), Some(last)) = (previous, records.last_mut())
-            && matches!(s.step, Step::AddC(_) | Step::AddPoint(_))
+            && s.step.is_addition()
             && last[3] == ADD_NOTHING
-            && takes_addition(&p.step)
+            && p.step.takes_addition()
             && (p.repeat, p.first, p.last) == (1, s.first, s.last)
             && s.repeat == 1
         {

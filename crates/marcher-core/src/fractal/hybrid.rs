@@ -194,6 +194,21 @@ impl Hybrid {
         steps
     }
 
+    /// Whether the chain is 4D (it has a quaternion step).
+    pub fn is_four_d(&self) -> bool {
+        self.four_d
+    }
+
+    /// Whether the estimate is logarithmic (else linear), as `de` chose it.
+    pub fn is_log(&self) -> bool {
+        self.log
+    }
+
+    /// Whether the logarithmic estimate keeps |z′|² (no square root per iteration).
+    pub fn is_squared(&self) -> bool {
+        self.squared
+    }
+
     /// The chain as written.
     pub fn steps(&self) -> &[ChainStep] {
         &self.steps

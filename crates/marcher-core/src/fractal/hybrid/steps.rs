@@ -274,13 +274,13 @@ impl Step {
     }
 
     /// Whether the step is an addition (which the step before may take over).
-    pub(super) fn is_addition(&self) -> bool {
+    pub fn is_addition(&self) -> bool {
         matches!(self, Step::AddC(_) | Step::AddPoint(_))
     }
 
     /// Whether the step can end with an addition itself, as the formulas it comes from
     /// do (in one multiply-add where they do).
-    pub(super) fn takes_addition(&self) -> bool {
+    pub fn takes_addition(&self) -> bool {
         match self {
             Step::Scale(s) => s.point == [0.0; 3],
             Step::BulbPower(_) | Step::QuatSquare(_) | Step::QuatCube(_) => true,
