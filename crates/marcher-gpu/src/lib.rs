@@ -18,7 +18,8 @@ use marcher_core::camera::PixelOrigin;
 use marcher_core::fractal::Fractal;
 use marcher_core::normal::NormalMethod;
 use marcher_core::scene::{
-    EpsilonMode, LightKind, MarchMethod, OcclusionMode, Precision, RenderMode, Scene, SpecularModel,
+    EpsilonMode, LightKind, MarchMethod, OcclusionMode, Precision, RenderMode, Scene,
+    SpecularModel, TrapMode,
 };
 use marcher_render::{Aovs, Film};
 use std::collections::HashMap;
@@ -98,20 +99,8 @@ pub fn supports(scene: &Scene) -> Result<(), GpuError> {
     if scene.march.precision == Precision::F64 {
         return no("double precision (`march.precision = \"f64\"`)");
     }
-    if scene.camera.aperture > 0.0 {
-        return no("depth of field (`camera.aperture`)");
-    }
-    if scene.material.reflectance > 0.0 && scene.lighting.reflection_bounces > 0 {
-        return no("mirror reflections (`material.reflectance`)");
-    }
-    if scene.orbit_trap.enabled {
-        return no("orbit-trap colouring (`orbit_trap`)");
-    }
     if scene.background.environment_image.is_some() {
         return no("environment maps (`background.environment`)");
-    }
-    if scene.material.occlusion > 0.0 && scene.ao.mode == OcclusionMode::Rays {
-        return no("ray-traced ambient occlusion (`ao.mode = \"rays\"`)");
     }
     if let Fractal::Julia2d(_) = scene.fractal {
         // Measured: at the shipped views' 500–1000 iterations, 0.8 % of the pixels escape
@@ -204,6 +193,11 @@ struct Frame {
     fog: [f32; 4],
     misc: [f32; 4],
     clip: [f32; 4],
+    trap: [f32; 4],
+    trap_point: [f32; 4],
+    palette: [[f32; 4]; 4],
+    optics: [f32; 4],
+    rays: [f32; 4],
 }
 
 /// `kernel.wgsl`'s `Light`.
@@ -261,7 +255,25 @@ fn frame_of(scene: &Scene) -> (Frame, Vec<GpuLight>) {
     } else {
         [0.0; 4]
     };
-    let ao_on = mat.occlusion > 0.0 && scene.ao.mode == OcclusionMode::De;
+    let ao_mode = match scene.ao.mode {
+        _ if mat.occlusion <= 0.0 => 0,
+        OcclusionMode::Off => 0,
+        OcclusionMode::De => 1,
+        OcclusionMode::Rays => 2,
+    };
+    let trap = &scene.orbit_trap;
+    let texture = trap.texture_image.as_ref().map_or((0, 0), |t| t.size());
+    // `pixel.rs`'s lens: its radius and the distance in focus (the target's by default).
+    let focus = if cam.focus_distance > 0.0 {
+        cam.focus_distance
+    } else {
+        (glam::DVec3::from_array(cam.target) - glam::DVec3::from_array(cam.eye)).length()
+    };
+    let bounces = if mat.reflectance > 0.0 {
+        scene.lighting.reflection_bounces
+    } else {
+        0
+    };
     let (clip, clip_on) = if scene.clip.enabled {
         let n = v3(scene.clip.normal);
         let len = n.length().max(1e-12);
@@ -328,7 +340,7 @@ fn frame_of(scene: &Scene) -> (Frame, Vec<GpuLight>) {
             clip_on,
         ],
         tile: [0; 4],
-        image: [img.width, img.height, ao_on as u32, scene.ao.samples],
+        image: [img.width, img.height, ao_mode, scene.ao.samples],
         ambient: v4(v3(mat.ambient), 0.0),
         diffuse: v4(v3(mat.diffuse), 0.0),
         specular: v4(v3(mat.specular), mat.exponent as f32),
@@ -361,6 +373,34 @@ fn frame_of(scene: &Scene) -> (Frame, Vec<GpuLight>) {
             0.0,
         ],
         clip,
+        trap: [
+            match (trap.enabled, trap.mode) {
+                (false, _) => 0.0,
+                (true, TrapMode::Axes) => 1.0,
+                (true, TrapMode::Origin) => 2.0,
+                (true, TrapMode::Planes) => 3.0,
+                (true, TrapMode::Point) => 4.0,
+                (true, TrapMode::Texture) => 5.0,
+            },
+            trap.scale as f32,
+            trap.blend as f32,
+            texture.0 as f32,
+        ],
+        trap_point: v4(v3(trap.point), texture.1 as f32),
+        palette: [
+            trap.palette.a,
+            trap.palette.b,
+            trap.palette.c,
+            trap.palette.d,
+        ]
+        .map(|c| v4(v3(c), 0.0)),
+        optics: [
+            cam.aperture.max(0.0) as f32,
+            focus.max(1e-9) as f32,
+            mat.reflectance as f32,
+            bounces as f32,
+        ],
+        rays: [scene.ao.length as f32, 0.0, 0.0, 0.0],
     };
     (frame, lights)
 }
@@ -416,6 +456,9 @@ impl Gpu {
             required_limits: wgpu::Limits {
                 max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
                 max_buffer_size: limits.max_buffer_size,
+                // Film, parameters, lights, points and the trap's texels (every Vulkan,
+                // Metal and DX12 device has 8).
+                max_storage_buffers_per_shader_stage: 5,
                 ..wgpu::Limits::downlevel_defaults()
             },
             ..Default::default()
@@ -461,6 +504,7 @@ impl Gpu {
                 storage(2, false),
                 storage(3, true),
                 storage(4, true),
+                storage(5, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -572,6 +616,7 @@ impl Gpu {
         params: &wgpu::Buffer,
         lights: &wgpu::Buffer,
         points: &wgpu::Buffer,
+        texels: &wgpu::Buffer,
         groups: (u32, u32),
         out_floats: usize,
     ) -> Result<Vec<f32>, GpuError> {
@@ -612,6 +657,7 @@ impl Gpu {
                 entry(2, &film),
                 entry(3, lights),
                 entry(4, points),
+                entry(5, texels),
             ],
         });
         let mut encoder = self
@@ -661,6 +707,7 @@ impl Gpu {
         let lights = self.storage("lights", &[0u8; 32]);
         let pts: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let pts = self.storage("points", bytemuck::cast_slice(&pts));
+        let texels = self.storage("texels", &[0u8; 16]);
         let mut frame: Frame = bytemuck::Zeroable::zeroed();
         frame.misc[2] = points.len() as f32;
         let groups = points.len().div_ceil(64) as u32;
@@ -671,6 +718,7 @@ impl Gpu {
             &params,
             &lights,
             &pts,
+            &texels,
             groups,
             points.len(),
         )
@@ -702,6 +750,19 @@ impl Gpu {
         };
         let lights = self.storage("lights", &light_bytes);
         let points = self.storage("points", &[0u8; 16]);
+        // The orbit trap's texture, one vec4f a texel.
+        let texels: Vec<[f32; 4]> = match &scene.orbit_trap.texture_image {
+            Some(t) if scene.orbit_trap.enabled => {
+                t.texels().iter().map(|c| [c.x, c.y, c.z, 0.0]).collect()
+            }
+            _ => vec![[0.0; 4]],
+        };
+        if (texels.len() * 16) as u64 > self.max_binding {
+            return Err(GpuError::Unsupported(
+                "an orbit-trap texture larger than the device's largest buffer".into(),
+            ));
+        }
+        let texels = self.storage("texels", bytemuck::cast_slice(&texels));
         // Tiles of whole rows, as many as a tile's film may hold.
         let row_bytes = (width as u64) * (stride as u64) * 4;
         let budget = self.tile_bytes;
@@ -741,6 +802,7 @@ impl Gpu {
                     &params,
                     &lights,
                     &points,
+                    &texels,
                     (w.div_ceil(8), h.div_ceil(8)),
                     w as usize * h as usize * stride,
                 )?;

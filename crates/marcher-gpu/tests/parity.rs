@@ -179,19 +179,31 @@ fn grey(c: [f32; 3]) -> f32 {
     (e(c[0]) + e(c[1]) + e(c[2])) / 3.0
 }
 
+/// The shipped scenes the GPU kernel does not render, and why (`supports`): the path
+/// tracer, and the scenes the CPU iterates in double precision.
+const CPU_ONLY: [&str; 5] = [
+    "deep_zoom",            // march.precision = "f64"
+    "julia_env_path",       // the path tracer, an environment map
+    "julia_path",           // the path tracer
+    "plane/julia",          // the 2D Julia sets, iterated in f64
+    "plane/julia_boundary", // likewise
+];
+
 /// Every shipped scene the GPU kernel renders, at 96 pixels wide: the GPU's and the CPU's
 /// pictures agree on hit or miss at 99.9 % of pixels (as many pixels as that allows, at
 /// least one), and where both hit their grey differs by at most one level on average.
+/// Every other scene is one of [`CPU_ONLY`].
 #[test]
 fn shipped_scenes_look_the_same() {
     let mut failures = Vec::new();
-    let mut rendered = 0;
+    let mut refused = Vec::new();
     for (name, mut scene) in scenes() {
         if !chosen(&name) {
             continue;
         }
         if let Err(e) = supports(&scene) {
             println!("{name:28} CPU only: {e}");
+            refused.push(name);
             continue;
         }
         let aspect = scene.image.height as f64 / scene.image.width as f64;
@@ -232,10 +244,9 @@ fn shipped_scenes_look_the_same() {
                 "{name}: {mismatched} of {n} pixels differ in hit or miss, mean grey {mean:.3}"
             ));
         }
-        rendered += 1;
     }
     if std::env::var_os("MARCHER_PARITY").is_none() {
-        assert!(rendered >= 20, "only {rendered} scenes ran on the GPU");
+        assert_eq!(refused, CPU_ONLY, "the scenes the GPU does not render");
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

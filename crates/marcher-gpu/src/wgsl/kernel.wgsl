@@ -1,8 +1,9 @@
 // The pixel kernel: `marcher-core`'s `pixel.rs` for one pixel per invocation — camera
-// rays, sphere tracing with over-relaxation and refinement, normals, Phong under every
-// light with hard or soft shadows, the sky's light, ambient occlusion from the DE,
-// attenuation, glow and fog — and the formulas of the complex plane; plus `de_points`,
-// the distance estimate at given points (the parity tests').
+// rays (through a thin lens with depth of field), sphere tracing with over-relaxation and
+// refinement, normals, orbit-trap colouring, Phong under every light with hard or soft
+// shadows, the sky's light, ambient occlusion from the DE or by rays, attenuation, mirror
+// reflections, glow and fog — and the formulas of the complex plane; plus `de_points`, the
+// distance estimate at given points (the parity tests').
 //
 // It follows the CPU's operations in their order (`fma` where the CPU has `mul_add`), so
 // the pictures differ only by the GPU's rounding of transcendental functions.
@@ -25,10 +26,9 @@ struct Frame {
     flags: vec4u,
     // The tile: its first column and row, its width and height.
     tile: vec4u,
-    // The image's width and height; AO (0 off, 1 from the DE) and its samples.
+    // The image's width and height; AO (0 off, 1 from the DE, 2 by rays) and its samples.
     image: vec4u,
     ambient: vec4f,
-    // w: 1 where the diffuse colour comes from an orbit trap (not on the GPU yet).
     diffuse: vec4f,
     // w: the exponent.
     specular: vec4f,
@@ -49,6 +49,18 @@ struct Frame {
     misc: vec4f,
     // The clipping half-space n·p ≤ d: xyz n, w d.
     clip: vec4f,
+    // The orbit trap (`shade/trap.rs`): its mode (0 off; 1 axes, 2 origin, 3 planes,
+    // 4 point, 5 texture), scale, blend, and the texture's width (0: the built-in checker).
+    trap: vec4f,
+    // xyz the trap point; w the texture's height.
+    trap_point: vec4f,
+    // The cosine palette's a, b, c and d.
+    palette: array<vec4f, 4>,
+    // The lens's radius (0 a pinhole) and the distance in focus; the mirrors' reflectance
+    // F₀ and bounces (0 none).
+    optics: vec4f,
+    // The AO rays' length.
+    rays: vec4f,
 }
 
 struct Light {
@@ -62,6 +74,8 @@ struct Light {
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(2) var<storage, read_write> film: array<f32>;
 @group(0) @binding(3) var<storage, read> lights: array<Light>;
+// The orbit trap's texture, row by row from the top, in linear light.
+@group(0) @binding(5) var<storage, read> texels: array<vec4f>;
 
 // Floats per pixel of the film: colour (3), depth, normal (3), steps, ao, albedo (3); or
 // the colour alone.
@@ -107,6 +121,81 @@ fn camera_direction(x_in: f32, y_in: f32) -> vec3f {
     let v = vec3f(f.x + r.x * sx + u.x * sy, f.y + r.y * sx + u.y * sy, f.z + r.z * sx + u.z * sy);
     let inv = 1.0 / sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
     return v * inv;
+}
+
+// `sample.rs`'s `Hash` (lowbias32): `hash_new(seed, index)`, then `hash_unit(h, k)`.
+fn hash_mix(x_in: u32) -> u32 {
+    var x = x_in;
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    return x ^ (x >> 16u);
+}
+
+fn hash_new(seed: u32, index: u32) -> u32 {
+    return hash_mix((seed * 0x9e3779b9u) ^ hash_mix(index));
+}
+
+fn hash_unit(h: u32, k: u32) -> f32 {
+    return f32(hash_mix(h ^ (k * 0x68e31da4u)) >> 8u) * (1.0 / 16777216.0);
+}
+
+// Rust's `fract` (x − trunc x); WGSL's is x − floor x.
+fn fract_trunc(x: f32) -> f32 {
+    return x - trunc(x);
+}
+
+// `sample.rs`'s `concentric`: the unit square onto the unit disc.
+fn concentric(u1: f32, u2: f32) -> vec2f {
+    let a = 2.0 * u1 - 1.0;
+    let b = 2.0 * u2 - 1.0;
+    if a == 0.0 && b == 0.0 {
+        return vec2f(0.0);
+    }
+    let quarter = 0.7853981633974483;
+    var r: f32;
+    var phi: f32;
+    if abs(a) > abs(b) {
+        r = a;
+        phi = quarter * (b / a);
+    } else {
+        r = b;
+        phi = 2.0 * quarter - quarter * (a / b);
+    }
+    return vec2f(r * cos(phi), r * sin(phi));
+}
+
+// `sample.rs`'s `disc_point`: point i of `count` on the unit disc for the hashed pixel.
+fn disc_point(pixel: u32, i: u32, count_in: u32) -> vec2f {
+    let h = hash_new(pixel, 0x1e45u);
+    let count = max(count_in, 1u);
+    // i < count ≤ 32², so i·7919 + count fits in 32 bits.
+    let j = f32((i * 7919u + u32(hash_unit(h, 2u) * f32(count))) % count);
+    let u1 = fract_trunc((j + 0.5) / f32(count) + hash_unit(h, 0u));
+    let u2 = fract_trunc(j * 0.618034 + hash_unit(h, 1u));
+    return concentric(u1, u2);
+}
+
+// `camera.rs`'s `lens_rays`: from the lens point (lu, lv) through the pinhole ray `rd`'s
+// point on the plane in focus; the origin and the unit direction.
+struct Ray {
+    o: vec3f,
+    d: vec3f,
+}
+
+fn lens_ray(rd: vec3f, lu: f32, lv: f32) -> Ray {
+    let f = frame.forward.xyz;
+    let r = frame.right.xyz;
+    let u = frame.up.xyz;
+    let e = frame.eye.xyz;
+    let along_f = rd.x * f.x + rd.y * f.y + rd.z * f.z;
+    let s = frame.optics.y / along_f;
+    let o = vec3f(e.x + r.x * lu + u.x * lv, e.y + r.y * lu + u.y * lv, e.z + r.z * lu + u.z * lv);
+    let focal = vec3f(e.x + rd.x * s, e.y + rd.y * s, e.z + rd.z * s);
+    let d = focal - o;
+    let inv = 1.0 / sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    return Ray(o, d * inv);
 }
 
 // `march.rs`'s `sphere_intervals`: (near, far), (0, 0) where the ray misses.
@@ -194,17 +283,27 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t_near: f32, t_far: f32) -> March {
         going = going && t < t_far;
     }
     if hit && frame.counts.y > 0u {
+        // The bracket [a, b] around the surface: from the last step before the hit, or from
+        // 2ε before the hit where that point is still outside (step 0 tests it), then
+        // halved. One distance estimate in the loop, not two: the drivers inline every
+        // call, and a shader's size is its estimate's times its calls.
         let near = t - 2.0 * eps_at(t);
-        var tighter = near > t_prev;
-        if tighter {
-            tighter = !(scene_de(along(ro, rd, near)) < eps_at(near));
-        }
-        var a = select(t_prev, near, tighter);
+        var a = t_prev;
         var b = t;
-        for (var i = 0u; i < frame.counts.y; i++) {
-            let m = (a + b) * 0.5;
+        for (var i = 0u; i <= frame.counts.y; i++) {
+            var m = (a + b) * 0.5;
+            if i == 0u {
+                if !(near > t_prev) {
+                    continue;
+                }
+                m = near;
+            }
             let inside = scene_de(along(ro, rd, m)) < eps_at(m);
-            if inside {
+            if i == 0u {
+                if !inside {
+                    a = near;
+                }
+            } else if inside {
                 b = m;
             } else {
                 a = m;
@@ -215,21 +314,29 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t_near: f32, t_far: f32) -> March {
     return March(hit, t, steps, glow);
 }
 
-// `normal.rs`'s `estimate_normal`.
+// `normal.rs`'s `estimate_normal`: central differences (p ± h along each axis) or
+// forward ones (p + h along each, then p), the estimates taken in one loop.
 fn estimate_normal(p: vec3f, h: f32) -> vec3f {
-    let x = vec3f(h, 0.0, 0.0);
-    let y = vec3f(0.0, h, 0.0);
-    let z = vec3f(0.0, 0.0, h);
+    let forward = frame.flags.x != 0u;
+    var d: array<f32, 6>;
+    for (var k = 0u; k < select(6u, 4u, forward); k++) {
+        var q = p;
+        if forward {
+            if k < 3u {
+                q[k] = p[k] + h;
+            }
+        } else if (k & 1u) == 0u {
+            q[k / 2u] = p[k / 2u] + h;
+        } else {
+            q[k / 2u] = p[k / 2u] - h;
+        }
+        d[k] = scene_de(q);
+    }
     var g: vec3f;
-    if frame.flags.x == 0u {
-        g = vec3f(
-            scene_de(p + x) - scene_de(p - x),
-            scene_de(p + y) - scene_de(p - y),
-            scene_de(p + z) - scene_de(p - z),
-        );
+    if forward {
+        g = vec3f(d[0] - d[3], d[1] - d[3], d[2] - d[3]);
     } else {
-        let d = scene_de(p);
-        g = vec3f(scene_de(p + x) - d, scene_de(p + y) - d, scene_de(p + z) - d);
+        g = vec3f(d[0] - d[1], d[2] - d[3], d[4] - d[5]);
     }
     let len = sqrt(dot3(g, g));
     if len > 0.0 && len <= F32_MAX {
@@ -286,6 +393,125 @@ fn occlusion_de(p: vec3f, n: vec3f, step: f32, samples: u32) -> f32 {
         return sum * (1.0 / total);
     }
     return 0.0;
+}
+
+// `shade/ao.rs`'s `hemisphere_direction`: direction j of `count`, cosine-weighted about
+// the unit normal n, for the sample seeded by `seed`, in Duff et al.'s frame about n.
+fn hemisphere_direction(n: vec3f, seed: u32, j: u32, count: u32) -> vec3f {
+    let h = hash_new(seed, 0x000a0cc1u);
+    let u1 = fract_trunc((f32(j) + 0.5) / f32(max(count, 1u)) + hash_unit(h, 0u));
+    let u2 = fract_trunc(f32(j) * 0.618034 + hash_unit(h, 1u));
+    let r = sqrt(u1);
+    let phi = 6.2831855 * u2;
+    let x = r * cos(phi);
+    let y = r * sin(phi);
+    let z = sqrt(max(1.0 - u1, 0.0));
+    // copysign(1, n.z), −0 included.
+    let sign = bitcast<f32>((bitcast<u32>(n.z) & 0x80000000u) | 0x3f800000u);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    let tangent = vec3f(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    let bitangent = vec3f(b, sign + n.y * n.y * a, -n.y);
+    return tangent * x + bitangent * y + n * z;
+}
+
+// `shade/ao.rs`'s `occlusion_rays`: the share of hard shadow rays over the hemisphere
+// about n, of the AO rays' length, that meet the surface.
+fn occlusion_rays(p: vec3f, n: vec3f, eps: f32, seed: u32) -> f32 {
+    let samples = frame.image.w;
+    if samples == 0u {
+        return 0.0;
+    }
+    var blocked = 0.0;
+    for (var j = 0u; j < samples; j++) {
+        let d = hemisphere_direction(n, seed, j, samples);
+        blocked += 1.0 - shadow(along(p, d, eps), d, frame.rays.x, eps, 0.0);
+    }
+    return blocked * (1.0 / f32(samples));
+}
+
+// `palette.rs`'s `cosine_palette` with the trap's palette.
+fn cosine_palette(t: f32) -> vec3f {
+    let phase = (frame.palette[2].xyz * t + frame.palette[3].xyz) * 6.2831855;
+    return frame.palette[0].xyz + frame.palette[1].xyz * cos(phase);
+}
+
+// `texture.rs`'s texel (x, y), the texture repeating.
+fn texel(x: i32, y: i32) -> vec3f {
+    let w = i32(frame.trap.w);
+    let h = i32(frame.trap_point.w);
+    let tx = ((x % w) + w) % w;
+    let ty = ((y % h) + h) % h;
+    return texels[ty * w + tx].xyz;
+}
+
+// `texture.rs`'s `sample`: bilinear, repeating, v = 0 at the top row.
+fn texture_sample(u: f32, v: f32) -> vec3f {
+    if !(abs(u) <= F32_MAX && abs(v) <= F32_MAX) {
+        return texels[0].xyz;
+    }
+    let x = u * frame.trap.w - 0.5;
+    let y = v * frame.trap_point.w - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let ix = i32(x0);
+    let iy = i32(y0);
+    let top = mix(texel(ix, iy), texel(ix + 1, iy), fx);
+    let bottom = mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), fx);
+    return mix(top, bottom, fy);
+}
+
+// `shade/trap.rs`'s built-in texture: an 8×8 checker of two warm tones per unit square.
+fn checker(u: f32, v: f32) -> vec3f {
+    if ((i32(floor(u * 8.0)) + i32(floor(v * 8.0))) & 1) == 1 {
+        return vec3f(0.8, 0.45, 0.12);
+    }
+    return vec3f(0.1, 0.25, 0.6);
+}
+
+// The diffuse colour at the hit point p: the material's, or with an orbit trap
+// (`shade/trap.rs`'s `diffuse`) the colour of the closest approaches of p's own orbit.
+fn albedo_at(p: vec3f) -> vec3f {
+    let mode = u32(frame.trap.x);
+    let material = frame.diffuse.xyz;
+    if mode == 0u {
+        return material;
+    }
+    orbit_on = true;
+    orbit_trap = vec4f(F32_MAX);
+    orbit_point = F32_MAX;
+    orbit_trap_point = frame.trap_point.xyz;
+    _ = fractal_de(p);
+    orbit_on = false;
+    let s = frame.trap.y;
+    let t = orbit_trap;
+    var color: vec3f;
+    switch mode {
+        case 1u: {
+            color = clamp(vec3f(t.x, t.y, 0.5 * t.w) * s, vec3f(0.0), vec3f(1.0));
+        }
+        case 2u: {
+            color = cosine_palette(t.w * s);
+        }
+        case 3u: {
+            color = cosine_palette(min(min(t.x, t.y), t.z) * s);
+        }
+        case 4u: {
+            color = cosine_palette(orbit_point * s);
+        }
+        default: {
+            let u = t.x * s;
+            let v = t.y * s;
+            if frame.trap.w > 0.0 {
+                color = texture_sample(u, v);
+            } else {
+                color = checker(u, v);
+            }
+        }
+    }
+    return mix(material, max(color, vec3f(0.0)), frame.trap.z);
 }
 
 // x to a whole exponent by squaring, as `shade/phong.rs` computes it.
@@ -351,8 +577,14 @@ fn sky_irradiance(n: vec3f) -> vec3f {
     return vec3f(fma(w, d.x, b.x), fma(w, d.y, b.y), fma(w, d.z, b.z));
 }
 
-// The medium along a march as keep·c + add: the glow gathered, then the fog.
-fn through_medium(color: vec3f, m: March) -> vec3f {
+// The medium along a march as the affine map c ↦ keep·c + add: the glow gathered, then the
+// fog up to the hit (all fog where it missed).
+struct Affine {
+    keep: f32,
+    add: vec3f,
+}
+
+fn medium_affine(m: March) -> Affine {
     var glow = vec3f(0.0);
     if frame.glow.w > 0.0 {
         let share = 1.0 - exp(-(m.glow * (1.0 / GLOW_STEPS)));
@@ -374,10 +606,15 @@ fn through_medium(color: vec3f, m: March) -> vec3f {
             fma(share, frame.fog.z - glow.z, glow.z),
         );
     }
+    return Affine(keep, add);
+}
+
+fn through_medium(color: vec3f, m: March) -> vec3f {
     if frame.glow.w <= 0.0 && frame.fog.w <= 0.0 {
         return color;
     }
-    return color * keep + add;
+    let a = medium_affine(m);
+    return color * a.keep + a.add;
 }
 
 struct Sample {
@@ -389,31 +626,46 @@ struct Sample {
     albedo: vec3f,
 }
 
-// One camera ray through image point (x, y), shaded (`pixel.rs`'s `trace_lanes`).
-fn trace(x: f32, y: f32) -> Sample {
-    let ro = frame.eye.xyz;
-    let rd = camera_direction(x, y);
-    let span = sphere_interval(ro, rd, frame.eps.z, frame.eps.w);
-    let m = sphere_trace(ro, rd, span.x, span.y);
-    let bg = background(rd);
-    if !m.hit {
-        return Sample(through_medium(bg, m), MISSED, vec3f(0.0), m.steps, 1.0, bg);
-    }
+// A hit: the point, the normal there, the hit threshold and the ray's direction.
+struct Hit {
+    p: vec3f,
+    n: vec3f,
+    eps: f32,
+    rd: vec3f,
+}
+
+// A hit shaded: its colour before the medium, the albedo, what AO left, and the hit.
+struct Shaded {
+    color: vec3f,
+    albedo: vec3f,
+    open: f32,
+    at: Hit,
+}
+
+// The hit of march m on the ray ro + t·rd shaded (`pixel.rs`'s `shade`): the normal, the
+// albedo, ambient occlusion and the lights (with their shadow rays), and attenuation over
+// the distance; `seed` is the sample's, for the AO rays.
+fn shade(ro: vec3f, rd: vec3f, m: March, seed: u32) -> Shaded {
     let p = along(ro, rd, m.t);
     let eps = eps_at(m.t);
     let n = estimate_normal(p, eps);
-    let albedo = frame.diffuse.xyz;
+    let albedo = albedo_at(p);
     var open = 1.0;
     var color = frame.ambient.xyz;
-    if frame.image.z == 1u {
-        let occluded = occlusion_de(p, n, frame.ao.x, frame.image.w);
+    if frame.image.z != 0u {
+        var occluded: f32;
+        if frame.image.z == 1u {
+            occluded = occlusion_de(p, n, frame.ao.x, frame.image.w);
+        } else {
+            occluded = occlusion_rays(p, n, eps, seed);
+        }
         open = clamp(fma(occluded, -frame.ao.y, 1.0), 0.0, 1.0);
         color = frame.ambient.xyz * open;
     }
     let sky_light = frame.background_top.w;
     if sky_light > 0.0 {
         var sky = sky_irradiance(n) * sky_light;
-        if frame.image.z == 1u {
+        if frame.image.z != 0u {
             sky = sky * open;
         }
         color = vec3f(fma(albedo.x, sky.x, color.x), fma(albedo.y, sky.y, color.y), fma(albedo.z, sky.z, color.z));
@@ -463,11 +715,80 @@ fn trace(x: f32, y: f32) -> Sample {
     if frame.ln_attenuation.w == 1.0 {
         color = color * exp(frame.ln_attenuation.xyz * m.t);
     }
-    var ao = 1.0;
-    if frame.image.z == 1u {
-        ao = open;
+    return Shaded(color, albedo, open, Hit(p, n, eps, rd));
+}
+
+// `pixel.rs`'s `schlick`: Fresnel's F₀ + (1 − F₀)(1 − cos θ)⁵ for a ray d meeting normal n.
+fn schlick(n: vec3f, d: vec3f, f0: f32) -> f32 {
+    let c = clamp(-dot3(n, d), 0.0, 1.0);
+    let m = 1.0 - c;
+    let m5 = m * m * m * m * m;
+    return fma(m5, 1.0 - f0, f0);
+}
+
+// One camera ray through image point (x, y), from the point `lens` of the unit disc where
+// the camera has a lens, shaded (`pixel.rs`'s `trace_lanes`); `seed` is the sample's.
+// With mirrors (`pixel.rs`'s `reflected`), bounce k ≥ 1 follows the ray mirrored at the
+// last hit from 2ε off the surface along its normal: the colour is (1 − F)·local +
+// F·(what the mirrored ray sees, through the medium), F Schlick's factor, up to the
+// bounce limit, where the last hit keeps its whole local colour. The bounces are a loop
+// around the one march and the one shading, for the shader's size.
+fn trace(x: f32, y: f32, lens: vec2f, seed: u32) -> Sample {
+    var ro = frame.eye.xyz;
+    var rd = camera_direction(x, y);
+    if frame.optics.x > 0.0 {
+        let r = lens_ray(rd, lens.x * frame.optics.x, lens.y * frame.optics.x);
+        ro = r.o;
+        rd = r.d;
     }
-    return Sample(through_medium(color, m), m.t, n, m.steps, ao, albedo);
+    let f0 = frame.optics.z;
+    let bounces = u32(frame.optics.w);
+    var first: March;
+    var seen: Shaded;
+    var acc = vec3f(0.0);
+    var through = 1.0;
+    for (var bounce = 0u; bounce <= bounces; bounce++) {
+        let span = sphere_interval(ro, rd, frame.eps.z, frame.eps.w);
+        let m = sphere_trace(ro, rd, span.x, span.y);
+        if bounce == 0u {
+            first = m;
+            if !m.hit {
+                let bg = background(rd);
+                return Sample(through_medium(bg, m), MISSED, vec3f(0.0), m.steps, 1.0, bg);
+            }
+        }
+        let medium = medium_affine(m);
+        if !m.hit {
+            acc = acc + (background(rd) * medium.keep + medium.add) * through;
+            break;
+        }
+        let s = shade(ro, rd, m, seed);
+        if bounce == 0u {
+            seen = s;
+            if bounces == 0u {
+                acc = s.color;
+                break;
+            }
+            let f = schlick(s.at.n, rd, f0);
+            acc = s.color * (1.0 - f);
+            through = f;
+        } else {
+            var f_next = 0.0;
+            if bounce != bounces {
+                f_next = schlick(s.at.n, rd, f0);
+            }
+            acc = acc + (s.color * ((1.0 - f_next) * medium.keep) + medium.add) * through;
+            through = through * medium.keep * f_next;
+        }
+        let n = s.at.n;
+        ro = along(s.at.p, n, 2.0 * s.at.eps);
+        rd = rd - n * (2.0 * dot3(rd, n));
+    }
+    var ao = 1.0;
+    if frame.image.z != 0u {
+        ao = seen.open;
+    }
+    return Sample(through_medium(acc, first), first.t, seen.at.n, first.steps, ao, seen.albedo);
 }
 
 fn write_pixel(slot: u32, s: Sample) {
@@ -544,7 +865,14 @@ fn render(@builtin(global_invocation_id) id: vec3u) {
         let inv = 1.0 / f32(n);
         let dx = (f32(i % n) + 0.5) * inv;
         let dy = (f32(i / n) + 0.5) * inv;
-        let s = trace(f32(px) + dx, f32(py) + dy);
+        // `pixel.rs`'s seeds: the sample's, and the pixel's for its lens points.
+        let pixel = py * frame.image.x + px;
+        let seed = pixel * (n * n) + i;
+        var lens = vec2f(0.0);
+        if frame.optics.x > 0.0 {
+            lens = disc_point(pixel, i, n * n);
+        }
+        let s = trace(f32(px) + dx, f32(py) + dy, lens, seed);
         sum = sum + s.color;
         if i == middle {
             aov = s;

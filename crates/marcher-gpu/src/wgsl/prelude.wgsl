@@ -162,6 +162,7 @@ var<private> orbit_trap_point: vec3f;
 fn orbit_visit(q: vec4f, alive: bool) {
     if orbit_on && alive {
         orbit_trap = min(orbit_trap, vec4f(abs(q.x), abs(q.y), abs(q.z), sqrt(q_norm2(q))));
-        orbit_point = min(orbit_point, length(q.xyz - orbit_trap_point));
+        let d = q.xyz - orbit_trap_point;
+        orbit_point = min(orbit_point, sqrt(fma(d.x, d.x, fma(d.y, d.y, d.z * d.z))));
     }
 }
