@@ -19,7 +19,9 @@ mod tiles;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
-use tiles::{BandTiles, FMA_CHAINS, batch, render_tiles};
+#[cfg(not(target_arch = "x86_64"))]
+use tiles::render_tiles;
+use tiles::{BandTiles, FMA_CHAINS, batch};
 
 /// The engine's packet width. Every width gives the same bits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,7 +92,7 @@ pub fn band_rows(width: Width) -> u32 {
 /// time, handing each run of a tile row's pixels to `set` as (column of the first from
 /// `x0`, row from `y0`, values). Each
 /// width runs in a function compiled for the instructions it needs where the CPU has them
-/// (on x86-64: FMA, AVX2 + FMA, AVX-512), else portably. `precision = "f64"` scenes run in
+/// (on x86-64: FMA, AVX2 + FMA, AVX-512; without FMA, one pixel at a time), else portably. `precision = "f64"` scenes run in
 /// pairs of f64 register packets (8 lanes each with AVX-512, 4 with AVX2) where the CPU
 /// and `width` allow, else one f64 ray at a time. Every pixel is the same whatever the
 /// band or tile it was traced in.
@@ -127,7 +129,7 @@ pub fn render_band(
                 return x86::band_f64_8(cpu, kernel, band, set);
             }
         }
-        return render_f64(kernel, y0, rows, xs, stop, set);
+        return by_pixel::<f64>(kernel, y0, rows, xs, stop, set);
     }
     let band = BandTiles {
         y0,
@@ -156,7 +158,13 @@ pub fn render_band(
                 Width::X16 => x86::band_16_fma(cpu, kernel, band, set),
             };
         }
+        // Without FMA (x86-64 CPUs from before 2013) each fused multiply-add is a library
+        // call, which packets do not hide: every width one pixel at a time by the scalar
+        // path, whose bits every width has. (The portable packets, instantiated for these
+        // CPUs alone, took almost half the crate's build.)
+        return by_pixel::<f32>(kernel, y0, rows, xs, stop, set);
     }
+    #[cfg(not(target_arch = "x86_64"))]
     match (width, kernel.is_path()) {
         (Width::Scalar, false) => render_tiles::<f32, false>(kernel, band, set),
         (Width::X4, false) => render_tiles::<Pack<4>, false>(kernel, band, set),
@@ -168,6 +176,7 @@ pub fn render_band(
 }
 
 /// The path tracer's tiles, in a function of their own (see `Kernel::pixels`).
+#[cfg(not(target_arch = "x86_64"))]
 #[inline(never)]
 fn render_paths<T: crate::packet::Lanes>(
     kernel: &Kernel,
@@ -181,6 +190,7 @@ fn render_paths<T: crate::packet::Lanes>(
 /// their own (the portable 8 and 16 lanes, and on x86-64 every width below the register
 /// ones: the path tracer in each of those lane types added minutes to the crate's build,
 /// for the same bits).
+#[cfg(not(target_arch = "x86_64"))]
 #[inline(never)]
 fn paths_by_pixel(
     kernel: &Kernel,
@@ -216,8 +226,9 @@ fn paths_one_by_one(
     }
 }
 
-/// A band in double precision, one ray at a time.
-fn render_f64(
+/// A band one ray at a time by `Kernel::pixels` (direct lighting or the path tracer), in
+/// `T`: f64, or f32 on x86-64 CPUs without FMA.
+fn by_pixel<T: crate::packet::Lanes>(
     kernel: &Kernel,
     y0: u32,
     rows: u32,
@@ -231,7 +242,7 @@ fn render_f64(
             if stopped(stop) {
                 return;
             }
-            kernel.pixels::<f64>(Tile::single(x, y0 + r), &mut value, stop);
+            kernel.pixels::<T>(Tile::single(x, y0 + r), &mut value, stop);
             set((x - x0) as usize, r as usize, &value);
         }
     }
