@@ -158,13 +158,33 @@ pub fn render_band(
                 Width::X16 => x86::band_16_fma(cpu, kernel, band, set),
             };
         }
-        // Without FMA (x86-64 CPUs from before 2013) each fused multiply-add is a library
-        // call, which packets do not hide: every width one pixel at a time by the scalar
-        // path, whose bits every width has. (The portable packets, instantiated for these
-        // CPUs alone, took almost half the crate's build.)
-        return by_pixel::<f32>(kernel, y0, rows, xs, stop, set);
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    portable(kernel, width, band, set)
+}
+
+/// A band where the CPU has no entry point of its own. On x86-64 that is a CPU without FMA
+/// (from before 2013), where each fused multiply-add is a library call that packets do not
+/// hide: every width one pixel at a time by the scalar path, whose bits every width has
+/// (the portable packets, instantiated for these CPUs alone, took almost half the crate's
+/// build).
+#[cfg(target_arch = "x86_64")]
+fn portable(
+    kernel: &Kernel,
+    _: Width,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
+    by_pixel::<f32>(kernel, band.y0, band.rows, band.xs, band.stop, set)
+}
+
+/// A band in the portable packets, where the CPU has no entry point of its own.
+#[cfg(not(target_arch = "x86_64"))]
+fn portable(
+    kernel: &Kernel,
+    width: Width,
+    band: BandTiles,
+    set: &mut dyn FnMut(usize, usize, &[PixelValue]),
+) {
     match (width, kernel.is_path()) {
         (Width::Scalar, false) => render_tiles::<f32, false>(kernel, band, set),
         (Width::X4, false) => render_tiles::<Pack<4>, false>(kernel, band, set),
