@@ -8,7 +8,10 @@ mod common;
 use common::{TempDir, assert_code, s, stderr};
 
 const JULIA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/julia.toml");
-const JULIA_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/julia_path.toml");
+const JULIA_ENV: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../scenes/julia_env_path.toml"
+);
 
 /// Renders `scene` at 64×48 to `out` on `device`; `hidden` hides every GPU adapter (no
 /// Vulkan driver, and only the Vulkan back end).
@@ -82,11 +85,11 @@ fn device_auto_without_an_adapter_renders_the_cpus_bytes() {
 fn device_gpu_refuses_what_only_the_cpu_renders_before_any_work() {
     let dir = TempDir::new("gpu-unsupported");
     let out = dir.path("out.png");
-    let o = render(JULIA_PATH, &out, "gpu", false);
+    let o = render(JULIA_ENV, &out, "gpu", false);
     assert_code(&o, 2);
     let e = stderr(&o);
     assert!(
-        e.contains("julia_path.toml") && e.contains("path tracer"),
+        e.contains("julia_env_path.toml") && e.contains("environment maps"),
         "{e}"
     );
     assert!(e.contains("--device cpu"), "{e}");

@@ -84,8 +84,9 @@ pub fn concentric(u1: f32, u2: f32) -> (f32, f32) {
 
 /// The generator matrices of the first four dimensions of Sobol's sequence, as 32 direction
 /// numbers each (Joe and Kuo's primitive polynomials and initial numbers: 1; x + 1;
-/// x² + x + 1 with 1, 3; x³ + x + 1 with 1, 3, 1), built at compile time.
-const SOBOL: [[u32; 32]; 4] = {
+/// x² + x + 1 with 1, 3; x³ + x + 1 with 1, 3, 1), built at compile time (public for the
+/// GPU's twin of [`sobol4`]).
+pub const SOBOL: [[u32; 32]; 4] = {
     // (degree s, the polynomial's inner coefficients a, the initial numbers m).
     const POLY: [(usize, u32, [u32; 3]); 3] =
         [(1, 0, [1, 0, 0]), (2, 1, [1, 3, 0]), (3, 1, [1, 3, 1])];

@@ -26,8 +26,12 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-/// The pixel kernel.
-pub(crate) const KERNEL: &str = include_str!("wgsl/kernel.wgsl");
+/// The pixel kernel: direct lighting and the path tracer.
+pub(crate) const KERNEL: &str = concat!(
+    include_str!("wgsl/kernel.wgsl"),
+    "\n",
+    include_str!("wgsl/path.wgsl")
+);
 
 /// Floats per pixel in the kernel's film buffer with the AOVs, and without them.
 const STRIDE: usize = 12;
@@ -90,9 +94,6 @@ pub enum GpuError {
 /// lacks.
 pub fn supports(scene: &Scene) -> Result<(), GpuError> {
     let no = |what: &str| Err(GpuError::Unsupported(what.to_string()));
-    if scene.render.mode == RenderMode::Path {
-        return no("the path tracer (`render.mode = \"path\"`)");
-    }
     if scene.march.method != MarchMethod::Sphere {
         return no("marching without a distance estimate (`march.method`)");
     }
@@ -146,10 +147,12 @@ fn rank(t: wgpu::DeviceType) -> u8 {
     }
 }
 
-/// A pipeline and what its bind groups are made against.
+/// A compiled module and the pipelines of its entry points (`render`, `render_path`,
+/// `de_points`), each compiled when first used: a driver compiles only the entry point's
+/// own code, and most scenes never path trace.
 struct Pipelines {
-    render: wgpu::ComputePipeline,
-    de_points: wgpu::ComputePipeline,
+    shader: wgpu::ShaderModule,
+    entries: Mutex<HashMap<&'static str, wgpu::ComputePipeline>>,
 }
 
 /// An open GPU: adapter, device, queue and the compiled pipelines by shader source.
@@ -198,6 +201,7 @@ struct Frame {
     palette: [[f32; 4]; 4],
     optics: [f32; 4],
     rays: [f32; 4],
+    path: [u32; 4],
 }
 
 /// `kernel.wgsl`'s `Light`.
@@ -400,7 +404,19 @@ fn frame_of(scene: &Scene) -> (Frame, Vec<GpuLight>) {
             mat.reflectance as f32,
             bounces as f32,
         ],
-        rays: [scene.ao.length as f32, 0.0, 0.0, 0.0],
+        // `PathSettings::exponent_of`: 2/r² − 2 for roughness r, a mirror at 0.
+        rays: [
+            scene.ao.length as f32,
+            if mat.roughness > 0.0 {
+                let r = mat.roughness as f32;
+                (2.0 / (r * r) - 2.0).max(0.0)
+            } else {
+                f32::INFINITY
+            },
+            0.0,
+            0.0,
+        ],
+        path: [0, scene.render.samples.max(1), scene.render.bounces, 0],
     };
     (frame, lights)
 }
@@ -553,7 +569,7 @@ impl Gpu {
         }
     }
 
-    /// The compiled pipelines of `module`, from the cache or compiled now.
+    /// The compiled `module`, from the cache or compiled now.
     fn pipelines(&self, module: String) -> Result<Arc<Pipelines>, GpuError> {
         if let Some(p) = self
             .cache
@@ -570,29 +586,47 @@ impl Gpu {
                 label: Some("marcher"),
                 source: wgpu::ShaderSource::Wgsl(module.as_str().into()),
             });
-        let pipeline = |entry| {
-            self.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(entry),
-                    layout: Some(&self.pipeline_layout),
-                    module: &shader,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-        };
-        let p = Arc::new(Pipelines {
-            render: pipeline("render"),
-            de_points: pipeline("de_points"),
-        });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Device(e.to_string()));
         }
         self.check_lost()?;
+        let p = Arc::new(Pipelines {
+            shader,
+            entries: Mutex::new(HashMap::new()),
+        });
         self.cache
             .lock()
             .expect("no panics under the lock")
             .insert(module, p.clone());
+        Ok(p)
+    }
+
+    /// The pipeline of entry point `entry` of `module`, from its cache or compiled now.
+    fn pipeline(
+        &self,
+        module: &Pipelines,
+        entry: &'static str,
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
+        let mut entries = module.entries.lock().expect("no panics under the lock");
+        if let Some(p) = entries.get(entry) {
+            return Ok(p.clone());
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let p = self
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&self.pipeline_layout),
+                module: &module.shader,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(e.to_string()));
+        }
+        self.check_lost()?;
+        entries.insert(entry, p.clone());
         Ok(p)
     }
 
@@ -606,13 +640,14 @@ impl Gpu {
             })
     }
 
-    /// Runs `pipeline` over `groups` workgroups with `frame` and the other buffers, and
-    /// reads back `out_floats` floats of the film buffer.
+    /// Runs `pipeline` over `groups` workgroups once for each of `frames`, in order on the
+    /// one film buffer, with the other buffers, and reads back `out_floats` floats of the
+    /// film.
     #[allow(clippy::too_many_arguments)] // the kernel's bindings
     fn dispatch(
         &self,
         pipeline: &wgpu::ComputePipeline,
-        frame: &Frame,
+        frames: &[Frame],
         params: &wgpu::Buffer,
         lights: &wgpu::Buffer,
         points: &wgpu::Buffer,
@@ -622,13 +657,6 @@ impl Gpu {
     ) -> Result<Vec<f32>, GpuError> {
         use wgpu::util::DeviceExt;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let uniform = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("frame"),
-                contents: bytemuck::bytes_of(frame),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
         let size = (out_floats.max(1) * 4) as u64;
         let film = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("film"),
@@ -648,22 +676,29 @@ impl Gpu {
                 resource: buffer.as_entire_binding(),
             }
         }
-        let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("marcher"),
-            layout: &self.layout,
-            entries: &[
-                entry(0, &uniform),
-                entry(1, params),
-                entry(2, &film),
-                entry(3, lights),
-                entry(4, points),
-                entry(5, texels),
-            ],
-        });
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        {
+        for frame in frames {
+            let uniform = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("frame"),
+                    contents: bytemuck::bytes_of(frame),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+            let group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("marcher"),
+                layout: &self.layout,
+                entries: &[
+                    entry(0, &uniform),
+                    entry(1, params),
+                    entry(2, &film),
+                    entry(3, lights),
+                    entry(4, points),
+                    entry(5, texels),
+                ],
+            });
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &group, &[]);
@@ -702,7 +737,8 @@ impl Gpu {
     /// computes it.
     pub fn de_values(&self, fractal: &Fractal, points: &[Vec3]) -> Result<Vec<f32>, GpuError> {
         let code = shader::scene_code(fractal);
-        let pipelines = self.pipelines(shader::module(&code, KERNEL))?;
+        let module = self.pipelines(shader::module(&code, KERNEL))?;
+        let pipeline = self.pipeline(&module, "de_points")?;
         let params = self.storage("params", bytemuck::cast_slice(&code.params));
         let lights = self.storage("lights", &[0u8; 32]);
         let pts: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
@@ -713,8 +749,8 @@ impl Gpu {
         let groups = points.len().div_ceil(64) as u32;
         let groups = (groups.min(65535), groups.div_ceil(65535));
         self.dispatch(
-            &pipelines.de_points,
-            &frame,
+            &pipeline,
+            &[frame],
             &params,
             &lights,
             &pts,
@@ -738,7 +774,10 @@ impl Gpu {
         supports(scene)?;
         let (width, height) = (scene.image.width, scene.image.height);
         let code = shader::scene_code(&scene.fractal);
-        let pipelines = self.pipelines(shader::module(&code, KERNEL))?;
+        let module = self.pipelines(shader::module(&code, KERNEL))?;
+        let path = scene.render.mode == RenderMode::Path;
+        let entry = if path { "render_path" } else { "render" };
+        let pipeline = self.pipeline(&module, entry)?;
         let (mut frame, lights) = frame_of(scene);
         frame.misc[3] = aovs as u32 as f32;
         let stride = if aovs { STRIDE } else { COLOR_STRIDE };
@@ -796,9 +835,21 @@ impl Gpu {
                 }
                 let w = tile_w.min(width - x0);
                 frame.tile = [x0, y0, w, h];
+                // The path tracer a dispatch a path (see `render_path`).
+                let frames: Vec<Frame> = if path {
+                    let [first, count, ..] = frame.path;
+                    (first..first + count)
+                        .map(|s| Frame {
+                            path: [first, count, frame.path[2], s],
+                            ..frame
+                        })
+                        .collect()
+                } else {
+                    vec![frame]
+                };
                 let out = self.dispatch(
-                    &pipelines.render,
-                    &frame,
+                    &pipeline,
+                    &frames,
                     &params,
                     &lights,
                     &points,

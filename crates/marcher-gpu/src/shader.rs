@@ -278,6 +278,16 @@ pub(crate) fn scene_code(fractal: &Fractal) -> SceneCode {
     }
 }
 
+/// `sample.rs`'s Sobol direction numbers as the path tracer's `SOBOL`, 32 a dimension.
+fn sobol(out: &mut String) {
+    use std::fmt::Write;
+    out.push_str("const SOBOL = array<u32, 128>(");
+    for d in marcher_core::sample::SOBOL.iter().flatten() {
+        let _ = write!(out, "{d}u, ");
+    }
+    out.push_str(");\n");
+}
+
 /// The whole module for `code`: the prelude, the offsets and twins of the formulas it
 /// uses, the generated code and `kernel`.
 pub(crate) fn module(code: &SceneCode, kernel: &str) -> String {
@@ -304,6 +314,7 @@ pub(crate) fn module(code: &SceneCode, kernel: &str) -> String {
     }
     out.push_str(&code.wgsl);
     out.push('\n');
+    sobol(&mut out);
     out.push_str(kernel);
     out
 }

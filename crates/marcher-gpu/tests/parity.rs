@@ -179,12 +179,11 @@ fn grey(c: [f32; 3]) -> f32 {
     (e(c[0]) + e(c[1]) + e(c[2])) / 3.0
 }
 
-/// The shipped scenes the GPU kernel does not render, and why (`supports`): the path
-/// tracer, and the scenes the CPU iterates in double precision.
-const CPU_ONLY: [&str; 5] = [
+/// The shipped scenes the GPU kernel does not render, and why (`supports`): an
+/// environment map, and the scenes the CPU iterates in double precision.
+const CPU_ONLY: [&str; 4] = [
     "deep_zoom",            // march.precision = "f64"
-    "julia_env_path",       // the path tracer, an environment map
-    "julia_path",           // the path tracer
+    "julia_env_path",       // an environment map
     "plane/julia",          // the 2D Julia sets, iterated in f64
     "plane/julia_boundary", // likewise
 ];

@@ -31,8 +31,8 @@ def test_device_gpu_draws_the_cpus_picture(julia):
 def test_device_gpu_refuses_what_only_the_cpu_renders(julia, root):
     with pytest.raises(ValueError, match="regions"):
         marcher.render(julia, width=64, height=48, region=(0, 0, 8, 8), device="gpu")
-    path = marcher.Scene.load(root / "scenes" / "julia_path.toml")
-    with pytest.raises(ValueError, match="path tracer"):
+    path = marcher.Scene.load(root / "scenes" / "julia_env_path.toml")
+    with pytest.raises(ValueError, match="environment maps"):
         marcher.render(path, width=16, height=12, device="gpu")
     with pytest.raises(ValueError, match="auto, cpu or gpu"):
         marcher.render(julia, width=16, height=12, device="tpu")

@@ -59,8 +59,10 @@ struct Frame {
     // The lens's radius (0 a pinhole) and the distance in focus; the mirrors' reflectance
     // F₀ and bounces (0 none).
     optics: vec4f,
-    // The AO rays' length.
+    // The AO rays' length; the path tracer's glossy exponent (+∞ a mirror).
     rays: vec4f,
+    // The path tracer: the first path, the paths, the bounces, the path of this dispatch.
+    path: vec4u,
 }
 
 struct Light {
