@@ -775,7 +775,9 @@ impl Gpu {
         let (width, height) = (scene.image.width, scene.image.height);
         let code = shader::scene_code(&scene.fractal);
         let module = self.pipelines(shader::module(&code, KERNEL))?;
-        let path = scene.render.mode == RenderMode::Path;
+        // The 2D sets are drawn as the direct kernel draws them in either mode (as on the
+        // CPU).
+        let path = scene.render.mode == RenderMode::Path && scene.fractal.plane().is_none();
         let entry = if path { "render_path" } else { "render" };
         let pipeline = self.pipeline(&module, entry)?;
         let (mut frame, lights) = frame_of(scene);

@@ -272,3 +272,20 @@ fn tiles_make_the_same_film_as_one_tile() {
         assert!(rows.len() > 5 && rows.last() == Some(&(37, 37)), "{rows:?}");
     }
 }
+
+/// A 2D set in the path tracer's mode is drawn as in direct lighting's, as on the CPU (the
+/// path tracer's entry point has no complex plane).
+#[test]
+fn a_plane_set_path_traced_is_its_direct_picture() {
+    let mut scene = marcher_scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/plane/mandelbrot.toml"),
+    )
+    .unwrap();
+    (scene.image.width, scene.image.height) = (32, 24);
+    let direct = gpu().render(&scene, true, None, None).unwrap();
+    scene.render.mode = marcher_core::scene::RenderMode::Path;
+    scene.render.samples = 2;
+    let path = gpu().render(&scene, true, None, None).unwrap();
+    assert!(path == direct);
+    assert!(direct.aovs.unwrap().depth.iter().any(|d| d.is_finite()));
+}
