@@ -408,13 +408,8 @@ fn hemisphere_direction(n: vec3f, seed: u32, j: u32, count: u32) -> vec3f {
     let x = r * cos(phi);
     let y = r * sin(phi);
     let z = sqrt(max(1.0 - u1, 0.0));
-    // copysign(1, n.z), −0 included.
-    let sign = bitcast<f32>((bitcast<u32>(n.z) & 0x80000000u) | 0x3f800000u);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    let tangent = vec3f(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
-    let bitangent = vec3f(b, sign + n.y * n.y * a, -n.y);
-    return tangent * x + bitangent * y + n * z;
+    let f = basis(n);
+    return f.t * x + f.b * y + n * z;
 }
 
 // `shade/ao.rs`'s `occlusion_rays`: the share of hard shadow rays over the hemisphere

@@ -51,7 +51,8 @@ fn path_seed(pixel: u32, draw: u32) -> u32 {
     return hash_new(pixel, 0x7a7e0000u ^ draw);
 }
 
-// `shade/ao.rs`'s `frame`: tangent and bitangent of a right-handed frame about unit n.
+// `shade/ao.rs`'s `frame`: tangent and bitangent of a right-handed frame about unit n
+// (the sign is copysign(1, n.z), −0 included); the AO rays' too.
 struct Basis {
     t: vec3f,
     b: vec3f,
